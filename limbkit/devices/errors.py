@@ -1,4 +1,4 @@
-"""The one error the device decoders raise.
+"""The errors of :mod:`limbkit.devices`: one for bytes that do not decode, a few for devices that misbehave.
 
 Every decoder and importer in :mod:`limbkit.devices` reports input that does not follow the device's format
 (wrong length, unknown report id, bad checksum, unreadable line, unsafe archive member) by raising
@@ -18,4 +18,20 @@ class DecodeError(ValueError):
     """
 
 
-__all__ = ["DecodeError"]
+class TransportError(OSError):
+    """A device could not be opened, read or written (as opposed to bytes that do not decode)."""
+
+
+class DeviceNotFound(TransportError):
+    """No device matched; the message says what was looked for and how to make the device visible."""
+
+
+class DeviceDisconnected(TransportError):
+    """The device went away while it was being read (unplugged, out of Bluetooth range, powered off)."""
+
+
+class DeviceProtocolError(TransportError):
+    """The device answered, but not as its protocol says (no acknowledge, wrong reply, timeout in a dialogue)."""
+
+
+__all__ = ["DecodeError", "TransportError", "DeviceNotFound", "DeviceDisconnected", "DeviceProtocolError"]
