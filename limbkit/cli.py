@@ -151,6 +151,81 @@ def _fetch_data(args: argparse.Namespace) -> int:
     return 0
 
 
+def _record(args: argparse.Namespace) -> int:
+    import signal
+    import threading
+
+    from limbkit.record import RecordError, print_progress, record
+
+    if args.list_devices:
+        return _list_devices()
+    if not args.device or args.duration is None or not args.out:
+        print("error: record needs --device (one or more), --duration and --out (or --list-devices)", file=sys.stderr)
+        return 2
+    stop = threading.Event()
+    previous = signal.signal(signal.SIGINT, lambda *_: stop.set())
+    try:
+        result = record(args.device, args.duration, args.out, subject=args.subject, task=args.task,
+                        session=args.session, run=args.run, stop=stop,
+                        progress=None if args.quiet else print_progress)
+    except RecordError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if not args.quiet:
+        print(file=sys.stderr)
+    status = 0
+    for run in result.runs:
+        writer, stats = run.writer, run.stats
+        samples = writer.samples_written if writer else 0
+        line = (f"{run.tracksys} ({run.spec}): {samples} samples, missed {stats.missed}, corrupt frames "
+                f"{stats.corrupt}, skipped bytes {stats.skipped_bytes}")
+        if writer is not None and samples:
+            line += f" -> {writer.motion_path}"
+        if run.capture_path is not None:
+            line += f"; every byte in {run.capture_path}"
+        print(line)
+        if run.disconnected:
+            print(f"warning: {run.tracksys} disconnected during the recording: {run.disconnected}", file=sys.stderr)
+            status = 1
+        if not samples:
+            print(f"error: {run.tracksys} delivered no samples", file=sys.stderr)
+            status = 1
+    return status
+
+
+def _list_devices() -> int:
+    from limbkit.devices.errors import TransportError
+    from limbkit.devices.transport import enumerate_hid
+    from limbkit.record import HID_IDS
+
+    for kind, (vendor, products) in HID_IDS.items():
+        try:
+            found = enumerate_hid(vendor, products)
+        except TransportError as error:
+            print(f"{kind}: {error}")
+            continue
+        print(f"{kind}: {len(found)} found" + "".join(f"\n  {d.label}" for d in found))
+    from serial.tools import list_ports
+
+    ports = list(list_ports.comports())
+    print(f"serial ports (an MTx is usually an FTDI /dev/ttyUSB*): {len(ports)} found"
+          + "".join(f"\n  {p.device}: {p.description}" for p in ports))
+    return 0
+
+
+def _repair(args: argparse.Namespace) -> int:
+    from limbkit.record import repair
+
+    actions = repair(args.root)
+    for action in actions:
+        print(f"{action.path}: {action.what}")
+    if not actions:
+        print(f"{args.root}: every recording is complete; nothing to repair")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="limbkit", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -193,6 +268,26 @@ def build_parser() -> argparse.ArgumentParser:
     fetch.add_argument("--list", action="store_true", help="list the known datasets")
     fetch.add_argument("--quiet", action="store_true", help="no progress bar")
     fetch.set_defaults(run=_fetch_data)
+
+    from limbkit.record import DEVICE_HELP
+
+    rec = sub.add_parser("record", help="record devices (or their twins) into a BIDS-motion dataset",
+                         epilog=DEVICE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    rec.add_argument("--device", action="append", metavar="NAME", help="a device to record (repeat for several)")
+    rec.add_argument("--duration", type=float, metavar="SECONDS", help="how long to record (Ctrl-C stops early)")
+    rec.add_argument("--out", help="dataset folder (created if needed), e.g. data/recorded")
+    rec.add_argument("--subject", default="01", help="BIDS subject label (default 01)")
+    rec.add_argument("--task", default="recording", help="BIDS task label (default recording)")
+    rec.add_argument("--session", help="BIDS session label (optional)")
+    rec.add_argument("--run", type=int, help="BIDS run number (default: the next free one)")
+    rec.add_argument("--list-devices", action="store_true", help="list connected PS Moves, Wii Remotes and serial "
+                                                                  "ports, then exit")
+    rec.add_argument("--quiet", action="store_true", help="no progress line")
+    rec.set_defaults(run=_record)
+
+    fix = sub.add_parser("repair", help="close recordings that a crash or kill interrupted")
+    fix.add_argument("root", help="dataset folder written by 'limbkit record'")
+    fix.set_defaults(run=_repair)
     return parser
 
 

@@ -35,6 +35,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -865,6 +866,15 @@ def _events_columns(events: pd.DataFrame, path: Path) -> tuple[list[str], list[l
     return [str(c) for c in order], cells
 
 
+def format_motion_rows(time_s: np.ndarray, samples: pd.DataFrame, path: Path) -> str:
+    """``*_motion.tsv`` lines (time base first, then every ``samples`` column), as :func:`write_recording`
+    writes them; used as is by writers that append rows while recording (:mod:`limbkit.record`)."""
+    cells = [_format_column(np.asarray(time_s, dtype=np.float64), path, "time")]
+    for name in samples.columns:
+        cells.append(_format_column(samples[name], path, f"channel '{name}'"))
+    return _join_tsv(cells, None)
+
+
 def write_recording(recording: Recording, directory: Path, stem: str, *, task_name: str | None = None) -> list[Path]:
     """Write one Recording as ``<stem>_motion.tsv``, ``_channels.tsv``, ``_channels.json``, ``_motion.json``,
     ``_events.tsv`` (header only when there are no events) and ``_events.json`` (when
@@ -916,10 +926,7 @@ def write_recording(recording: Recording, directory: Path, stem: str, *, task_na
     events_header, events_cells = _events_columns(events.reset_index(drop=True), events_path)
     events_text = _join_tsv(events_cells, events_header)
     events_json_text = _dump_json(recording.events_sidecar, events_json_path) if recording.events_sidecar else None
-    data_cells = [_format_column(time_s, motion_path, "time")]
-    for name in recording.samples.columns:
-        data_cells.append(_format_column(recording.samples[name], motion_path, f"channel '{name}'"))
-    motion_text = _join_tsv(data_cells, None)
+    motion_text = format_motion_rows(time_s, recording.samples, motion_path)
 
     written = [
         atomic_write_text(channels_path, channels_text),
@@ -1056,6 +1063,15 @@ def _read_events(path: Path) -> pd.DataFrame:
     return pd.DataFrame(data)
 
 
+def _ends_with_newline(path: Path) -> bool:
+    with open(path, "rb") as handle:
+        handle.seek(0, os.SEEK_END)
+        if handle.tell() == 0:
+            return True
+        handle.seek(-1, os.SEEK_END)
+        return handle.read(1) == b"\n"
+
+
 def read_recording(motion_tsv: Path) -> Recording:
     """Read one ``*_motion.tsv`` with the sidecars next to it.
 
@@ -1102,9 +1118,13 @@ def read_recording(motion_tsv: Path) -> Recording:
     for number, line in enumerate(lines, start=1):
         # Counting tabs is much cheaper than splitting every line twice.
         if line.count("\t") != len(names) - 1:
+            interrupted = ""
+            if number == len(lines) and not _ends_with_newline(path):
+                interrupted = (" (the last line is incomplete: the recording was interrupted; "
+                               f"'limbkit repair {path.parent}' removes it)")
             raise RecordingFormatError(
                 f"{path}, line {number}: {line.count(chr(9)) + 1} values but {channels_path.name} lists "
-                f"{len(names)} channels"
+                f"{len(names)} channels{interrupted}"
             )
     columns = list(zip(*(line.split("\t") for line in lines))) if lines else [()] * len(names)
     has_time = len(names) > 0 and all_channels["type"].iloc[0] == "LATENCY"

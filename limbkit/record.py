@@ -1,0 +1,733 @@
+"""``limbkit record``: record several devices at once into a BIDS-motion dataset, losing nothing.
+
+Each device runs on its own thread: its reader (:mod:`limbkit.devices.reader`) configures it, then polls it;
+every sample is stamped with the host's monotonic clock on arrival and keeps the device's own counter. What a
+device sends is kept twice:
+
+* ``sourcedata/sub-<s>/[ses-<x>/]motion/<stem>_capture.lkcap``: every byte, both ways, with host times
+  (:class:`limbkit.devices.transport.CaptureWriter`); it replays through ``--device replay:<file>``.
+* ``sub-<s>/[ses-<x>/]motion/<stem>_motion.tsv`` and its sidecars: the decoded samples, in the device's raw
+  units, with the same channels as the simulated dataset of that device (so ``limbkit calibrate`` takes them).
+
+Nothing is lost
+---------------
+Both files are flushed to the operating system and synced at least every :data:`FLUSH_INTERVAL_S`. Rows are
+appended in whole lines with one ``write`` call each flush, and the sidecars are replaced atomically, so after
+a crash or ``kill -9`` the folder is a readable recording up to the last flush; its ``motion.json`` then still
+says ``"complete": false`` under ``limbkit.acquisition``, and :func:`repair` (``limbkit repair``) finishes
+it: it drops an incomplete last line or capture record (which only an operating-system crash leaves), recomputes
+the duration and marks the interruption in ``events.tsv``.
+
+Samples the device counter says were lost (PS Move mod 16, MTx mod 65536) are counted and marked as
+``samples_missed`` events; a device that disconnects is reported, the others keep recording, and the gap to
+the end of the recording is a ``device_disconnected`` event.
+
+Time base
+---------
+``time`` is the host's receive time in seconds from the common start of the recording (the same origin for
+every device, so devices recorded together are aligned to within their transport latency). It is made
+non-decreasing: a report holding two samples dates the older one a period earlier, which could otherwise fall
+before the previous report's newer sample. The device counter column lets an analysis use the device's own
+clock instead.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import os
+import re
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+FLUSH_INTERVAL_S = 0.5
+"""Longest time between two flushes of a device's files (the issue asks for at least one a second)."""
+POLL_TIMEOUT_S = 0.05
+CONFIGURE_TIMEOUT_S = 30.0
+DEFAULT_SUBJECT = "01"
+DEFAULT_TASK = "recording"
+
+HID_IDS = {
+    "psmove": (0x054C, (0x03D5, 0x0C5E)),
+    "wiimote": (0x057E, (0x0306, 0x0330)),
+}
+
+_EVENTS_SIDECAR = {
+    "trial_type": {
+        "Description": "What happened during acquisition.",
+        "Levels": {
+            "samples_missed": "the device's sequence counter skipped: 'missed' samples or reports were lost",
+            "device_disconnected": "the device stopped answering; no data from onset to the end of the recording",
+            "recording_interrupted": "acquisition ended abruptly (crash or kill) and 'limbkit repair' closed the "
+                                     "recording at its last complete sample",
+        },
+    },
+    "missed": {"Description": "Number of samples (MTx) or reports (PS Move) the device counter says were lost; "
+                              "n/a for other events.", "Units": "count"},
+}
+
+
+_DATASET_README = """# Recordings made with limbkit record
+
+Each `sub-*/motion/*_motion.tsv` holds one device's samples in its raw units (see the `_channels.tsv` beside
+it), with `time` the host's receive time in seconds from the recording's common start. `sourcedata/` keeps
+every byte each device sent and received (`*_capture.lkcap`), which `limbkit record --device replay:FILE`
+plays back. Recordings from device twins (`sim-*`) are SIMULATED and say so in their `_motion.json`
+(`limbkit.synthetic`). A recording whose `_motion.json` says `"complete": false` was interrupted: run
+`limbkit repair` on this folder.
+"""
+
+
+class RecordError(RuntimeError):
+    """A recording could not start or a device specification is wrong; the message says which and why."""
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Device specifications
+# ----------------------------------------------------------------------------------------------------------------
+
+@dataclass
+class OpenDevice:
+    """A configured-to-be reader with what is needed to release it."""
+
+    reader: object
+    kind: str
+    simulated: bool
+    transport_description: str
+    cleanup: Callable[[], None] = lambda: None
+    twin: object = None
+    """The device twin behind a ``sim-*`` device (its ``sent`` list is what went on the wire)."""
+
+
+_SPEC_RE = re.compile(r"^(?P<name>[a-z-]+)(?::(?P<arg>.*))?$")
+
+
+def _options(text: str, spec: str) -> dict[str, str]:
+    options = {}
+    for item in filter(None, (text or "").split(",")):
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise RecordError(f"--device {spec}: option '{item}' must be key=value")
+        options[key.strip()] = value.strip()
+    return options
+
+
+def _float_option(options: dict, key: str, spec: str, default=None):
+    if key not in options:
+        return default
+    try:
+        return float(options.pop(key))
+    except ValueError:
+        raise RecordError(f"--device {spec}: option {key} must be a number") from None
+
+
+DEVICE_HELP = """\
+Devices (--device, repeat for several):
+  psmove[:SERIAL]        a PS Move over Bluetooth (hidapi); SERIAL picks one controller by its address
+  wiimote[:SERIAL]       a Wii Remote (+ MotionPlus) over Bluetooth (hidapi; unbind hid-wiimote first)
+  mtx:PORT[,baud=N]      an Xsens MTx on a serial port, e.g. mtx:/dev/ttyUSB0 (baud rate detected if not given)
+  replay:FILE.lkcap      play back a capture (sourcedata/*_capture.lkcap) in real time
+  sim-mtx[:OPTIONS]      the MTx twin on a pseudo-terminal (simulated data)
+  sim-psmove[:OPTIONS]   the PS Move twin (simulated data); model=ZCM2 for the PS4 controller
+  sim-wiimote[:OPTIONS]  the Wii Remote + MotionPlus twin (simulated data)
+Twin options: seed=N, corrupt=FRACTION (sim-mtx: bytes replaced at random), disconnect=SECONDS."""
+
+
+def open_device(spec: str, index_of_kind: int = 0) -> OpenDevice:
+    """Open the device a ``--device`` specification names (see :data:`DEVICE_HELP`)."""
+    match = _SPEC_RE.match(spec.strip())
+    if not match:
+        raise RecordError(f"--device {spec!r} is not a device specification.\n{DEVICE_HELP}")
+    name, arg = match["name"], match["arg"]
+    from limbkit.devices import transport as tr
+
+    if name in ("psmove", "wiimote"):
+        vendor, products = HID_IDS[name]
+        info = tr.find_hid(name, vendor, products, serial=arg or None, index=0 if arg else index_of_kind)
+        hid = tr.HidTransport(info)
+        return OpenDevice(_reader_for(name, hid), name, False, hid.description)
+    if name == "mtx":
+        options = _options(",".join((arg or "").split(",")[1:]), spec)
+        port = (arg or "").split(",")[0]
+        if not port:
+            raise RecordError(f"--device {spec}: name the serial port, e.g. mtx:/dev/ttyUSB0")
+        from limbkit.devices.xsens_reader import find_baudrate
+
+        baud = int(_float_option(options, "baud", spec, 0)) or find_baudrate(port)
+        serial = tr.SerialTransport(port, baud)
+        return OpenDevice(_reader_for("mtx", serial), "mtx", False, serial.description)
+    if name == "replay":
+        if not arg:
+            raise RecordError(f"--device {spec}: name the capture file, e.g. replay:sourcedata/.../x_capture.lkcap")
+        replay = tr.ReplayTransport(Path(arg))
+        kind = replay.capture.device
+        if kind not in ("psmove", "wiimote", "mtx"):
+            raise RecordError(f"{arg}: capture of device '{kind}', which limbkit cannot read")
+        return OpenDevice(_reader_for(kind, replay), kind, "sim" in replay.capture.description, replay.description)
+    if name.startswith("sim-"):
+        from limbkit.devices.twins import open_twin
+
+        kind = name[len("sim-"):]
+        options = _options(arg, spec)
+        try:
+            twin, transport, cleanup = open_twin(kind, **options)
+        except (TypeError, ValueError) as error:
+            raise RecordError(f"--device {spec}: {error}") from None
+        return OpenDevice(_reader_for(kind, transport), kind, True, transport.description, cleanup, twin)
+    raise RecordError(f"--device {spec!r}: unknown device '{name}'.\n{DEVICE_HELP}")
+
+
+def _reader_for(kind: str, transport):
+    if kind == "psmove":
+        from limbkit.devices.psmove_reader import PSMoveReader
+
+        return PSMoveReader(transport)
+    if kind == "wiimote":
+        from limbkit.devices.wiimote_reader import WiimoteReader
+
+        return WiimoteReader(transport)
+    from limbkit.devices.xsens_reader import MTxReader
+
+    return MTxReader(transport)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# One device's files, written as the samples arrive
+# ----------------------------------------------------------------------------------------------------------------
+
+def _channel_table(reader, tracksys: str):
+    """Recording.channels (and the integer flag per column) for a reader's channel list."""
+    import pandas as pd
+
+    from limbkit.recording import CHANNEL_TYPES
+
+    rows, integer = [], []
+    components = {1: ("",), 3: ("x", "y", "z"), 4: ("w", "x", "y", "z")}
+    for spec in reader.channels():
+        for component in components[spec.width]:
+            name = f"{tracksys}_{spec.kind}_{component}" if component else f"{tracksys}_{spec.kind}"
+            bids_component = (f"quat_{component}" if spec.kind == "ori" else component) or "n/a"
+            rows.append({"name": name, "component": bids_component, "type": CHANNEL_TYPES[spec.kind],
+                         "tracked_point": tracksys, "units": spec.units, "reference_frame": spec.reference_frame,
+                         "raw_units": spec.raw_units, "description": spec.description})
+            integer.append(spec.integer)
+    columns = ["name", "component", "type", "tracked_point", "units", "reference_frame", "raw_units",
+               "description"]
+    return pd.DataFrame({c: pd.Series([r[c] for r in rows], dtype="str") for c in columns}), integer
+
+
+class IncrementalRecording:
+    """The BIDS files of one device, appended to while it records.
+
+    Parameters
+    ----------
+    root : Path
+        Dataset root.
+    stem : str
+        BIDS stem, e.g. ``sub-01_task-recording_tracksys-mtx1_run-1``.
+    folder : Path
+        ``root/sub-<s>/[ses-<x>/]motion``.
+    reader : Reader
+        Configured reader (its channels, rate and device facts go into the sidecars).
+    tracksys : str
+    meta : dict
+        ``*_motion.json`` content (TaskName, Manufacturer, ... and ``limbkit``).
+    """
+
+    def __init__(self, folder: Path, stem: str, reader, tracksys: str, meta: dict) -> None:
+        import numpy as np
+        import pandas as pd
+
+        from limbkit.recording import Recording
+
+        self._np, self._pd = np, pd
+        self.folder, self.stem, self.reader, self.tracksys = Path(folder), stem, reader, tracksys
+        self.motion_path = self.folder / f"{stem}_motion.tsv"
+        self.channels, self._integer = _channel_table(reader, tracksys)
+        self.names = self.channels["name"].tolist()
+        self.meta = dict(meta)
+        self._times: list[float] = []
+        self._pending: list[tuple[float, list]] = []
+        self.events: list[dict] = []
+        self._events_dirty = True
+        self._last_time = -np.inf
+        self._file = None
+        self._recording_type = Recording
+        self.samples_written = 0
+
+    # -- samples and events ----------------------------------------------------------------------------------
+    def add(self, time_s: float, values: dict) -> float:
+        """Queue one sample (``values``: kind -> tuple); returns the time written (made non-decreasing)."""
+        time_s = max(float(time_s), self._last_time)
+        self._last_time = time_s
+        row: list = []
+        for spec in self.reader.channels():
+            value = values[spec.kind]
+            row.extend(value if isinstance(value, (tuple, list)) else (value,))
+        self._pending.append((time_s, row))
+        return time_s
+
+    def add_event(self, onset_s: float, duration_s: float, trial_type: str, missed=None) -> dict:
+        event = {"onset": float(onset_s), "duration": max(float(duration_s), 0.0), "trial_type": trial_type,
+                 "missed": missed}
+        self.events.append(event)
+        self._events_dirty = True
+        return event
+
+    # -- writing ---------------------------------------------------------------------------------------------
+    def _samples_frame(self, rows):
+        np, pd = self._np, self._pd
+        data = {}
+        columns = list(zip(*(row for _, row in rows)))
+        for j, name in enumerate(self.names):
+            dtype = np.int64 if self._integer[j] else np.float64
+            data[name] = np.asarray(columns[j], dtype=dtype)
+        times = np.asarray([t for t, _ in rows], dtype=np.float64)
+        return times, pd.DataFrame(data, index=pd.Index(times, name="time"))
+
+    def _recording(self, samples, times):
+        from limbkit.recording import Recording
+
+        events = self._pd.DataFrame(self.events, columns=["onset", "duration", "trial_type", "missed"])
+        if len(events):
+            events["missed"] = events["missed"].astype("object")
+        return Recording(samples=samples, channels=self.channels, meta=self.meta, events=events,
+                         tracksys=self.tracksys, events_sidecar=dict(_EVENTS_SIDECAR) if len(events) else {})
+
+    def flush(self, *, acquisition: dict) -> None:
+        """Append the queued rows in one write, sync them, and refresh the sidecars."""
+        from limbkit._io import atomic_write_text
+        from limbkit.recording import (_dump_json, _events_columns, _join_tsv, format_motion_rows,
+                                       motion_sidecar, write_recording)
+
+        self.meta.setdefault("limbkit", {})["acquisition"] = acquisition
+        rows, self._pending = self._pending, []
+        if self._file is None:
+            if not rows:
+                return  # BIDS allows no empty motion file: the files appear with the first samples
+            times, samples = self._samples_frame(rows)
+            write_recording(self._recording(samples, times), self.folder, self.stem)
+            self._file = open(self.motion_path, "ab", buffering=0)
+            self._times.extend(times.tolist())
+            self.samples_written += len(rows)
+            self._events_dirty = False
+            return
+        if rows:
+            times, samples = self._samples_frame(rows)
+            text = format_motion_rows(times, samples, self.motion_path)
+            self._file.write(text.encode())  # unbuffered: one write call of whole lines
+            os.fsync(self._file.fileno())
+            self._times.extend(times.tolist())
+            self.samples_written += len(rows)
+        # the sidecar's duration and counts follow the data
+        np = self._np
+        index = self._pd.Index(np.asarray(self._times, dtype=np.float64), name="time")
+        shell = self._recording(self._pd.DataFrame(index=index), None)
+        json_path = self.folder / f"{self.stem}_motion.json"
+        atomic_write_text(json_path, _dump_json(motion_sidecar(shell), json_path))
+        if self._events_dirty:
+            events_path = self.folder / f"{self.stem}_events.tsv"
+            header, cells = _events_columns(shell.events, events_path)
+            atomic_write_text(events_path, _join_tsv(cells, header))
+            events_json = self.folder / f"{self.stem}_events.json"
+            atomic_write_text(events_json, _dump_json(_EVENTS_SIDECAR, events_json))
+            self._events_dirty = False
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# The recording session
+# ----------------------------------------------------------------------------------------------------------------
+
+@dataclass
+class DeviceRun:
+    """One device of a recording: its thread's state, for progress lines and the final report."""
+
+    spec: object
+    """The ``--device`` string, or the :class:`OpenDevice` given."""
+    tracksys: str
+    device: OpenDevice | None = None
+    writer: IncrementalRecording | None = None
+    capture_path: Path | None = None
+    configured: threading.Event = field(default_factory=threading.Event)
+    error: BaseException | None = None
+    disconnected: str | None = None
+    samples_before_start: int = 0
+    missed_events: int = 0
+    thread: threading.Thread | None = None
+
+    @property
+    def stats(self):
+        return self.device.reader.stats if self.device is not None else None
+
+
+@dataclass
+class RecordResult:
+    """What :func:`record` did: per device its files, counts and problems."""
+
+    root: Path
+    runs: list[DeviceRun]
+    start_monotonic: float
+    duration_s: float
+    acq_time: str
+
+    def ok(self) -> bool:
+        return all(r.error is None and r.writer is not None and r.writer.samples_written > 0 for r in self.runs)
+
+
+def _tracksys_labels(specs: list[str]) -> list[tuple[str, int]]:
+    """``psmove1``, ``psmove2``, ``mtx1`` ... in order of appearance (and each one's index within its kind)."""
+    counts: dict[str, int] = {}
+    labels = []
+    for spec in specs:
+        if isinstance(spec, OpenDevice):
+            index = counts.get(spec.kind, 0)
+            counts[spec.kind] = index + 1
+            labels.append((f"{spec.kind}{index + 1}", index))
+            continue
+        name = spec.split(":")[0]
+        kind = name[4:] if name.startswith("sim-") else name
+        if name == "replay":
+            from limbkit.devices.transport import read_capture
+
+            path = spec.split(":", 1)[1] if ":" in spec else ""
+            try:
+                kind = read_capture(path).device if path else "replay"
+            except (OSError, ValueError) as error:
+                raise RecordError(f"--device {spec}: {error}") from None
+        index = counts.get(kind, 0)
+        counts[kind] = index + 1
+        labels.append((f"{kind}{index + 1}", index))
+    return labels
+
+
+def _next_run(folder: Path, subject: str, task: str, session: str | None) -> int:
+    pattern = re.compile(rf"^sub-{subject}(?:_ses-{session})?_task-{task}_tracksys-[A-Za-z0-9]+_run-(\d+)_motion")
+    runs = [int(m.group(1)) for p in folder.glob("*_motion.*") if (m := pattern.match(p.name))]
+    return max(runs, default=0) + 1
+
+
+def _device_meta(run: DeviceRun, task: str, acq_time: str) -> dict:
+    from limbkit import __version__
+
+    reader = run.device.reader
+    model = reader.model_name + (" (simulated twin)" if run.device.simulated else "")
+    serial = str(reader.info.get("serial_number") or reader.info.get("device_id") or "n/a")
+    return {
+        "TaskName": task,
+        "TaskDescription": "recorded with 'limbkit record'" + (
+            " from a device twin: the data are SIMULATED (limbkit.sim)" if run.device.simulated else ""),
+        "TrackingSystemName": run.tracksys,
+        "Manufacturer": reader.manufacturer or "n/a",
+        "ManufacturersModelName": model or "n/a",
+        "DeviceSerialNumber": serial,
+        "SoftwareVersions": f"limbkit {__version__}",
+        "SamplingFrequency": float(reader.rate_hz),
+        "limbkit": {
+            "synthetic": bool(run.device.simulated),
+            **({"generator": "limbkit.sim", "generator_version": "1.0", "seed": 0} if run.device.simulated else {}),
+            "device": run.device.kind,
+            "device_info": reader.info,
+            "transport": run.device.transport_description,
+            "time_base": "host monotonic receive time, s from the recording's common start, made non-decreasing",
+            "acq_time": acq_time,
+        },
+    }
+
+
+def _acquisition(run: DeviceRun, complete: bool) -> dict:
+    stats = run.stats
+    return {
+        "complete": complete,
+        "samples": run.writer.samples_written + len(run.writer._pending) if run.writer else 0,
+        "frames": stats.frames, "corrupt_frames": stats.corrupt, "skipped_bytes": stats.skipped_bytes,
+        "missed_samples": stats.missed, "ignored_reports": stats.ignored,
+        "samples_before_start": run.samples_before_start,
+        "disconnected": run.disconnected,
+        "capture": str(run.capture_path.name) if run.capture_path else None,
+    }
+
+
+def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str, task: str,
+                   start: threading.Event, stop: threading.Event, clock: dict) -> None:
+    from limbkit.devices.errors import DeviceDisconnected
+    from limbkit.devices.transport import CaptureWriter, TappedTransport
+
+    reader = run.device.reader
+    capture = CaptureWriter(capture_folder / f"{stem}_capture.lkcap", device=run.device.kind,
+                            packet=reader.transport.packet,
+                            description=run.device.transport_description
+                            + (" (simulated twin)" if run.device.simulated else ""))
+    reader.transport = TappedTransport(reader.transport, capture)
+    try:
+        try:
+            reader.configure()
+        except BaseException as error:  # reported by the main thread, which stops the others
+            run.error = error
+            return
+        finally:
+            run.configured.set()
+        period = 1.0 / reader.rate_hz if reader.rate_hz > 0 else 0.0
+        last_flush = time.monotonic()
+        while not stop.is_set():
+            try:
+                samples = reader.poll(POLL_TIMEOUT_S)
+            except DeviceDisconnected as error:
+                run.disconnected = str(error)
+                if run.writer is not None:
+                    onset = (run.writer._last_time if run.writer._times or run.writer._pending
+                             else max(time.monotonic() - clock["t0"], 0.0))
+                    run.writer.add_event(onset, 0.0, "device_disconnected")
+                break
+            if start.is_set() and run.writer is None:
+                run.writer = IncrementalRecording(folder, stem, reader, run.tracksys,
+                                                  _device_meta(run, task, clock["acq_time"]))
+            for sample in samples:
+                if not start.is_set() or sample.host_time_s < clock["t0"]:
+                    run.samples_before_start += 1
+                    continue
+                if sample.host_time_s >= clock["t_end"]:
+                    continue
+                t = run.writer.add(sample.host_time_s - clock["t0"], sample.values)
+                if sample.missed:
+                    run.missed_events += 1
+                    run.writer.add_event(max(t - sample.missed * period, 0.0), sample.missed * period,
+                                         "samples_missed", sample.missed)
+            now = time.monotonic()
+            if now - last_flush >= FLUSH_INTERVAL_S:
+                if run.writer is not None:
+                    run.writer.flush(acquisition=_acquisition(run, complete=False))
+                capture.flush()
+                last_flush = now
+            if start.is_set() and now >= clock["t_end"] + 0.2:
+                break
+    finally:
+        try:
+            reader.close()
+        except Exception:  # the device may already be gone; its data are safe
+            pass
+        capture.close()
+        run.capture_path = capture.path
+
+
+def _progress_line(runs: list[DeviceRun], elapsed: float, duration: float) -> str:
+    parts = []
+    for run in runs:
+        stats = run.stats
+        written = run.writer.samples_written + len(run.writer._pending) if run.writer else 0
+        rate = written / elapsed if elapsed > 0 else 0.0
+        state = " DISCONNECTED" if run.disconnected else ""
+        parts.append(f"{run.tracksys}: {written} samples {rate:5.1f} Hz, missed {stats.missed}, corrupt "
+                     f"{stats.corrupt}{state}")
+    return f"[{min(elapsed, duration):5.1f}/{duration:.0f} s] " + " | ".join(parts)
+
+
+def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject: str = DEFAULT_SUBJECT,
+           task: str = DEFAULT_TASK, session: str | None = None, run: int | None = None,
+           progress: Callable[[str], None] | None = None, stop: threading.Event | None = None) -> RecordResult:
+    """Record ``devices`` (``--device`` specifications) for ``duration_s`` seconds into the dataset ``out``.
+
+    Parameters
+    ----------
+    devices : list
+        ``--device`` strings (:data:`DEVICE_HELP`), or :class:`OpenDevice` objects for devices opened by the
+        caller (a reader of one's own, for instance).
+    progress : callable, optional
+        Called about twice a second with a one-line summary (samples, rate, missed and corrupt per device).
+    stop : threading.Event, optional
+        Set it to end the recording early (``limbkit record`` sets it on Ctrl-C).
+
+    Returns
+    -------
+    RecordResult
+        Raises :class:`RecordError` when a device cannot be opened or configured (all devices are then
+        released and nothing is left half-written but the captures of the dialogue, in ``sourcedata``).
+    """
+    from limbkit.recording import (_check_label, _scans_path, _update_scans, bids_stem, write_dataset_description,
+                                   write_readme)
+
+    if not duration_s > 0:
+        raise RecordError(f"--duration must be positive, got {duration_s}")
+    if not devices:
+        raise RecordError("name at least one --device")
+    for label, entity in ((subject, "subject"), (task, "task")) + (((session, "session"),) if session else ()):
+        try:
+            _check_label(label, entity)
+        except ValueError as error:
+            raise RecordError(str(error)) from None
+    root = Path(out)
+    root.mkdir(parents=True, exist_ok=True)
+    if not (root / "dataset_description.json").exists():
+        write_dataset_description(root, "limbkit recordings")
+        if not (root / "README.md").exists():
+            write_readme(root, _DATASET_README)
+    relative = Path(f"sub-{subject}") / (f"ses-{session}" if session else "") / "motion"
+    folder, capture_folder = root / relative, root / "sourcedata" / relative
+    folder.mkdir(parents=True, exist_ok=True)
+    capture_folder.mkdir(parents=True, exist_ok=True)
+    run_number = run if run is not None else _next_run(folder, subject, task, session)
+    labels = _tracksys_labels(devices)
+    runs = [DeviceRun(spec, tracksys) for spec, (tracksys, _) in zip(devices, labels)]
+    for device_run in runs:
+        stem = bids_stem(subject, task, device_run.tracksys, session, run_number)
+        if (folder / f"{stem}_motion.tsv").exists():
+            raise RecordError(f"{folder / (stem + '_motion.tsv')} exists; choose another --run")
+
+    stop = stop or threading.Event()
+    start = threading.Event()
+    clock = {"t0": float("inf"), "t_end": float("inf"), "acq_time": ""}
+    opened: list[DeviceRun] = []
+    try:
+        for device_run, (_, index) in zip(runs, labels):
+            spec = device_run.spec
+            device_run.device = spec if isinstance(spec, OpenDevice) else open_device(spec, index)
+            opened.append(device_run)
+        for device_run in runs:
+            stem = bids_stem(subject, task, device_run.tracksys, session, run_number)
+            device_run.thread = threading.Thread(
+                target=_device_thread, name=f"limbkit-record-{device_run.tracksys}",
+                args=(device_run, folder, capture_folder, stem, task, start, stop, clock), daemon=True)
+            device_run.thread.start()
+        deadline = time.monotonic() + CONFIGURE_TIMEOUT_S
+        for device_run in runs:
+            if not device_run.configured.wait(max(deadline - time.monotonic(), 0.0)):
+                raise RecordError(f"{device_run.spec}: configuration did not finish in {CONFIGURE_TIMEOUT_S:.0f} s")
+            if device_run.error is not None:
+                raise RecordError(f"{device_run.spec} ({device_run.tracksys}): {device_run.error}") \
+                    from device_run.error
+        clock["acq_time"] = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
+        clock["t_end"] = (t0 := time.monotonic()) + duration_s
+        clock["t0"] = t0
+        start.set()
+        while any(r.thread.is_alive() for r in runs):
+            for device_run in runs:
+                device_run.thread.join(timeout=0.5 / len(runs))
+            if progress is not None:
+                progress(_progress_line(runs, time.monotonic() - t0, duration_s))
+            if stop.is_set():
+                clock["t_end"] = min(clock["t_end"], time.monotonic())
+    finally:
+        stop.set()
+        for device_run in runs:
+            if device_run.thread is not None:
+                device_run.thread.join(timeout=10.0)
+        for device_run in opened:
+            device_run.device.cleanup()
+
+    end = min(time.monotonic(), clock["t_end"]) - clock["t0"]
+    scans = {}
+    for device_run in runs:
+        writer = device_run.writer
+        if writer is None:
+            continue
+        for event in writer.events:
+            if event["trial_type"] == "device_disconnected":
+                event["duration"] = max(end - event["onset"], 0.0)
+                writer._events_dirty = True
+        writer.flush(acquisition=_acquisition(device_run, complete=True))
+        writer.close()
+        if writer.samples_written:
+            scans[f"motion/{writer.stem}_motion.tsv"] = clock["acq_time"][:19]
+    if scans:
+        _update_scans(_scans_path(root, subject, session), scans)
+    return RecordResult(root, runs, clock["t0"], duration_s, clock["acq_time"])
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Repair
+# ----------------------------------------------------------------------------------------------------------------
+
+@dataclass
+class RepairAction:
+    path: Path
+    what: str
+
+
+def repair(root: str | os.PathLike) -> list[RepairAction]:
+    """Close the recordings under ``root`` that acquisition did not finish (crash, ``kill -9``, power loss).
+
+    For each ``*_motion.tsv`` whose sidecar says ``"complete": false``: drop an incomplete last line, recompute
+    ``RecordingDuration`` and the effective rate, add a ``recording_interrupted`` event at the last sample and
+    mark the sidecar complete. Capture files (``sourcedata/**/*.lkcap``) lose an incomplete last record.
+    Recordings already complete are left alone. Returns what was done, file by file.
+    """
+    import pandas as pd
+
+    from limbkit.devices.transport import read_capture
+    from limbkit.recording import read_recording, write_recording
+
+    root = Path(root)
+    actions: list[RepairAction] = []
+    for capture_path in sorted((root / "sourcedata").rglob("*.lkcap")) if (root / "sourcedata").exists() else []:
+        capture = read_capture(capture_path)
+        if capture.truncated_bytes:
+            size = capture_path.stat().st_size
+            with open(capture_path, "r+b") as handle:
+                handle.truncate(size - capture.truncated_bytes)
+            actions.append(RepairAction(capture_path, f"removed an incomplete last record "
+                                                      f"({capture.truncated_bytes} bytes)"))
+    for motion_path in sorted(root.rglob("*_motion.tsv")):
+        if "sourcedata" in motion_path.relative_to(root).parts:
+            continue
+        json_path = motion_path.with_name(motion_path.name[:-len("_motion.tsv")] + "_motion.json")
+        try:
+            meta = json.loads(json_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        acquisition = meta.get("limbkit", {}).get("acquisition")
+        if not isinstance(acquisition, dict) or acquisition.get("complete", True):
+            continue
+        data = motion_path.read_bytes()
+        if data and not data.endswith(b"\n"):
+            cut = data.rfind(b"\n") + 1
+            with open(motion_path, "r+b") as handle:
+                handle.truncate(cut)
+            actions.append(RepairAction(motion_path, f"removed an incomplete last line ({len(data) - cut} bytes)"))
+        if not motion_path.read_bytes():
+            actions.append(RepairAction(motion_path, "no complete sample: the recording is empty; left as it is"))
+            continue
+        recording = read_recording(motion_path)
+        last = float(recording.time[-1])
+        event = pd.DataFrame([{"onset": last, "duration": 0.0, "trial_type": "recording_interrupted",
+                               "missed": None}])
+        events = recording.events
+        if "missed" not in events.columns:
+            events = events.assign(missed=None)
+        recording.events = pd.concat([events, event], ignore_index=True) if len(events) else event
+        recording.events["missed"] = recording.events["missed"].astype("object")
+        recording.events_sidecar = dict(_EVENTS_SIDECAR)
+        recording.meta = {k: v for k, v in recording.meta.items()
+                          if k not in ("RecordingDuration", "SamplingFrequencyEffective")}
+        acquisition = dict(acquisition, complete=True, samples=recording.n_samples,
+                           repaired="closed by 'limbkit repair' after an interrupted acquisition")
+        recording.meta["limbkit"] = dict(recording.meta.get("limbkit", {}), acquisition=acquisition)
+        stem = motion_path.name[:-len("_motion.tsv")]
+        write_recording(recording, motion_path.parent, stem)
+        actions.append(RepairAction(motion_path, f"closed at its last complete sample ({recording.n_samples} "
+                                                 f"samples, {last:.3f} s); 'recording_interrupted' event added"))
+    return actions
+
+
+def print_progress(line: str, stream=None) -> None:
+    """Show a progress line: rewritten in place on a terminal, one line every few seconds otherwise."""
+    stream = stream or sys.stderr
+    if stream.isatty():
+        stream.write("\r" + line[:200].ljust(120))
+        stream.flush()
+        return
+    now = time.monotonic()
+    if now - getattr(print_progress, "_last", 0.0) >= 5.0:
+        print_progress._last = now
+        stream.write(line + "\n")
+        stream.flush()
+
+
+__all__ = ["record", "repair", "open_device", "RecordResult", "RecordError", "DeviceRun", "IncrementalRecording",
+           "DEVICE_HELP", "FLUSH_INTERVAL_S"]
