@@ -155,7 +155,7 @@ def _record(args: argparse.Namespace) -> int:
     import signal
     import threading
 
-    from limbkit.record import RecordError, print_progress, record
+    from limbkit.devices.recorder import RecordError, print_progress, record
 
     if args.list_devices:
         return _list_devices()
@@ -198,7 +198,7 @@ def _record(args: argparse.Namespace) -> int:
 def _list_devices() -> int:
     from limbkit.devices.errors import TransportError
     from limbkit.devices.transport import enumerate_hid
-    from limbkit.record import HID_IDS
+    from limbkit.devices.recorder import HID_IDS
 
     for kind, (vendor, products) in HID_IDS.items():
         try:
@@ -216,7 +216,7 @@ def _list_devices() -> int:
 
 
 def _repair(args: argparse.Namespace) -> int:
-    from limbkit.record import repair
+    from limbkit.devices.recorder import repair
 
     actions = repair(args.root)
     for action in actions:
@@ -269,7 +269,7 @@ def build_parser() -> argparse.ArgumentParser:
     fetch.add_argument("--quiet", action="store_true", help="no progress bar")
     fetch.set_defaults(run=_fetch_data)
 
-    from limbkit.record import DEVICE_HELP
+    from limbkit.devices.recorder import DEVICE_HELP
 
     rec = sub.add_parser("record", help="record devices (or their twins) into a BIDS-motion dataset",
                          epilog=DEVICE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -868,7 +868,7 @@ def _events_columns(events: pd.DataFrame, path: Path) -> tuple[list[str], list[l
 
 def format_motion_rows(time_s: np.ndarray, samples: pd.DataFrame, path: Path) -> str:
     """``*_motion.tsv`` lines (time base first, then every ``samples`` column), as :func:`write_recording`
-    writes them; used as is by writers that append rows while recording (:mod:`limbkit.record`)."""
+    writes them; used as is by writers that append rows while recording (:mod:`limbkit.devices.recorder`)."""
     cells = [_format_column(np.asarray(time_s, dtype=np.float64), path, "time")]
     for name in samples.columns:
         cells.append(_format_column(samples[name], path, f"channel '{name}'"))

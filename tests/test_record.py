@@ -16,7 +16,7 @@ import pytest
 from limbkit.devices.errors import DeviceDisconnected
 from limbkit.devices.reader import ChannelSpec, Reader, Sample
 from limbkit.devices.transport import Transport, read_capture
-from limbkit.record import OpenDevice, RecordError, record, repair
+from limbkit.devices.recorder import OpenDevice, RecordError, record, repair
 from limbkit.recording import read_recording, validate_dataset
 
 

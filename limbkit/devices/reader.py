@@ -1,7 +1,7 @@
 """Live readers: configure a device over a :class:`~limbkit.devices.transport.Transport`, then decode samples.
 
 A reader knows one device's dialogue (PS Move, Wii Remote + MotionPlus, Xsens MTx) and nothing of files;
-``limbkit record`` (:mod:`limbkit.record`) runs one reader per device on its own thread and writes what they
+``limbkit record`` (:mod:`limbkit.devices.recorder`) runs one reader per device on its own thread and writes what they
 return. The device readers are :class:`limbkit.devices.psmove_reader.PSMoveReader`,
 :class:`limbkit.devices.wiimote_reader.WiimoteReader` and :class:`limbkit.devices.xsens_reader.MTxReader`.
 
