@@ -166,7 +166,7 @@ def _record(args: argparse.Namespace) -> int:
     previous = signal.signal(signal.SIGINT, lambda *_: stop.set())
     try:
         result = record(args.device, args.duration, args.out, subject=args.subject, task=args.task,
-                        session=args.session, run=args.run, stop=stop,
+                        session=args.session, run=args.run_number, stop=stop,
                         progress=None if args.quiet else print_progress)
     except RecordError as error:
         print(f"error: {error}", file=sys.stderr)
@@ -279,7 +279,7 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--subject", default="01", help="BIDS subject label (default 01)")
     rec.add_argument("--task", default="recording", help="BIDS task label (default recording)")
     rec.add_argument("--session", help="BIDS session label (optional)")
-    rec.add_argument("--run", type=int, help="BIDS run number (default: the next free one)")
+    rec.add_argument("--run", type=int, dest="run_number", help="BIDS run number (default: the next free one)")
     rec.add_argument("--list-devices", action="store_true", help="list connected PS Moves, Wii Remotes and serial "
                                                                   "ports, then exit")
     rec.add_argument("--quiet", action="store_true", help="no progress line")

@@ -127,7 +127,10 @@ def _float_option(options: dict, key: str, spec: str, default=None):
 
 DEVICE_HELP = """\
 Devices (--device, repeat for several):
-  psmove[:SERIAL]        a PS Move over Bluetooth (hidapi); SERIAL picks one controller by its address
+  psmove[:SERIAL][,calibration=FILE|none]
+                         a PS Move over Bluetooth (hidapi); SERIAL picks one controller by its address.
+                         Its calibration is read over USB: pair it, or give psmoveapi's cached
+                         ~/.psmoveapi/<address>.calibration file; 'none' records without it
   wiimote[:SERIAL]       a Wii Remote (+ MotionPlus) over Bluetooth (hidapi; unbind hid-wiimote first)
   mtx:PORT[,baud=N]      an Xsens MTx on a serial port, e.g. mtx:/dev/ttyUSB0 (baud rate detected if not given)
   replay:FILE.lkcap      play back a capture (sourcedata/*_capture.lkcap) in real time
@@ -147,9 +150,30 @@ def open_device(spec: str, index_of_kind: int = 0) -> OpenDevice:
 
     if name in ("psmove", "wiimote"):
         vendor, products = HID_IDS[name]
-        info = tr.find_hid(name, vendor, products, serial=arg or None, index=0 if arg else index_of_kind)
+        items = [item for item in (arg or "").split(",") if item]
+        serials = [item for item in items if "=" not in item]
+        options = _options(",".join(item for item in items if "=" in item), spec)
+        calibration = options.pop("calibration", None) if name == "psmove" else None
+        if options or len(serials) > 1:
+            raise RecordError(f"--device {spec}: unknown option(s) {sorted(options) or serials[1:]}.\n{DEVICE_HELP}")
+        serial = serials[0] if serials else None
+        info = tr.find_hid(name, vendor, products, serial=serial, index=0 if serial else index_of_kind)
         hid = tr.HidTransport(info)
-        return OpenDevice(_reader_for(name, hid), name, False, hid.description)
+        if name == "wiimote":
+            return OpenDevice(_reader_for(name, hid), name, False, hid.description)
+        from limbkit.devices.psmove_reader import PSMoveReader
+
+        if calibration in (None, "device"):
+            reader = PSMoveReader(hid)
+        elif calibration == "none":
+            reader = PSMoveReader(hid, require_calibration=False)
+        else:
+            try:
+                blob = Path(calibration).expanduser().read_bytes()
+            except OSError as error:
+                raise RecordError(f"--device {spec}: cannot read the calibration file: {error}") from None
+            reader = PSMoveReader(hid, calibration=blob)
+        return OpenDevice(reader, name, False, hid.description)
     if name == "mtx":
         options = _options(",".join((arg or "").split(",")[1:]), spec)
         port = (arg or "").split(",")[0]
@@ -475,6 +499,8 @@ def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str
         finally:
             run.configured.set()
         period = 1.0 / reader.rate_hz if reader.rate_hz > 0 else 0.0
+        # a missed PS Move report held two samples (ZCM1); the counter counts reports
+        missed_span_s = period * getattr(reader, "samples_per_report", 1)
         last_flush = time.monotonic()
         while not stop.is_set():
             try:
@@ -498,7 +524,7 @@ def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str
                 t = run.writer.add(sample.host_time_s - clock["t0"], sample.values)
                 if sample.missed:
                     run.missed_events += 1
-                    run.writer.add_event(max(t - sample.missed * period, 0.0), sample.missed * period,
+                    run.writer.add_event(max(t - sample.missed * missed_span_s, 0.0), sample.missed * missed_span_s,
                                          "samples_missed", sample.missed)
             now = time.monotonic()
             if now - last_flush >= FLUSH_INTERVAL_S:
