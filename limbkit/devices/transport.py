@@ -250,8 +250,9 @@ class HidTransport(Transport):
         try:
             return bytes(self._device.get_feature_report(report_id, length))
         except (OSError, ValueError) as error:
-            raise DeviceDisconnected(f"{self.description}: get feature report 0x{report_id:02x} failed "
-                                     f"({error})") from error
+            # not necessarily a disconnect: a PS Move over Bluetooth refuses its calibration report
+            raise TransportError(f"{self.description}: get feature report 0x{report_id:02x} failed "
+                                 f"({error})") from error
 
     def send_feature_report(self, data: bytes) -> None:
         try:
