@@ -193,3 +193,21 @@ def test_bad_requests_are_refused_with_a_reason(tmp_path):
         record(["sim-mtx"], 1.0, tmp_path, subject="01_bad")
     with pytest.raises(RecordError, match="name the serial port"):
         record(["mtx"], 1.0, tmp_path)
+
+
+def test_live_plot_draws_each_devices_latest_samples(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from limbkit.devices.recorder import LivePlot
+
+    plot = LivePlot("acc", window_s=0.5)
+    result = record([_device(RampReader())], 1.0, tmp_path, on_update=plot)
+    ax = plot.figure.axes[0]
+    x_line = ax.get_lines()[0]
+    times, values = x_line.get_data()
+    assert [line.get_label() for line in ax.get_lines()] == ["x", "y", "z"]
+    assert times[-1] - times[0] <= 0.5 and len(times) > 50
+    assert np.array_equal(values, np.arange(values[0], values[0] + len(values)))  # the ramp, in order
+    assert "m/s^2" in ax.get_ylabel() and "SIMULATED" in ax.get_title()
+    assert result.ok()

@@ -33,6 +33,7 @@ clock instead.
 
 from __future__ import annotations
 
+import collections
 import datetime
 import json
 import os
@@ -47,6 +48,8 @@ from typing import Callable
 FLUSH_INTERVAL_S = 0.5
 """Longest time between two flushes of a device's files (the issue asks for at least one a second)."""
 POLL_TIMEOUT_S = 0.05
+RECENT_SAMPLES = 4096
+"""Samples per device kept in memory for a live view (about 40 s at 100 Hz)."""
 CONFIGURE_TIMEOUT_S = 30.0
 DEFAULT_SUBJECT = "01"
 DEFAULT_TASK = "recording"
@@ -282,6 +285,8 @@ class IncrementalRecording:
         self._file = None
         self._recording_type = Recording
         self.samples_written = 0
+        self.recent: collections.deque = collections.deque(maxlen=RECENT_SAMPLES)
+        """The latest samples as (time, row), for a live view (:class:`LivePlot`)."""
 
     # -- samples and events ----------------------------------------------------------------------------------
     def add(self, time_s: float, values: dict) -> float:
@@ -293,6 +298,7 @@ class IncrementalRecording:
             value = values[spec.kind]
             row.extend(value if isinstance(value, (tuple, list)) else (value,))
         self._pending.append((time_s, row))
+        self.recent.append((time_s, row))
         return time_s
 
     def add_event(self, onset_s: float, duration_s: float, trial_type: str, missed=None) -> dict:
@@ -557,7 +563,8 @@ def _progress_line(runs: list[DeviceRun], elapsed: float, duration: float) -> st
 
 def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject: str = DEFAULT_SUBJECT,
            task: str = DEFAULT_TASK, session: str | None = None, run: int | None = None,
-           progress: Callable[[str], None] | None = None, stop: threading.Event | None = None) -> RecordResult:
+           progress: Callable[[str], None] | None = None, stop: threading.Event | None = None,
+           on_update: Callable[[list[DeviceRun]], None] | None = None) -> RecordResult:
     """Record ``devices`` (``--device`` specifications) for ``duration_s`` seconds into the dataset ``out``.
 
     Parameters
@@ -569,6 +576,8 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
         Called about twice a second with a one-line summary (samples, rate, missed and corrupt per device).
     stop : threading.Event, optional
         Set it to end the recording early (``limbkit record`` sets it on Ctrl-C).
+    on_update : callable, optional
+        Called about twice a second with the :class:`DeviceRun` list, e.g. a :class:`LivePlot` in Jupyter.
 
     Returns
     -------
@@ -637,6 +646,8 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
                 device_run.thread.join(timeout=0.5 / len(runs))
             if progress is not None:
                 progress(_progress_line(runs, time.monotonic() - t0, duration_s))
+            if on_update is not None:
+                on_update(runs)
             if stop.is_set():
                 clock["t_end"] = min(clock["t_end"], time.monotonic())
     finally:
@@ -741,6 +752,67 @@ def repair(root: str | os.PathLike) -> list[RepairAction]:
     return actions
 
 
+def _snapshot(samples: collections.deque) -> list:
+    """A copy of a deque another thread appends to (copying can meet an append; then it is tried again)."""
+    for _ in range(10):
+        try:
+            return list(samples)
+        except RuntimeError:
+            continue
+    return []
+
+
+class LivePlot:
+    """A live view for Jupyter: the last ``window_s`` seconds of one quantity of every device, redrawn in place.
+
+    ``record(devices, 60, out, on_update=LivePlot("acc"))`` in a notebook shows one panel per device with its
+    x, y, z channels against the recording's time (s), in the channel's units (raw counts for the PS Move and
+    the Wii Remote).
+    """
+
+    def __init__(self, kind: str = "acc", window_s: float = 10.0) -> None:
+        self.kind, self.window_s = kind, window_s
+        self.figure = None
+        self._handle = None
+
+    def __call__(self, runs: list[DeviceRun]) -> None:
+        import matplotlib.pyplot as plt
+
+        shown = [r for r in runs if r.writer is not None]
+        if not shown:
+            return
+        if self.figure is None:
+            self.figure, axes = plt.subplots(len(shown), 1, figsize=(9, 2.2 * len(shown)), squeeze=False,
+                                             sharex=True)
+            plt.close(self.figure)  # drawn through display(), not by the notebook's inline backend
+        for ax, run in zip(self.figure.axes, shown):
+            ax.clear()
+            names = run.writer.names
+            columns = [j for j, n in enumerate(names) if n.startswith(f"{run.tracksys}_{self.kind}")]
+            recent = _snapshot(run.writer.recent)
+            if recent and columns:
+                end = recent[-1][0]
+                recent = [(t, row) for t, row in recent if t >= end - self.window_s]
+                times = [t for t, _ in recent]
+                for j in columns:
+                    ax.plot(times, [row[j] for _, row in recent], lw=0.8, label=names[j].rsplit("_", 1)[-1])
+                ax.legend(loc="upper left", fontsize=7)
+            unit = run.writer.channels["units"].iloc[columns[0]] if columns else "n/a"
+            raw = run.writer.channels["raw_units"].iloc[columns[0]] if columns else "n/a"
+            ax.set_ylabel(f"{self.kind} [{unit if unit != 'n/a' else raw}]")
+            ax.set_title(f"{run.tracksys} ({run.device.kind})" + (" SIMULATED" if run.device.simulated else ""),
+                         fontsize=9)
+        self.figure.axes[-1].set_xlabel("time since start [s]")
+        try:
+            from IPython.display import display
+        except ImportError:
+            return
+        if self._handle is None:
+            self._handle = display(self.figure, display_id=True)
+        else:
+            self._handle.update(self.figure)
+
+
 def print_progress(line: str, stream=None) -> None:
     """Show a progress line: rewritten in place on a terminal, one line every few seconds otherwise."""
     stream = stream or sys.stderr
@@ -755,5 +827,5 @@ def print_progress(line: str, stream=None) -> None:
         stream.flush()
 
 
-__all__ = ["record", "repair", "open_device", "RecordResult", "RecordError", "DeviceRun", "IncrementalRecording",
+__all__ = ["record", "repair", "open_device", "LivePlot", "RecordResult", "RecordError", "DeviceRun", "IncrementalRecording",
            "DEVICE_HELP", "FLUSH_INTERVAL_S"]
