@@ -11,12 +11,20 @@ other than reading the file a caller names:
   MTData2 (0x36) items, an incremental stream parser, and the MT Manager text export.
 * :mod:`limbkit.devices.phone` -- smartphone exports: Sensor Logger, phyphox, HyperIMU, tyrex Android text.
 
+Live acquisition sits on top of them:
+
+* :mod:`limbkit.devices.transport` -- HID (``hidapi``), serial (``pyserial``), capture files and their replay.
+* :mod:`limbkit.devices.reader` -- the reader interface; :mod:`~limbkit.devices.psmove_reader`,
+  :mod:`~limbkit.devices.wiimote_reader` and :mod:`~limbkit.devices.xsens_reader` hold each device's dialogue.
+* :mod:`limbkit.devices.twins` -- simulated devices that speak the real protocols (their data are simulated).
+* :mod:`limbkit.devices.recorder` -- ``limbkit record`` and ``limbkit repair``.
+
 Every decoder signals malformed input with :class:`DecodeError` (a ``ValueError``) and nothing else.
 The byte layouts, and the reference implementation each comes from, are in the project's PROTOCOLS.md design
 note. Submodules are imported on demand (``from limbkit.devices import xsens``), so importing this package is
 cheap.
 """
 
-from limbkit.devices.errors import DecodeError
+from limbkit.devices.errors import DecodeError, DeviceDisconnected, DeviceNotFound, DeviceProtocolError, TransportError
 
-__all__ = ["DecodeError"]
+__all__ = ["DecodeError", "TransportError", "DeviceNotFound", "DeviceDisconnected", "DeviceProtocolError"]
