@@ -300,7 +300,8 @@ class SerialTransport(Transport):
     def read(self, timeout_s: float) -> bytes:
         serial = self._serial_module
         try:
-            self._serial.timeout = timeout_s
+            if self._serial.timeout != timeout_s:  # pyserial reconfigures the port on every change
+                self._serial.timeout = timeout_s
             first = self._serial.read(1)
             if not first:
                 return b""

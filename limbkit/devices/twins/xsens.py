@@ -1,0 +1,527 @@
+"""A simulated Xsens MTx on a real pseudo-terminal: answers the Xbus configuration dialogue, streams MTData.
+
+:class:`MTxTwin` opens a pseudo-terminal pair (``os.openpty``) and plays the device end on the master side,
+so that a :class:`~limbkit.devices.transport.SerialTransport` (pyserial) on :attr:`MTxTwin.port` reads and
+writes a real serial device node, end to end, exactly as it would an MTx on an FTDI cable. Every byte it
+sends is built with the encoders of :mod:`limbkit.devices.xsens` (PROTOCOLS.md section 3).
+
+What it does, like an MTx connected directly (BID 0xFF):
+
+* On :meth:`~MTxTwin.start` it sends WakeUp (0x3E) and stays in configuration mode (as if the host had
+  answered WakeUpAck), unless ``measuring_at_start`` makes it stream at once (an MTx whose WakeUp nobody
+  acknowledged).
+* Configuration mode: GoToConfig, ReqDID, ReqProductCode, ReqFWRev, Req/Set OutputMode, OutputSettings,
+  Period, OutputSkipFactor, Baudrate, ErrorMode, ReqDataLength, ReqConfiguration (``encode_configuration`` of
+  the current settings), ResetOrientation, Reset (ack then WakeUp) and WakeUpAck are answered;
+  SetOutputConfiguration (0xC0, Mark IV only) gets Error 0x04 as a real MTx gives it, and so does any other
+  MID. An output mode the twin cannot produce (auxiliary, position, velocity, status, raw GPS: MTi / MTi-G
+  outputs) and settings the layout rejects get Error 0x21 (invalid parameter) [unverified: which code a real
+  MTx uses]; a period of 0 gets Error 0x03.
+* GoToMeasurement: ack, then one MTData (0x32) message per output period (``period * (skip factor + 1)``
+  ticks of 1/115200 s). In measurement mode only GoToConfig, Reset and ResetOrientation are acted on; other
+  requests are ignored [unverified: real firmware may answer some of them].
+
+Values: message ``i`` carries sample ``i`` of :func:`~limbkit.devices.twins.source.twin_recording` ("mtx";
+:func:`~limbkit.devices.twins.source.sample_at`, so the session repeats after 92 s), one sample per message
+whatever the period. Calibrated acc (m/s^2), gyr (rad/s), mag (normalised) and the orientation quaternion
+are put on the wire in the configured real format (float32 by default, so the host receives the recording's
+values rounded to float32). Euler angles are derived from the quaternion (Z-Y'-X'', degrees, sent as roll,
+pitch, yaw); the matrix is R_GS sent row by row (a b c = first row) [unverified: the row/column order of real
+MTx output]. Temperature (mode 0x0001) is the session's 25.0 deg C. Raw mode (0x4000) sends counts made from
+the calibrated values as ``clip(32768 + round(value / step), 0, 65535)`` with the steps of :data:`RAW_STEPS`
+(full scale +-50 m/s^2, +-1200 deg/s, +-2 normalised field units, temperature 1/16 deg C per count): a
+twin convention, not the unit-specific ADC transfer function of a real MTx. The sample counter starts at
+``counter_start`` (0) and wraps at 65536.
+
+Everything sent in measurement is in :attr:`MTxTwin.sent` as ``(counter, MTDataSample)`` (the sample decoded
+from the uncorrupted bytes, i.e. exactly the values on the wire); frames with a corrupted byte are in
+:attr:`MTxTwin.corrupted` by counter.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import select
+import struct
+import termios
+import threading
+import time
+import tty
+
+import numpy as np
+
+from limbkit.devices import xsens
+from limbkit.devices.twins.source import sample_at, twin_recording
+
+DEFAULT_DEVICE_ID = 0x00300123
+"""An MTx-type device id (type nibble 0x3, ``CMT_DID_TYPEH_MT``)."""
+DEFAULT_PRODUCT_CODE = "MTx-28A53G25"
+DEFAULT_FIRMWARE = (2, 6, 1)
+"""Reported by ReqFWRev; a plausible MTx firmware number, not taken from a device."""
+TEMPERATURE_C = 25.0
+"""Temperature the twin reports: the simulated session's (limbkit.sim.sensors reference temperature)."""
+
+RAW_STEPS = {
+    "acc": 100.0 / 65536.0,  # m/s^2 per count: +-50 m/s^2 full scale (MTx 5 g accelerometer)
+    "gyr": np.deg2rad(2400.0) / 65536.0,  # rad/s per count: +-1200 deg/s full scale
+    "mag": 4.0 / 65536.0,  # normalised field units per count: +-2
+    "temp": 1.0 / 16.0,  # deg C per count
+}
+"""Twin convention for raw mode (0x4000): value per ADC count around the mid-scale count 32768."""
+
+ERROR_INVALID_PERIOD = 0x03
+ERROR_INVALID_MESSAGE = 0x04
+ERROR_INVALID_BAUDRATE = 0x20
+ERROR_INVALID_PARAMETER = 0x21
+
+_PRODUCIBLE_MODE_BITS = xsens.MODE_TEMP | xsens.MODE_CALIBRATED | xsens.MODE_ORIENTATION
+# measurement-mode requests the twin acts on
+_MEASUREMENT_MIDS = (xsens.MID.GO_TO_CONFIG, xsens.MID.RESET, xsens.MID.RESET_ORIENTATION, xsens.MID.WAKE_UP_ACK)
+# realtime: a device does not wait for a host that stops reading; beyond this many unsent bytes it drops samples
+_REALTIME_BACKLOG_BYTES = 4096
+# as-fast-as-possible: produce new frames only while fewer bytes than this wait to be written
+_FAST_BACKLOG_BYTES = 256
+
+
+def _termios_speed(baudrate: int) -> int | None:
+    return getattr(termios, f"B{baudrate}", None)
+
+
+class MTxTwin:
+    """An MTx on a pseudo-terminal; open :attr:`port` with a SerialTransport after :meth:`start`.
+
+    Parameters
+    ----------
+    recording : limbkit.recording.Recording, optional
+        What to play; default :func:`twin_recording("mtx", seed=seed) <twin_recording>`.
+    seed : int
+        Simulation seed of the default recording.
+    corrupt_fraction : float
+        Probability that each byte of the measurement stream (MTData messages) is replaced by a random
+        different byte. Replies to the dialogue are never corrupted.
+    corruption_seed : int
+        Seed of the numpy Generator that chooses the corrupted bytes.
+    realtime : bool
+        True: one message per output period, paced by ``time.monotonic`` (for ``limbkit record``); a host that
+        stops reading makes the twin drop samples (see :attr:`dropped`) as a real device would overrun.
+        False: messages as fast as the host reads them, in order, never dropped (for fast tests).
+    device_id : int
+        Answer to ReqDID (an MTx has type nibble 3: 0x003xxxxx).
+    disconnect_after_s : float, optional
+        Close the master side this many seconds after entering measurement: the host then sees the device
+        go away (pyserial raises SerialException, which SerialTransport turns into DeviceDisconnected).
+    counter_start : int
+        First sample counter (0..65535), to test the wrap at 65536.
+    product_code, firmware :
+        Answers to ReqProductCode and ReqFWRev.
+    baudrate : int, optional
+        Emulate a device fixed at this rate: while the host's port is set to another rate (the pty's termios
+        speed, which the master sees), bytes from the host are discarded as a UART would garble them. None:
+        any rate works (a pty has no line rate).
+    measuring_at_start : bool
+        Stream from the start (after WakeUp) with the default configuration, as an MTx does when nobody
+        answers its WakeUp.
+    config_data_length : int, optional
+        Data length to report in ReqConfiguration instead of the true one (to test the reader's check).
+    silent : bool
+        Never answer anything (a dead or absent device); nothing is sent, not even WakeUp.
+    output_mode, output_settings, period, skip_factor : int
+        Initial configuration (MTx defaults after the reader's usual setup: calibrated + orientation,
+        sample counter, quaternion, float32, 100 Hz).
+
+    Attributes
+    ----------
+    port : str
+        The slave device path (``/dev/pts/N``) after :meth:`start`.
+    sent : list of (int, MTDataSample)
+        Every MTData message put on the wire, in order: its counter and its decoded (uncorrupted) content.
+    corrupted : set of int
+        Counters of the messages with at least one corrupted byte.
+    dropped : int
+        Samples not sent because a realtime host stopped reading (the counter still advanced).
+    requests : list of int
+        MIDs of the host messages received, in order.
+    disconnected : bool
+        True once ``disconnect_after_s`` closed the master.
+    """
+
+    def __init__(self, recording=None, *, seed: int = 0, corrupt_fraction: float = 0.0, corruption_seed: int = 0,
+                 realtime: bool = True, device_id: int = DEFAULT_DEVICE_ID, disconnect_after_s: float | None = None,
+                 counter_start: int = 0, product_code: str = DEFAULT_PRODUCT_CODE,
+                 firmware: tuple[int, int, int] = DEFAULT_FIRMWARE, baudrate: int | None = None,
+                 measuring_at_start: bool = False, config_data_length: int | None = None, silent: bool = False,
+                 output_mode: int = 0x0006, output_settings: int = 0x00000001, period: int = xsens.DEFAULT_PERIOD,
+                 skip_factor: int = 0) -> None:
+        if not 0.0 <= corrupt_fraction <= 1.0:
+            raise ValueError(f"corrupt_fraction must be in [0, 1], got {corrupt_fraction}")
+        if not 0 <= counter_start < xsens.COUNTER_MODULUS:
+            raise ValueError(f"counter_start must be in 0..65535, got {counter_start}")
+        if baudrate is not None and _termios_speed(baudrate) is None:
+            raise ValueError(f"{baudrate} Bd is not a termios speed")
+        self.recording = recording if recording is not None else twin_recording("mtx", seed=seed)
+        self.corrupt_fraction = float(corrupt_fraction)
+        self._rng = np.random.default_rng(corruption_seed)
+        self.realtime = bool(realtime)
+        self.device_id = int(device_id)
+        self.disconnect_after_s = disconnect_after_s
+        self.counter_start = int(counter_start)
+        self.product_code = product_code
+        self.firmware = tuple(firmware)
+        self.baudrate = baudrate
+        self.measuring_at_start = measuring_at_start
+        self.config_data_length = config_data_length
+        self.silent = silent
+        self.output_mode = output_mode
+        self.output_settings = output_settings
+        self.period = period
+        self.skip_factor = skip_factor
+        self.baudrate_code = 0x02
+        self.error_mode = 0x0001
+        self.layout = xsens.mtdata_layout(output_mode, output_settings)
+
+        self.port: str | None = None
+        self.sent: list[tuple[int, xsens.MTDataSample]] = []
+        self.corrupted: set[int] = set()
+        self.dropped = 0
+        self.requests: list[int] = []
+        self.disconnected = False
+        self.error: BaseException | None = None
+
+        self._master: int | None = None
+        self._slave: int | None = None
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._out = bytearray()
+        self._parser = xsens.XbusStreamParser(bids=(xsens.BID_MASTER,))
+        self._measuring = False
+        self._index = 0  # messages generated so far (sample index and counter offset)
+        self._next_due = 0.0
+        self._measurement_started = 0.0
+        self._commands: queue.SimpleQueue = queue.SimpleQueue()  # work for the device thread from other threads
+
+    # ------------------------------------------------------------------------------------------------------
+    # life cycle
+    # ------------------------------------------------------------------------------------------------------
+
+    def start(self) -> "MTxTwin":
+        """Open the pseudo-terminal, set it raw (bytes pass unchanged) and start answering; returns self."""
+        if self._thread is not None:
+            raise RuntimeError("MTxTwin already started")
+        self._master, self._slave = os.openpty()
+        # Raw mode: no echo, no CR/LF translation, no XON/XOFF, 8 bits; pyserial sets the same when it opens.
+        tty.setraw(self._slave)
+        os.set_blocking(self._master, False)
+        self.port = os.ttyname(self._slave)
+        if not self.silent:
+            self._out += xsens.encode_frame(xsens.MID.WAKE_UP)
+            if self.measuring_at_start:
+                self._enter_measurement()
+        self._thread = threading.Thread(target=self._run, name=f"MTxTwin {self.port}", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        """End the thread and close both ends of the pseudo-terminal. Stopping twice is harmless."""
+        self._stop.set()
+        if self._thread is not None and self._thread is not threading.current_thread():
+            self._thread.join(timeout=5.0)
+        self._close_master()
+        if self._slave is not None:
+            try:
+                os.close(self._slave)
+            except OSError:
+                pass
+            self._slave = None
+
+    def __enter__(self) -> "MTxTwin":
+        return self.start() if self._thread is None else self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+    def _close_master(self) -> None:
+        if self._master is not None:
+            try:
+                os.close(self._master)
+            except OSError:
+                pass
+            self._master = None
+
+    def wake_up(self) -> None:
+        """Simulate a power cycle now: the twin leaves measurement and sends WakeUp (0x3E) again.
+
+        Use it after the host has opened the port: pyserial discards what arrived before it opened the port,
+        so the WakeUp sent by :meth:`start` is usually gone, as it is with a real MTx powered before the host
+        opened the port.
+        """
+        self._commands.put(self._power_up)
+
+    def _power_up(self) -> None:
+        self._measuring = False
+        self._out += xsens.encode_frame(xsens.MID.WAKE_UP)
+
+    @property
+    def measuring(self) -> bool:
+        """Whether the twin is in measurement mode (streaming MTData)."""
+        return self._measuring
+
+    @property
+    def counter(self) -> int:
+        """Sample counter of the next message."""
+        return (self.counter_start + self._index) % xsens.COUNTER_MODULUS
+
+    # ------------------------------------------------------------------------------------------------------
+    # the device thread
+    # ------------------------------------------------------------------------------------------------------
+
+    def _run(self) -> None:
+        try:
+            while not self._stop.is_set():
+                if not self._step_once():
+                    break
+        except BaseException as error:  # kept for tests; the host sees the device go silent
+            self.error = error
+        finally:
+            if self.disconnected:
+                self._close_master()
+
+    def _output_interval_s(self) -> float:
+        return self.period * (self.skip_factor + 1) / xsens.PERIOD_CLOCK_HZ
+
+    def _step_once(self) -> bool:
+        master = self._master
+        while not self._commands.empty():
+            self._commands.get_nowait()()
+        now = time.monotonic()
+        if self._measuring:
+            if (self.disconnect_after_s is not None
+                    and now - self._measurement_started >= self.disconnect_after_s):
+                self.disconnected = True
+                return False
+            self._produce(now)
+        if self._measuring and self.realtime:
+            timeout = min(max(self._next_due - time.monotonic(), 0.0), 0.02)
+        elif self._measuring and len(self._out) < _FAST_BACKLOG_BYTES:
+            timeout = 0.0
+        else:
+            timeout = 0.02
+        writable = [master] if self._out else []
+        readable, ready_to_write, _ = select.select([master], writable, [], timeout)
+        if readable:
+            try:
+                data = os.read(master, 4096)
+            except BlockingIOError:
+                data = b""
+            except OSError:
+                return False  # the pty went away
+            if data and not self.silent:
+                self._receive(data)
+        if ready_to_write and self._out:
+            try:
+                written = os.write(master, self._out)
+            except BlockingIOError:
+                written = 0
+            except OSError:
+                return False
+            del self._out[:written]
+        return True
+
+    def _host_rate_matches(self) -> bool:
+        if self.baudrate is None:
+            return True
+        try:
+            speed = termios.tcgetattr(self._master)[4]
+        except termios.error:
+            return True
+        return speed == _termios_speed(self.baudrate)
+
+    # ------------------------------------------------------------------------------------------------------
+    # measurement stream
+    # ------------------------------------------------------------------------------------------------------
+
+    def _enter_measurement(self) -> None:
+        self.layout = xsens.mtdata_layout(self.output_mode, self.output_settings)
+        self._measuring = True
+        self._measurement_started = time.monotonic()
+        self._next_due = self._measurement_started + self._output_interval_s()
+
+    def _produce(self, now: float) -> None:
+        if self.realtime:
+            while self._measuring and now >= self._next_due:
+                self._next_due += self._output_interval_s()
+                if len(self._out) > _REALTIME_BACKLOG_BYTES:
+                    self._index += 1  # the device's counter runs on; the sample never reaches the wire
+                    self.dropped += 1
+                    continue
+                self._emit()
+        else:
+            while self._measuring and len(self._out) < _FAST_BACKLOG_BYTES:
+                self._emit()
+
+    def _emit(self) -> None:
+        counter = self.counter
+        sample = self._mtdata_sample(sample_at(self.recording, self._index), counter)
+        payload = xsens.encode_mtdata(sample, self.layout)
+        frame = bytearray(xsens.encode_frame(xsens.MID.MTDATA, payload))
+        self.sent.append((counter, xsens.decode_mtdata(payload, self.layout)))
+        if self.corrupt_fraction > 0.0:
+            hit = np.flatnonzero(self._rng.random(len(frame)) < self.corrupt_fraction)
+            if hit.size:
+                # add 1..255 modulo 256: always a different byte, uniformly among the other 255 values
+                shifts = self._rng.integers(1, 256, size=hit.size)
+                for position, shift in zip(hit.tolist(), shifts.tolist()):
+                    frame[position] = (frame[position] + shift) & 0xFF
+                self.corrupted.add(counter)
+        self._out += frame
+        self._index += 1
+
+    def _mtdata_sample(self, values: dict, counter: int) -> xsens.MTDataSample:
+        """The MTDataSample the current layout carries for one recording sample."""
+        fields = {name for name, _, _ in self.layout.fields}
+        out: dict = {}
+        if "raw_acc" in fields:
+            for kind, name in (("acc", "raw_acc"), ("gyr", "raw_gyr"), ("mag", "raw_mag")):
+                out[name] = tuple(_raw_count(v, RAW_STEPS[kind]) for v in values[kind])
+            out["raw_temperature"] = _raw_count(TEMPERATURE_C, RAW_STEPS["temp"])
+        if "temperature_c" in fields:
+            out["temperature_c"] = TEMPERATURE_C
+        for kind, name in (("acc", "acc_mps2"), ("gyr", "gyr_rad_s"), ("mag", "mag")):
+            if name in fields:
+                out[name] = tuple(float(v) for v in values[kind])
+        q = values["ori"]
+        if "quaternion" in fields:
+            out["quaternion"] = tuple(float(v) for v in q)
+        if "euler_deg" in fields or "matrix" in fields:
+            from limbkit import frames
+
+            if "euler_deg" in fields:
+                yaw, pitch, roll = np.rad2deg(frames.quat_to_euler_zyx(np.asarray(q, dtype=float)))
+                out["euler_deg"] = (float(roll), float(pitch), float(yaw))
+            if "matrix" in fields:
+                out["matrix"] = tuple(float(v) for v in frames.quat_to_matrix(np.asarray(q, dtype=float)).ravel())
+        if "sample_counter" in fields:
+            out["sample_counter"] = counter
+        return xsens.MTDataSample(**out)
+
+    # ------------------------------------------------------------------------------------------------------
+    # configuration dialogue
+    # ------------------------------------------------------------------------------------------------------
+
+    def _receive(self, data: bytes) -> None:
+        if not self._host_rate_matches():
+            return  # at the wrong line rate the UART would deliver garbage: nothing is understood
+        for frame in self._parser.feed(data):
+            self.requests.append(frame.mid)
+            if self._measuring and frame.mid not in _MEASUREMENT_MIDS:
+                continue
+            self._answer(frame)
+
+    def _reply(self, request_mid: int, data: bytes = b"") -> None:
+        self._out += xsens.acknowledge(request_mid, data)
+
+    def _error(self, code: int) -> None:
+        self._out += xsens.encode_frame(xsens.MID.ERROR, bytes([code]))
+
+    def _answer(self, frame: xsens.XbusFrame) -> None:
+        mid, data = frame.mid, frame.data
+        M = xsens.MID
+        if mid == M.GO_TO_CONFIG:
+            self._measuring = False
+            self._reply(mid)
+        elif mid == M.GO_TO_MEASUREMENT:
+            self._reply(mid)
+            self._enter_measurement()
+        elif mid == M.WAKE_UP_ACK:
+            pass  # stays in configuration mode; nothing is sent back
+        elif mid == M.RESET:
+            self._measuring = False
+            self._reply(mid)
+            self._out += xsens.encode_frame(M.WAKE_UP)
+        elif mid == M.REQ_DID:
+            self._reply(mid, struct.pack(">I", self.device_id))
+        elif mid == M.REQ_PRODUCT_CODE:
+            self._reply(mid, self.product_code.encode("ascii"))
+        elif mid == M.REQ_FW_REV:
+            self._reply(mid, bytes(self.firmware))
+        elif mid == M.SET_OUTPUT_MODE:
+            self._setting_u16(frame, "output_mode", self._valid_mode)
+        elif mid == M.SET_OUTPUT_SETTINGS:
+            if not data:
+                self._reply(mid, struct.pack(">I", self.output_settings))
+            elif len(data) == 4:
+                value = struct.unpack(">I", data)[0]
+                if self._valid_layout(self.output_mode, value):
+                    self.output_settings = value
+                    self._reply(mid)
+                else:
+                    self._error(ERROR_INVALID_PARAMETER)
+            else:
+                self._error(ERROR_INVALID_MESSAGE)
+        elif mid == M.SET_PERIOD:
+            self._setting_u16(frame, "period", lambda v: v > 0, ERROR_INVALID_PERIOD)
+        elif mid == M.SET_OUTPUT_SKIP_FACTOR:
+            self._setting_u16(frame, "skip_factor", lambda v: True)
+        elif mid == M.SET_ERROR_MODE:
+            self._setting_u16(frame, "error_mode", lambda v: v <= 3)
+        elif mid == M.SET_BAUDRATE:
+            if not data:
+                self._reply(mid, bytes([self.baudrate_code]))
+            elif len(data) == 1 and data[0] in xsens.BAUDRATE_CODES:
+                self.baudrate_code = data[0]  # takes effect after a reset on a real MTx; not emulated
+                self._reply(mid)
+            else:
+                self._error(ERROR_INVALID_BAUDRATE)
+        elif mid == M.REQ_DATA_LENGTH:
+            self._reply(mid, struct.pack(">H", self._current_layout().length))
+        elif mid == M.REQ_CONFIGURATION:
+            self._reply(mid, xsens.encode_configuration(self.configuration()))
+        elif mid == M.RESET_ORIENTATION and len(data) == 2:
+            self._reply(mid)
+        else:
+            # SetOutputConfiguration (0xC0) is Mark IV only: an MTx answers Error 0x04 (PROTOCOLS.md 3.2)
+            self._error(ERROR_INVALID_MESSAGE)
+
+    def _setting_u16(self, frame: xsens.XbusFrame, attribute: str, valid, error_code: int = ERROR_INVALID_PARAMETER):
+        if not frame.data:
+            self._reply(frame.mid, struct.pack(">H", getattr(self, attribute)))
+        elif len(frame.data) == 2:
+            value = struct.unpack(">H", frame.data)[0]
+            if valid(value):
+                setattr(self, attribute, value)
+                self._reply(frame.mid)
+            else:
+                self._error(error_code)
+        else:
+            self._error(ERROR_INVALID_MESSAGE)
+
+    def _valid_mode(self, mode: int) -> bool:
+        if mode & xsens.MODE_RAW:
+            return mode == xsens.MODE_RAW and self._valid_layout(mode, self.output_settings)
+        return not mode & ~_PRODUCIBLE_MODE_BITS and self._valid_layout(mode, self.output_settings)
+
+    @staticmethod
+    def _valid_layout(mode: int, settings: int) -> bool:
+        try:
+            xsens.mtdata_layout(mode, settings)
+        except xsens.DecodeError:
+            return False
+        return True
+
+    def _current_layout(self) -> xsens.MTDataLayout:
+        return xsens.mtdata_layout(self.output_mode, self.output_settings)
+
+    def configuration(self) -> xsens.Configuration:
+        """The Configuration (0x0D) the twin reports now (one MT; date and time fields are fixed ASCII)."""
+        length = self._current_layout().length if self.config_data_length is None else self.config_data_length
+        return xsens.Configuration(
+            master_device_id=self.device_id, sample_period=self.period, output_skip_factor=self.skip_factor,
+            syncin_mode=0, syncin_skip_factor=0, syncin_offset=0, date=b"20200101", time=b"12000000",
+            devices=(xsens.DeviceConfiguration(self.device_id, length, self.output_mode, self.output_settings),))
+
+
+def _raw_count(value: float, step: float) -> int:
+    return int(min(max(32768 + round(value / step), 0), 65535))
+
+
+__all__ = ["MTxTwin", "RAW_STEPS", "TEMPERATURE_C", "DEFAULT_DEVICE_ID", "DEFAULT_PRODUCT_CODE", "DEFAULT_FIRMWARE"]

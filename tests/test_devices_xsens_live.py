@@ -1,0 +1,432 @@
+"""MTx live reader against the pseudo-terminal twin: dialogue, round trip, corruption, errors, baud rate, replay.
+
+The twin (limbkit.devices.twins.xsens.MTxTwin) is a real pty, so these tests run pyserial end to end. They
+use ``realtime=False`` (the twin sends as fast as the reader reads) except one short real-time check.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+import time
+import tty
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from limbkit.devices import xsens
+from limbkit.devices.errors import DeviceDisconnected, DeviceProtocolError
+from limbkit.devices.transport import (CaptureWriter, RecordKind, ReplayTransport, SerialTransport,
+                                       TappedTransport, read_capture)
+from limbkit.devices.twins.source import sample_at, twin_recording
+from limbkit.devices.twins.xsens import MTxTwin
+from limbkit.devices.xsens_reader import BAUDRATE_CANDIDATES, MTxReader, find_baudrate
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _read(reader: MTxReader, n: int, *, limit_s: float = 20.0) -> list:
+    """Poll until ``n`` samples arrived (a generous bound only guards against a hang)."""
+    samples: list = []
+    end = time.monotonic() + limit_s
+    while len(samples) < n and time.monotonic() < end:
+        samples += reader.poll(0.2)
+    assert len(samples) >= n, f"only {len(samples)} of {n} samples arrived"
+    return samples
+
+
+def _wire_values(message: xsens.MTDataSample) -> dict:
+    """The values a reader must return for an MTData message of the default mode (0x0006 / 0x00000001)."""
+    return {"acc": message.acc_mps2, "gyr": message.gyr_rad_s, "mag": message.mag, "ori": message.quaternion,
+            "counter": (message.sample_counter,)}
+
+
+@pytest.fixture
+def twin():
+    with MTxTwin(realtime=False) as device:
+        yield device
+
+
+def _reader(port: str, **options) -> MTxReader:
+    return MTxReader(SerialTransport(port), **options)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# round trip and dialogue
+# ----------------------------------------------------------------------------------------------------------
+
+def test_round_trip_equals_what_the_twin_sent(twin):
+    reader = _reader(twin.port)
+    try:
+        reader.configure()
+        samples = _read(reader, 2000)
+    finally:
+        reader.close()
+    assert reader.rate_hz == 100.0
+    info = reader.info
+    assert info["device_id"] == "00300123" and info["device_type"] == "mt"
+    assert info["product_code"] == "MTx-28A53G25" and info["firmware"] == "2.6.1"
+    assert info["period"] == 1152 and info["output_mode"] == "0x0006" and info["output_settings"] == "0x00000001"
+    assert info["baudrate"] == 115200 and info["data_length"] == 54  # 13 float32 + u16 counter (PROTOCOLS 3.4)
+    assert json.loads(json.dumps(info)) == info
+    assert bytes.fromhex(info["configuration"])[98:106] == bytes.fromhex("00300123 0036 0006")  # DID, len, mode
+    assert twin.error is None
+    # every sample equals the message on the wire, in order, from counter 0
+    assert [s.counter for s in samples] == list(range(len(samples)))
+    for sample, (counter, message) in zip(samples, twin.sent):
+        assert sample.counter == counter
+        assert sample.values == _wire_values(message)
+        assert sample.missed == 0
+    # and the wire carries the simulated recording's values as float32
+    recording = twin_recording("mtx")
+    for i in (0, 1, 999, len(samples) - 1):
+        expected = sample_at(recording, i)
+        for kind in ("acc", "gyr", "mag", "ori"):
+            assert samples[i].values[kind] == tuple(float(np.float32(v)) for v in expected[kind])
+    assert reader.stats.samples == len(samples) and reader.stats.missed == 0
+    assert reader.stats.corrupt == 0 and reader.stats.skipped_bytes == 0
+    assert not twin.measuring  # stop() sent GoToConfig
+
+
+def test_dialogue_order_and_wakeup_answered(twin):
+    reader = _reader(twin.port, baudrate=115200)  # a given rate: no probing, nothing discarded
+    try:
+        twin.wake_up()  # the unit powers up while the port is open
+        reader.configure()
+    finally:
+        reader.close()
+    M = xsens.MID
+    requests = twin.requests
+    # the twin announced itself with WakeUp; the reader answered WakeUpAck
+    assert M.WAKE_UP_ACK in requests
+    dialogue = [mid for mid in requests if mid not in (M.GO_TO_CONFIG, M.WAKE_UP_ACK)]
+    assert dialogue[:9] == [M.REQ_DID, M.REQ_PRODUCT_CODE, M.REQ_FW_REV, M.SET_OUTPUT_MODE, M.SET_OUTPUT_SETTINGS,
+                            M.SET_PERIOD, M.SET_OUTPUT_SKIP_FACTOR, M.REQ_CONFIGURATION, M.GO_TO_MEASUREMENT]
+    assert requests[0] == M.GO_TO_CONFIG
+
+
+def test_channels_match_the_simulated_mtx_dataset(twin):
+    reader = _reader(twin.port)
+    try:
+        channels = reader.channels()
+    finally:
+        reader.transport.close()
+    table = pd.read_csv(sorted((ROOT / "data/raw/sub-bench/motion").glob("*tracksys-mtx1*_channels.tsv"))[0],
+                        sep="\t", keep_default_na=False)
+    for spec in channels[:-1]:
+        rows = table[table["name"].str.contains(f"_{spec.kind}_")]
+        assert len(rows) == spec.width
+        assert set(rows["units"]) == {spec.units}
+        assert set(rows["raw_units"]) == {spec.raw_units}
+        assert set(rows["reference_frame"]) == {spec.reference_frame}
+        assert set(rows["description"]) == {spec.description}
+    assert [c.kind for c in channels] == ["acc", "gyr", "mag", "ori", "counter"]
+    counter = channels[-1]
+    assert (counter.width, counter.integer, counter.units, counter.raw_units) == (1, True, "n/a", "count")
+    assert "65536" in counter.description
+
+
+def test_configure_stops_a_streaming_device():
+    # an MTx whose WakeUp nobody answered streams already: GoToConfig must be repeated over the MTData
+    with MTxTwin(realtime=False, measuring_at_start=True) as device:
+        reader = _reader(device.port)
+        try:
+            reader.configure()
+            samples = _read(reader, 200)
+        finally:
+            reader.close()
+        by_counter = dict(device.sent)
+        first = samples[0].counter
+        assert first > 0  # frames of the first measurement were discarded during the dialogue
+        assert [s.counter for s in samples] == list(range(first, first + len(samples)))
+        assert all(s.values == _wire_values(by_counter[s.counter]) for s in samples)
+        assert reader.stats.ignored == 0 and reader.stats.corrupt == 0
+
+
+@pytest.mark.parametrize("mode, settings, kinds", [
+    (0x0002, 0x00000041, ["acc", "gyr", "counter"]),  # calibrated, magnetometer omitted
+    (0x0007, 0x00000101, ["acc", "gyr", "mag", "ori", "temp", "counter"]),  # + temperature, fixed 12.20
+    (0x0004, 0x00000200, ["ori"]),  # orientation only, 16.32, no counter
+    (0x0006, 0x00000301, ["acc", "gyr", "mag", "ori", "counter"]),  # float64
+    (0x4000, 0x00000001, ["acc", "gyr", "mag", "temp", "counter"]),  # raw ADC counts
+])
+def test_other_output_modes_round_trip(mode, settings, kinds):
+    with MTxTwin(realtime=False) as device:
+        reader = _reader(device.port, output_mode=mode, output_settings=settings)
+        try:
+            reader.configure()
+            samples = _read(reader, 50)
+        finally:
+            reader.close()
+        layout = xsens.mtdata_layout(mode, settings)
+        assert reader.info["data_length"] == layout.length
+        assert [c.kind for c in reader.channels()] == kinds
+        names = {"acc": ("acc_mps2", "raw_acc"), "gyr": ("gyr_rad_s", "raw_gyr"), "mag": ("mag", "raw_mag"),
+                 "ori": ("quaternion",), "temp": ("temperature_c", "raw_temperature"), "counter": ("sample_counter",)}
+        for sample, (counter, message) in zip(samples, device.sent):
+            assert set(sample.values) == set(kinds)
+            assert sample.counter == (counter if layout.sample_counter else None)
+            for kind, value in sample.values.items():
+                wire = next(getattr(message, n) for n in names[kind] if getattr(message, n) is not None)
+                assert value == (wire if isinstance(wire, tuple) else (wire,))
+                assert len(value) == next(c.width for c in reader.channels() if c.kind == kind)
+        if mode == 0x4000:
+            assert all(c.integer and c.raw_units == "count" for c in reader.channels())
+            assert all(isinstance(v, int) and 0 <= v <= 65535 for s in samples for t in s.values.values() for v in t)
+
+
+def test_unsupported_output_options_are_refused(twin):
+    transport = SerialTransport(twin.port)
+    try:
+        with pytest.raises(ValueError, match="quaternion"):
+            MTxReader(transport, output_settings=0x00000005)  # Euler angles
+        with pytest.raises(ValueError, match="NED"):
+            MTxReader(transport, output_settings=0x80000001)
+        with pytest.raises(ValueError, match="auxiliary"):
+            MTxReader(transport, output_mode=0x000E)
+        with pytest.raises(ValueError, match="115200"):
+            MTxReader(transport, rate_hz=7.0)
+    finally:
+        transport.close()
+
+
+# ----------------------------------------------------------------------------------------------------------
+# corruption, wrap, disconnect
+# ----------------------------------------------------------------------------------------------------------
+
+def test_one_percent_corruption_keeps_every_intact_frame():
+    with MTxTwin(realtime=False, corrupt_fraction=0.01, corruption_seed=3) as device:
+        reader = _reader(device.port)
+        received: dict[int, dict] = {}
+        samples = []
+        try:
+            reader.configure()
+            target = 3000
+            end = time.monotonic() + 30.0
+            while time.monotonic() < end and not any(s.counter >= target for s in samples[-20:]):
+                samples += reader.poll(0.2)
+        finally:
+            reader.close()
+        sent = {c: m for c, m in device.sent}
+        last = max(s.counter for s in samples)
+        assert last >= target
+        for s in samples:
+            received.setdefault(s.counter, s.values)
+        corrupted = device.corrupted
+        assert len(corrupted & set(range(last))) > 50  # about 1 in 2 frames of 59 bytes at 1 % per byte
+        intact = [c for c in range(last) if c not in corrupted]
+        assert all(c in received and received[c] == _wire_values(sent[c]) for c in intact)
+        lost = [c for c in range(last) if c not in received]
+        assert lost and set(lost) <= corrupted
+        stats = reader.stats
+        assert stats.corrupt + stats.skipped_bytes > 0
+        # every sample received is a real one (nothing made up by the parser), and the counter gaps are the losses
+        assert all(received[c] == _wire_values(sent[c]) for c in received if c not in corrupted)
+        # (missed counts the gaps after the first sample received; frames lost before it are not gaps)
+        first = samples[0].counter
+        assert sum(s.missed for s in samples) == stats.missed == len([c for c in lost if c > first])
+
+
+def test_counter_wraps_without_missed_samples():
+    start = 65535 - 150
+    with MTxTwin(realtime=False, counter_start=start) as device:
+        reader = _reader(device.port)
+        try:
+            reader.configure()
+            samples = _read(reader, 400)
+        finally:
+            reader.close()
+    counters = [s.counter for s in samples]
+    assert counters == [(start + i) % 65536 for i in range(len(samples))]
+    assert 65535 in counters and 0 in counters
+    assert all(s.missed == 0 for s in samples) and reader.stats.missed == 0
+
+
+def test_disconnect_raises_device_disconnected():
+    # pyserial reports a pty whose master closed as SerialException; SerialTransport turns it into
+    # DeviceDisconnected, which poll() lets through
+    with MTxTwin(realtime=False, disconnect_after_s=0.3) as device:
+        reader = _reader(device.port)
+        samples = []
+        try:
+            reader.configure()
+            with pytest.raises(DeviceDisconnected, match="read failed"):
+                end = time.monotonic() + 10.0
+                while time.monotonic() < end:
+                    samples += reader.poll(0.2)
+        finally:
+            reader.transport.close()
+        assert device.disconnected and samples
+        assert [s.counter for s in samples] == list(range(len(samples)))
+
+
+def test_realtime_twin_is_paced_by_its_clock():
+    with MTxTwin(realtime=True) as device:
+        reader = _reader(device.port)
+        try:
+            reader.configure()
+            started = time.monotonic()
+            samples = []
+            while time.monotonic() - started < 1.5:
+                samples += reader.poll(0.1)
+            elapsed = time.monotonic() - started
+            sent_during = len(device.sent)
+        finally:
+            reader.close()
+        # a 100 Hz device never gets ahead of its clock (this bound holds however slow the machine is)
+        assert 0 < sent_during <= 100 * (elapsed + 0.2) + 2
+        assert [s.counter for s in samples] == list(range(len(samples)))
+        assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent))
+        assert device.dropped == 0
+
+
+# ----------------------------------------------------------------------------------------------------------
+# error paths
+# ----------------------------------------------------------------------------------------------------------
+
+def test_nothing_behind_the_port_fails_in_go_to_config():
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    try:
+        reader = _reader(os.ttyname(slave), baudrate=115200, step_timeout_s=0.2, retries=2)
+        try:
+            with pytest.raises(DeviceProtocolError, match=r"GoToConfig.*nothing came back"):
+                reader.configure()
+        finally:
+            reader.transport.close()
+        # what the reader sent is GoToConfig, repeated (PROTOCOLS 3.5: FA FF 30 00 D1)
+        os.set_blocking(master, False)
+        sent = os.read(master, 4096)
+        assert sent and sent == b"\xFA\xFF\x30\x00\xD1" * (len(sent) // 5)
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_silent_device_and_baud_detection_fail_naming_go_to_config():
+    with MTxTwin(realtime=False, silent=True) as device:
+        reader = _reader(device.port, step_timeout_s=0.2, retries=1)
+        try:
+            with pytest.raises(DeviceProtocolError, match=r"GoToConfig \(baud-rate detection\).*115200"):
+                reader.configure()
+        finally:
+            reader.transport.close()
+
+
+def test_data_length_mismatch_is_a_clear_error():
+    with MTxTwin(realtime=False, config_data_length=60) as device:
+        reader = _reader(device.port)
+        try:
+            with pytest.raises(DeviceProtocolError, match=r"ReqConfiguration.*60 MTData bytes.*give 54"):
+                reader.configure()
+        finally:
+            reader.transport.close()
+
+
+def test_error_message_is_decoded_and_names_the_step():
+    with MTxTwin(realtime=False) as device:
+        device._valid_mode = lambda mode: False  # this unit refuses every output mode with Error 0x21
+        reader = _reader(device.port)
+        try:
+            with pytest.raises(DeviceProtocolError, match=r"SetOutputMode.*Error \(0x42\) code 0x21 \(invalid "
+                                                          r"parameter\)"):
+                reader.configure()
+        finally:
+            reader.transport.close()
+
+
+def test_xbus_master_is_refused():
+    with MTxTwin(realtime=False, device_id=0x00100456) as device:
+        reader = _reader(device.port)
+        try:
+            with pytest.raises(DeviceProtocolError, match="ReqDID.*00100456.*Xbus Master"):
+                reader.configure()
+        finally:
+            reader.transport.close()
+
+
+def test_twin_answers_mark_iv_output_configuration_with_error_4(twin):
+    transport = SerialTransport(twin.port)
+    try:
+        transport.write(xsens.set_output_configuration_legacy())
+        parser = xsens.XbusStreamParser()
+        frames = []
+        end = time.monotonic() + 5.0
+        while time.monotonic() < end and not any(f.mid == xsens.MID.ERROR for f in frames):
+            frames += parser.feed(transport.read(0.1))
+    finally:
+        transport.close()
+    error = next(f for f in frames if f.mid == xsens.MID.ERROR)
+    assert xsens.decode_error(error) == 0x04
+
+
+# ----------------------------------------------------------------------------------------------------------
+# baud rate
+# ----------------------------------------------------------------------------------------------------------
+
+def test_find_baudrate_returns_the_first_candidate_that_answers():
+    with MTxTwin(realtime=False) as device:  # a pty has no line rate: the first candidate answers
+        assert find_baudrate(device.port) == BAUDRATE_CANDIDATES[0] == 115200
+    with MTxTwin(realtime=False, baudrate=921600) as device:  # a unit set to 921600 Bd answers only there
+        assert find_baudrate(device.port, timeout_s=0.15) == 921600
+        with pytest.raises(DeviceProtocolError, match="GoToConfig.*9600, 57600"):
+            find_baudrate(device.port, (9600, 57600), timeout_s=0.15)
+
+
+def test_configure_detects_the_baud_rate():
+    with MTxTwin(realtime=False, baudrate=230400) as device:
+        reader = _reader(device.port, step_timeout_s=0.15)
+        try:
+            reader.configure()
+            samples = _read(reader, 20)
+        finally:
+            reader.close()
+        assert reader.info["baudrate"] == 230400
+        assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent))
+
+
+# ----------------------------------------------------------------------------------------------------------
+# capture and replay
+# ----------------------------------------------------------------------------------------------------------
+
+def test_capture_replays_to_the_same_samples(tmp_path):
+    path = tmp_path / "mtx.lkcap"
+    with MTxTwin(realtime=False) as device:
+        writer = CaptureWriter(path, device="mtx", packet=False, description="MTx twin")
+        reader = MTxReader(TappedTransport(SerialTransport(device.port), writer))
+        try:
+            reader.configure()
+            live = _read(reader, 500)
+        finally:
+            reader.close()
+            writer.close()
+    capture = read_capture(path)
+    writes = [r.payload for r in capture.records if r.kind == RecordKind.WRITE]
+    # the host's requests are the byte sequences of PROTOCOLS.md 3.5
+    for expected in ("FA FF 30 00 D1", "FA FF 00 00 01", "FA FF D0 02 00 06 29", "FA FF D2 04 00 00 00 01 2A",
+                     "FA FF 04 02 04 80 77", "FA FF 0C 00 F5", "FA FF 10 00 F1"):
+        assert bytes.fromhex(expected) in writes
+    assert any(r.kind == RecordKind.BAUDRATE and struct.unpack("<I", r.payload)[0] == 115200
+               for r in capture.records)
+
+    def replay(configure: bool) -> tuple[list, MTxReader]:
+        replayed = MTxReader(ReplayTransport(capture, speed=None))
+        if configure:
+            replayed.configure()  # the replies are in the capture, in order
+        samples = []
+        with pytest.raises(DeviceDisconnected, match="end of capture"):
+            while True:
+                samples += replayed.poll(0.1)
+        return samples, replayed
+
+    for configure in (True, False):
+        samples, replayed = replay(configure)
+        assert len(samples) >= len(live)  # the capture also holds what arrived while stop() waited
+        assert [(s.counter, s.values) for s in samples[:len(live)]] == [(s.counter, s.values) for s in live]
+        assert replayed.stats.corrupt == 0 and replayed.stats.missed == 0
+    assert replay(True)[1].info["device_id"] == "00300123"
+    # without the dialogue, its replies count as ignored frames: at least WakeUp and the ten acks / replies
+    assert replay(False)[1].stats.ignored >= 11
