@@ -66,7 +66,7 @@ def test_sixty_seconds_of_mtx_at_100_hz_are_6000_samples_equal_to_the_twins(tmp_
     from limbkit.devices import xsens
 
     frames, _ = xsens.split_frames(capture.received())
-    assert sum(f.mid == xsens.MID.MTData for f in frames) >= recording.n_samples
+    assert sum(f.mid == xsens.MID.MTDATA for f in frames) >= recording.n_samples
 
 
 @pytest.mark.slow
