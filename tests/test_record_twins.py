@@ -183,3 +183,24 @@ def test_a_recorded_capture_replays_into_the_same_samples(tmp_path):
     assert all(tuple(r) in replayed_rows for r in original.samples.to_numpy().tolist())
     info = json.loads(again.writer.motion_path.with_name(again.writer.stem + "_motion.json").read_text())
     assert info["limbkit"]["device"] == "psmove"
+
+
+def test_a_ps_move_over_bluetooth_without_its_calibration_says_how_to_record_anyway(tmp_path):
+    from limbkit.devices.errors import DeviceProtocolError
+    from limbkit.devices.psmove_reader import PSMoveReader
+    from limbkit.devices.recorder import OpenDevice, RecordError
+    from limbkit.devices.twins.psmove import PSMoveTwin
+
+    twin = PSMoveTwin(bus="bluetooth", realtime=True)
+    device = OpenDevice(PSMoveReader(twin), "psmove", True, "twin over Bluetooth", twin.close, twin)
+    with pytest.raises(RecordError, match="psmove:calibration=none") as error:
+        record([device], 1.0, tmp_path)
+    assert isinstance(error.value.__cause__, DeviceProtocolError)
+    assert "must be read once over USB" in str(error.value)
+    assert not list((tmp_path / "sub-01" / "motion").glob("*_motion.tsv"))  # nothing half-written
+    # recording raw counts without the calibration is the user's explicit choice
+    raw = OpenDevice(PSMoveReader(PSMoveTwin(bus="bluetooth"), require_calibration=False), "psmove", True, "bt")
+    result = record([raw], 0.5, tmp_path)
+    assert result.ok()
+    meta = read_recording(result.runs[0].writer.motion_path).meta
+    assert meta["limbkit"]["device_info"]["calibration_blob"] is None

@@ -635,7 +635,11 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
             if not device_run.configured.wait(max(deadline - time.monotonic(), 0.0)):
                 raise RecordError(f"{device_run.spec}: configuration did not finish in {CONFIGURE_TIMEOUT_S:.0f} s")
             if device_run.error is not None:
-                raise RecordError(f"{device_run.spec} ({device_run.tracksys}): {device_run.error}") \
+                hint = ""
+                if device_run.device.kind == "psmove" and "feature report 0x10" in str(device_run.error):
+                    hint = ("\nOn the command line: --device psmove:calibration=FILE (psmoveapi's "
+                            "~/.psmoveapi/<address>.calibration) or --device psmove:calibration=none")
+                raise RecordError(f"{device_run.spec} ({device_run.tracksys}): {device_run.error}{hint}") \
                     from device_run.error
         clock["acq_time"] = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
         clock["t_end"] = (t0 := time.monotonic()) + duration_s
