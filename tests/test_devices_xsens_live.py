@@ -430,3 +430,53 @@ def test_capture_replays_to_the_same_samples(tmp_path):
     assert replay(True)[1].info["device_id"] == "00300123"
     # without the dialogue, its replies count as ignored frames: at least WakeUp and the ten acks / replies
     assert replay(False)[1].stats.ignored >= 11
+
+
+class _ChunkTransport:
+    """A serial stream delivered one chunk per read, then gone."""
+
+    description = "chunks"
+    packet = False
+
+    def __init__(self, chunks):
+        self.chunks = list(chunks)
+
+    def read(self, timeout_s):
+        from limbkit.devices.errors import DeviceDisconnected
+
+        if not self.chunks:
+            raise DeviceDisconnected("chunks: end")
+        return self.chunks.pop(0)
+
+    def write(self, data):
+        pass
+
+    def close(self):
+        pass
+
+
+def _mtdata_frame(counter, quaternion=(1.0, 0.0, 0.0, 0.0)):
+    layout = xsens.mtdata_layout(0x0006, 0x00000001)
+    sample = xsens.MTDataSample(acc_mps2=(0.0, 0.0, 9.8125), gyr_rad_s=(0.0, 0.0, 0.0), mag=(0.5, 0.0, -0.75),
+                                quaternion=quaternion, sample_counter=counter)
+    return xsens.encode_frame(xsens.MID.MTDATA, xsens.encode_mtdata(sample, layout))
+
+
+def test_a_frame_whose_corrupted_counter_passed_the_checksum_is_dropped_and_real_gaps_kept():
+    from limbkit.devices.errors import DeviceDisconnected
+
+    # 40000 and 7 are counters corrupted so that the checksum still holds (1 corrupted frame in 256 does);
+    # 110 follows a real loss of 101..109; the non-unit quaternion is corrupt values with a valid checksum;
+    # 200 follows a real loss and is the last frame before the device goes away.
+    counters = [100, 40000, 110, 111, 7, 112, 113, 200]
+    chunks = [_mtdata_frame(c) for c in counters[:4]] + [_mtdata_frame(114, (0.5, 0.5, 0.5, 0.0))] + \
+        [_mtdata_frame(c) for c in counters[4:]]
+    reader = MTxReader(_ChunkTransport(chunks))
+    samples = []
+    with pytest.raises(DeviceDisconnected):
+        for _ in range(20):
+            samples.extend(reader.poll(0.0))
+    assert [s.counter for s in samples] == [100, 110, 111, 112, 113, 200]
+    assert [s.missed for s in samples] == [0, 9, 0, 0, 0, 86]
+    assert reader.stats.missed == 95
+    assert reader.stats.corrupt == 3  # 40000, 7 and the quaternion of norm 0.87

@@ -29,13 +29,14 @@ scalar-first quaternion R_GS rotating S to the MTx global frame (x magnetic nort
 
 from __future__ import annotations
 
+import math
 import time
 from collections import deque
 from typing import Iterable
 
 from limbkit.devices import reader as _reader
 from limbkit.devices import xsens
-from limbkit.devices.errors import DecodeError, DeviceProtocolError, TransportError
+from limbkit.devices.errors import DecodeError, DeviceDisconnected, DeviceProtocolError, TransportError
 from limbkit.devices.reader import ChannelSpec, Reader, Sample
 from limbkit.devices.transport import SerialTransport, Transport
 
@@ -56,6 +57,8 @@ ERROR_CODES = {
 _MID_NAMES = {int(m): m.name for m in xsens.MID}
 
 # how often GoToConfig is repeated while waiting for its ack
+QUATERNION_NORM_TOLERANCE = 1e-3
+"""A float32 unit quaternion's squared norm is within about 1e-7 of one; beyond this the frame is corrupt."""
 _GO_TO_CONFIG_RESEND_S = 0.1
 # the longest single transport read inside the dialogue (keeps deadlines accurate)
 _DIALOGUE_READ_S = 0.05
@@ -235,6 +238,8 @@ class MTxReader(Reader):
         self._mtdata_corrupt = 0
         self._ignored = 0
         self._previous_counter: int | None = None
+        self._held: Sample | None = None  # a sample after a counter skip, waiting for its successor
+        self._disconnect: DeviceDisconnected | None = None
 
     # ------------------------------------------------------------------------------------------------------
     # layout and channels
@@ -438,6 +443,8 @@ class MTxReader(Reader):
         self._ignored = 0
         self._mtdata_corrupt = 0
         self._previous_counter = None
+        self._held = None
+        self._disconnect = None
         self.stats = type(self.stats)()
 
     def _check_configuration(self, configuration: xsens.Configuration) -> None:
@@ -470,8 +477,9 @@ class MTxReader(Reader):
         """Samples decoded from what arrived within ``timeout_s`` (monotonic host time of the read).
 
         Frames that are not MTData (acks, WakeUp, Error) are counted in ``stats.ignored``; MTData of the
-        wrong length or frames failing their checksum in ``stats.corrupt``; bytes the stream parser dropped
-        in ``stats.skipped_bytes``. ``Sample.missed`` is the number of counter values skipped since the
+        wrong length, frames failing their checksum and frames whose checksum passed by chance (see
+        :meth:`_samples_of`) in ``stats.corrupt``; bytes the stream parser dropped in ``stats.skipped_bytes``.
+        A sample that follows lost ones is returned one frame late, when its successor confirms it. ``Sample.missed`` is the number of counter values skipped since the
         previous sample (:func:`limbkit.devices.xsens.missed_samples`, modulo 65536).
 
         Raises
@@ -479,40 +487,78 @@ class MTxReader(Reader):
         DeviceDisconnected
             The transport went away.
         """
+        if self._disconnect is not None:
+            raise self._disconnect
         queued = list(self._pending)
         self._pending.clear()
         if queued:
             frames = queued  # left over from the dialogue: decode them before reading on
         else:
-            data = self.transport.read(timeout_s)
+            try:
+                data = self.transport.read(timeout_s)
+            except DeviceDisconnected as error:
+                if self._held is None:
+                    raise
+                # the sample held back for its successor has none: it is genuine as far as anyone can tell
+                self._disconnect = error
+                held, self._held = self._held, None
+                self._accept(held)
+                self.stats.samples += 1
+                return [held]
             stamp = _reader.now()
             frames = [(frame, stamp) for frame in self._parser.feed(data)]
         samples = []
         for frame, stamp in frames:
-            sample = self._sample(frame, stamp)
-            if sample is not None:
-                samples.append(sample)
+            samples.extend(self._samples_of(frame, stamp))
         self._update_stats()
         self.stats.samples += len(samples)
         return samples
 
-    def _sample(self, frame: xsens.XbusFrame, stamp: float) -> Sample | None:
+    def _samples_of(self, frame: xsens.XbusFrame, stamp: float) -> list[Sample]:
+        """The samples one frame settles: none, itself, or a sample held back and then itself.
+
+        An 8-bit checksum passes one corrupted frame in 256 whose errors happen to cancel, and a sample counter
+        corrupted that way would claim thousands of lost samples. So a sample whose counter skips is held back
+        until the next one: it is genuine if the next counter follows it at least as closely as it follows
+        the last accepted one, and otherwise it is counted corrupt and dropped. A quaternion that is not of
+        unit norm is corrupt at once.
+        """
         if frame.mid != xsens.MID.MTDATA:
             self._ignored += 1
-            return None
+            return []
         try:
             decoded = xsens.decode_mtdata(frame.data, self.layout)
         except DecodeError:
             self._mtdata_corrupt += 1
-            return None
-        counter = decoded.sample_counter
-        missed = 0
-        if counter is not None:
+            return []
+        if decoded.quaternion is not None and abs(math.fsum(q * q for q in decoded.quaternion) - 1.0) > \
+                QUATERNION_NORM_TOLERANCE:
+            self._mtdata_corrupt += 1
+            return []
+        sample = Sample(host_time_s=stamp, values=self._values(decoded), counter=decoded.sample_counter)
+        settled = []
+        if self._held is not None and sample.counter is not None:
+            held, self._held = self._held, None
+            if xsens.missed_samples(held.counter, sample.counter) <= \
+                    xsens.missed_samples(self._previous_counter, sample.counter):
+                self._accept(held)
+                settled.append(held)
+            else:
+                self._mtdata_corrupt += 1
+        if sample.counter is not None and self._previous_counter is not None and \
+                xsens.missed_samples(self._previous_counter, sample.counter) > 0:
+            self._held = sample
+            return settled
+        self._accept(sample)
+        settled.append(sample)
+        return settled
+
+    def _accept(self, sample: Sample) -> None:
+        if sample.counter is not None:
             if self._previous_counter is not None:
-                missed = xsens.missed_samples(self._previous_counter, counter)
-            self._previous_counter = counter
-            self.stats.missed += missed
-        return Sample(host_time_s=stamp, values=self._values(decoded), counter=counter, missed=missed)
+                sample.missed = xsens.missed_samples(self._previous_counter, sample.counter)
+            self._previous_counter = sample.counter
+            self.stats.missed += sample.missed
 
     def _update_stats(self) -> None:
         frames0, bad0, skipped0 = self._baseline
