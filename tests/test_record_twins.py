@@ -204,3 +204,17 @@ def test_a_ps_move_over_bluetooth_without_its_calibration_says_how_to_record_any
     assert result.ok()
     meta = read_recording(result.runs[0].writer.motion_path).meta
     assert meta["limbkit"]["device_info"]["calibration_blob"] is None
+
+
+def test_an_mtx_whose_serial_line_goes_dead_is_marked_while_the_ps_move_records_on(tmp_path):
+    result = record(["sim-mtx:disconnect=1.5", "sim-psmove"], 3.0, tmp_path)
+    mtx, move = result.runs
+    assert mtx.disconnected and "read failed" in mtx.disconnected
+    assert move.disconnected is None
+    mtx_rec, move_rec = read_recording(mtx.writer.motion_path), read_recording(move.writer.motion_path)
+    assert abs(move_rec.n_samples - 180) <= 2
+    assert 0 < mtx_rec.n_samples < 160
+    gap = mtx_rec.events[mtx_rec.events["trial_type"] == "device_disconnected"]
+    assert len(gap) == 1
+    assert gap["onset"].iloc[0] + gap["duration"].iloc[0] == pytest.approx(3.0, abs=0.1)
+    assert np.all(np.diff(mtx_rec.samples["mtx1_counter"].to_numpy()) == 1)  # intact up to the end
