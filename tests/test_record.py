@@ -211,3 +211,36 @@ def test_live_plot_draws_each_devices_latest_samples(tmp_path):
     assert np.array_equal(values, np.arange(values[0], values[0] + len(values)))  # the ramp, in order
     assert "m/s^2" in ax.get_ylabel() and "SIMULATED" in ax.get_title()
     assert result.ok()
+
+
+def test_a_second_recording_into_the_same_dataset_takes_the_next_run(tmp_path):
+    first = record([_device(RampReader())], 0.3, tmp_path)
+    second = record([_device(RampReader())], 0.3, tmp_path)
+    assert first.runs[0].writer.stem.endswith("_run-1") and second.runs[0].writer.stem.endswith("_run-2")
+    with pytest.raises(RecordError, match="run-2_motion.tsv exists; choose another --run"):
+        record([_device(RampReader())], 0.3, tmp_path, run=2)
+    scans = (tmp_path / "sub-01" / "sub-01_scans.tsv").read_text().splitlines()
+    assert len(scans) == 3  # header and both runs
+
+
+def test_ctrl_c_ends_the_recording_early_and_cleanly(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    process = subprocess.Popen([sys.executable, "-m", "limbkit.cli", "record", "--device", "sim-psmove",
+                                "--duration", "60", "--out", str(tmp_path)], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    motion = tmp_path / "sub-01" / "motion" / "sub-01_task-recording_tracksys-psmove1_run-1_motion.tsv"
+    deadline = time.monotonic() + 30
+    while not motion.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=30)
+    assert process.returncode == 0, err
+    assert "psmove1 (sim-psmove):" in out
+    recording = read_recording(motion)
+    assert recording.meta["limbkit"]["acquisition"]["complete"] is True
+    assert 30 <= recording.n_samples < 60 * 30
+    assert repair(tmp_path) == []
