@@ -244,3 +244,12 @@ def test_ctrl_c_ends_the_recording_early_and_cleanly(tmp_path):
     assert recording.meta["limbkit"]["acquisition"]["complete"] is True
     assert 30 <= recording.n_samples < 60 * 30
     assert repair(tmp_path) == []
+
+
+def test_the_hid_wiimote_driver_is_named_as_a_problem_only_when_loaded(tmp_path):
+    from limbkit.devices.recorder import hid_wiimote_problem
+
+    assert hid_wiimote_problem(tmp_path / "absent") is None
+    (tmp_path / "hid_wiimote").mkdir()
+    message = hid_wiimote_problem(tmp_path / "hid_wiimote")
+    assert "modprobe -r hid_wiimote" in message and "reporting mode" in message

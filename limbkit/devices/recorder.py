@@ -41,6 +41,7 @@ import re
 import sys
 import threading
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -143,6 +144,22 @@ Devices (--device, repeat for several):
 Twin options: seed=N, corrupt=FRACTION (sim-mtx: bytes replaced at random), disconnect=SECONDS."""
 
 
+HID_WIIMOTE_MODULE = Path("/sys/module/hid_wiimote")
+
+
+def hid_wiimote_problem(module: Path | None = None) -> str | None:
+    """Why the kernel's ``hid-wiimote`` driver would disturb a recording, or None when it is not loaded.
+
+    The driver binds to every Wii Remote and sets the reporting mode itself after each status report, so it
+    and limbkit would both configure the remote (PROTOCOLS.md 2.1).
+    """
+    if not (module or HID_WIIMOTE_MODULE).exists():
+        return None
+    return ("the kernel driver hid-wiimote is loaded: it configures every Wii Remote itself and rewrites the "
+            "reporting mode after each status report, which fights limbkit's configuration. Unload it for the "
+            "recording with 'sudo modprobe -r hid_wiimote' (or blacklist it), then reconnect the remote.")
+
+
 def open_device(spec: str, index_of_kind: int = 0) -> OpenDevice:
     """Open the device a ``--device`` specification names (see :data:`DEVICE_HELP`)."""
     match = _SPEC_RE.match(spec.strip())
@@ -163,6 +180,9 @@ def open_device(spec: str, index_of_kind: int = 0) -> OpenDevice:
         info = tr.find_hid(name, vendor, products, serial=serial, index=0 if serial else index_of_kind)
         hid = tr.HidTransport(info)
         if name == "wiimote":
+            problem = hid_wiimote_problem()
+            if problem:
+                warnings.warn(problem, RuntimeWarning, stacklevel=2)
             return OpenDevice(_reader_for(name, hid), name, False, hid.description)
         from limbkit.devices.psmove_reader import PSMoveReader
 
