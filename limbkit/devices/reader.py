@@ -42,6 +42,9 @@ class ChannelSpec:
         What the channel is, as a person reading ``channels.tsv`` needs it.
     integer : bool
         True for counts, flags and counters (written as integers).
+    tracked_point : str or None
+        None for a device that is one tracked point (named after its tracksys label); for a device carrying
+        several sensors (an Xsens Xbus Master with its MTx), the sensor the channel belongs to.
     """
 
     kind: str
@@ -51,6 +54,12 @@ class ChannelSpec:
     reference_frame: str
     description: str
     integer: bool
+    tracked_point: str | None = None
+
+    @property
+    def key(self) -> str:
+        """The key of this channel in :attr:`Sample.values`: the kind, or ``<tracked_point>_<kind>``."""
+        return self.kind if self.tracked_point is None else f"{self.tracked_point}_{self.kind}"
 
 
 @dataclass
@@ -63,7 +72,8 @@ class Sample:
         ``time.monotonic()`` when the bytes carrying it were read (for a report holding two samples, the older
         one gets this time minus one sample period).
     values : dict
-        ``kind -> tuple`` of the reader's :meth:`~Reader.channels` (every kind present, in their widths).
+        ``ChannelSpec.key -> tuple`` (the kind, for single-sensor devices) for every channel of the reader's
+        :meth:`~Reader.channels`, in their widths.
     counter : int or None
         The device's sequence counter as sent (PS Move 0..15, MTx 0..65535), None for devices without one.
     missed : int

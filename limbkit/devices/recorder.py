@@ -255,11 +255,12 @@ def _channel_table(reader, tracksys: str):
     rows, integer = [], []
     components = {1: ("",), 3: ("x", "y", "z"), 4: ("w", "x", "y", "z")}
     for spec in reader.channels():
+        point = spec.tracked_point or tracksys
         for component in components[spec.width]:
-            name = f"{tracksys}_{spec.kind}_{component}" if component else f"{tracksys}_{spec.kind}"
+            name = f"{point}_{spec.kind}_{component}" if component else f"{point}_{spec.kind}"
             bids_component = (f"quat_{component}" if spec.kind == "ori" else component) or "n/a"
             rows.append({"name": name, "component": bids_component, "type": CHANNEL_TYPES[spec.kind],
-                         "tracked_point": tracksys, "units": spec.units, "reference_frame": spec.reference_frame,
+                         "tracked_point": point, "units": spec.units, "reference_frame": spec.reference_frame,
                          "raw_units": spec.raw_units, "description": spec.description})
             integer.append(spec.integer)
     columns = ["name", "component", "type", "tracked_point", "units", "reference_frame", "raw_units",
@@ -315,7 +316,7 @@ class IncrementalRecording:
         self._last_time = time_s
         row: list = []
         for spec in self.reader.channels():
-            value = values[spec.kind]
+            value = values[spec.key]
             row.extend(value if isinstance(value, (tuple, list)) else (value,))
         self._pending.append((time_s, row))
         self.recent.append((time_s, row))
@@ -812,14 +813,17 @@ class LivePlot:
         for ax, run in zip(self.figure.axes, shown):
             ax.clear()
             names = run.writer.names
-            columns = [j for j, n in enumerate(names) if n.startswith(f"{run.tracksys}_{self.kind}")]
+            pattern = re.compile(rf"_{self.kind}(_[a-z]+)?$")
+            columns = [j for j, n in enumerate(names) if pattern.search(n)]
+            points = {run.writer.channels["tracked_point"].iloc[j] for j in columns}
             recent = _snapshot(run.writer.recent)
             if recent and columns:
                 end = recent[-1][0]
                 recent = [(t, row) for t, row in recent if t >= end - self.window_s]
                 times = [t for t, _ in recent]
                 for j in columns:
-                    ax.plot(times, [row[j] for _, row in recent], lw=0.8, label=names[j].rsplit("_", 1)[-1])
+                    label = names[j].rsplit("_", 1)[-1] if len(points) == 1 else names[j]
+                    ax.plot(times, [row[j] for _, row in recent], lw=0.8, label=label)
                 ax.legend(loc="upper left", fontsize=7)
             unit = run.writer.channels["units"].iloc[columns[0]] if columns else "n/a"
             raw = run.writer.channels["raw_units"].iloc[columns[0]] if columns else "n/a"
