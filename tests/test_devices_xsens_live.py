@@ -1,11 +1,13 @@
-"""MTx live reader against the pseudo-terminal twin: dialogue, round trip, corruption, errors, baud rate, replay.
+"""MTx live readers against the pseudo-terminal twins: dialogue, round trip, corruption, errors, baud rate, replay.
 
-The twin (limbkit.devices.twins.xsens.MTxTwin) is a real pty, so these tests run pyserial end to end. They
-use ``realtime=False`` (the twin sends as fast as the reader reads) except one short real-time check.
+The twins (limbkit.devices.twins.xsens.MTxTwin, and XbusMasterTwin for XbusMasterReader) are real ptys, so these
+tests run pyserial end to end. They use ``realtime=False`` (the twin sends as fast as the reader reads) except one
+short real-time check each.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import struct
@@ -22,8 +24,8 @@ from limbkit.devices.errors import DeviceDisconnected, DeviceProtocolError
 from limbkit.devices.transport import (CaptureWriter, RecordKind, ReplayTransport, SerialTransport,
                                        TappedTransport, read_capture)
 from limbkit.devices.twins.source import sample_at, twin_recording
-from limbkit.devices.twins.xsens import MTxTwin
-from limbkit.devices.xsens_reader import BAUDRATE_CANDIDATES, MTxReader, find_baudrate
+from limbkit.devices.twins.xsens import MTxTwin, XbusMasterTwin
+from limbkit.devices.xsens_reader import BAUDRATE_CANDIDATES, MTxReader, XbusMasterReader, find_baudrate
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -480,3 +482,265 @@ def test_a_frame_whose_corrupted_counter_passed_the_checksum_is_dropped_and_real
     assert [s.missed for s in samples] == [0, 9, 0, 0, 0, 86]
     assert reader.stats.missed == 95
     assert reader.stats.corrupt == 3  # 40000, 7 and the quaternion of norm 0.87
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Xbus Master with several MTx (XbusMasterReader, XbusMasterTwin)
+# ----------------------------------------------------------------------------------------------------------
+
+_KINDS = ("acc", "gyr", "mag", "ori")
+_FIELDS = {"acc": "acc_mps2", "gyr": "gyr_rad_s", "mag": "mag", "ori": "quaternion"}
+
+
+def _master_wire_values(counter: int, blocks: list) -> dict:
+    """The values an XbusMasterReader must return for one master MTData of the default mode."""
+    values = {f"mtx{i}_{kind}": getattr(block, _FIELDS[kind]) for i, block in enumerate(blocks, start=1)
+              for kind in _KINDS}
+    values["counter"] = (counter,)
+    return values
+
+
+def _read_until_counter(reader, target: int, limit_s: float = 30.0) -> list:
+    samples: list = []
+    end = time.monotonic() + limit_s
+    while time.monotonic() < end and not any(s.counter >= target for s in samples[-20:]):
+        samples += reader.poll(0.2)
+    return samples
+
+
+@pytest.fixture(scope="module")
+def master_recordings():
+    # the four MTs' default recordings (cached by twin_recording), shared by the tests of this section
+    return [twin_recording("mtx", tracksys=f"mtx{i}", seed=i - 1) for i in range(1, 5)]
+
+
+def test_xbus_master_round_trip_four_mts(master_recordings):
+    with XbusMasterTwin(4, realtime=False) as device:
+        reader = XbusMasterReader(SerialTransport(device.port))
+        try:
+            reader.configure()
+            samples = _read(reader, 800)
+        finally:
+            reader.close()
+        assert device.error is None and not device.measuring  # stop() sent GoToConfig
+        addressed = list(device.addressed)
+        sent = list(device.sent)
+    M = xsens.MID
+    # per-MT settings go to bus ids 1..4, the period to the master (BID 0xFF)
+    assert [(bid, mid) for bid, mid in addressed if mid in (M.SET_OUTPUT_MODE, M.SET_OUTPUT_SETTINGS)] == \
+        [(b, m) for b in (1, 2, 3, 4) for m in (M.SET_OUTPUT_MODE, M.SET_OUTPUT_SETTINGS)]
+    assert (0xFF, M.SET_PERIOD) in addressed and addressed[-1] == (0xFF, M.GO_TO_CONFIG)
+    assert reader.rate_hz == 100.0 and reader.model_name == "Xbus Master with 4 MTx"
+    assert reader.device == "xbus" and reader.counter_modulus == 65536 and reader.manufacturer == "Xsens"
+    info = reader.info
+    assert json.loads(json.dumps(info)) == info
+    assert info["master_device_id"] == info["device_id"] == "00100321" and info["device_type"] == "xbus-master"
+    assert info["mts"] == 4 and info["mt_device_types"] == ["mt"] * 4
+    assert info["mt_device_ids"] == ["00300201", "00300202", "00300203", "00300204"]
+    assert info["bus_ids"] == [1, 2, 3, 4] and info["period"] == 1152
+    assert info["output_mode"] == "0x0006" and info["output_settings"] == "0x00000001"
+    # PROTOCOLS 3.4: a block is 13 float32 (acc, gyr, mag, quaternion) = 52 bytes, no per-MT counter;
+    # the master's message adds one u16 counter
+    assert info["data_lengths"] == [52] * 4 and info["mtdata_length"] == 2 + 4 * 52
+    assert "[unverified]" in info["mt_addressing"]
+    configuration = bytes.fromhex(info["configuration"])
+    assert len(configuration) == 98 + 20 * 4 and configuration[96:98] == b"\x00\x04"  # PROTOCOLS 3.2
+    assert configuration[98 + 20 * 2:98 + 20 * 2 + 8] == bytes.fromhex("00300203 0034 0006")  # MT 3: DID, len, mode
+
+    # channels: mtx1..mtx4 each acc, gyr, mag, ori, then the master's counter (tracked point None)
+    channels = reader.channels()
+    assert [(c.tracked_point, c.kind) for c in channels] == \
+        [(f"mtx{i}", k) for i in (1, 2, 3, 4) for k in _KINDS] + [(None, "counter")]
+    assert [c.key for c in channels][:2] == ["mtx1_acc", "mtx1_gyr"] and channels[-1].key == "counter"
+    single = {c.kind: c for c in MTxReader(_ChunkTransport([])).channels()}
+    for spec in channels[:-1]:
+        assert dataclasses.replace(spec, tracked_point=None) == single[spec.kind]  # same units, descriptions
+    counter = channels[-1]
+    assert (counter.width, counter.integer, counter.units, counter.raw_units) == (1, True, "n/a", "count")
+    assert "65536" in counter.description
+
+    # every sample equals what the twin sent, for all four MTs, in order from counter 0
+    assert [s.counter for s in samples] == list(range(len(samples)))
+    for sample, (sent_counter, blocks) in zip(samples, sent):
+        assert sample.counter == sent_counter and sample.missed == 0
+        assert sample.values == _master_wire_values(sent_counter, blocks)
+        assert list(sample.values) == [c.key for c in channels]
+    # the wire carries each MT's simulated recording as float32, and the MTs differ
+    for i in (0, 1, 500, len(samples) - 1):
+        for bus_id, recording in enumerate(master_recordings, start=1):
+            expected = sample_at(recording, i)
+            for kind in _KINDS:
+                assert samples[i].values[f"mtx{bus_id}_{kind}"] == tuple(float(np.float32(v)) for v in expected[kind])
+    assert len({samples[0].values[f"mtx{i}_acc"] for i in (1, 2, 3, 4)}) == 4
+    assert reader.stats.samples == len(samples) and reader.stats.frames >= len(samples)
+    assert reader.stats.corrupt == reader.stats.missed == reader.stats.skipped_bytes == 0
+
+
+def test_xbus_master_reader_decodes_hand_built_master_mtdata():
+    # PROTOCOLS 3.4 "Via an Xbus Master": FA FF 32 LEN | u16 counter | MT1 block | MT2 block | CS, each block
+    # 13 big-endian float32 (acc, gyr, mag, q) with no counter of its own; built here with struct alone.
+    def message(counter, mt1, mt2):
+        payload = struct.pack(">H", counter) + struct.pack(">13f", *mt1) + struct.pack(">13f", *mt2)
+        body = bytes([0xFF, 0x32, len(payload)]) + payload
+        return b"\xFA" + body + bytes([-sum(body) & 0xFF])
+
+    mt1 = (0.5, 0.25, 9.75, 0.125, -0.5, 1.0, 0.5, 0.0, -0.75, 1.0, 0.0, 0.0, 0.0)
+    mt2 = (-1.5, 2.0, 9.5, 0.0, 0.0, -0.25, 0.25, 0.5, -0.5, 0.0, 1.0, 0.0, 0.0)
+    bad_quaternion = mt2[:9] + (0.5, 0.5, 0.5, 0.0)  # norm 0.87 in MT 2: corrupt although the checksum holds
+    chunks = [message(7, mt1, mt2), message(8, mt1, bad_quaternion), message(9, mt2, mt1),
+              message(50000, mt1, mt2),  # a counter corrupted so that the checksum still holds
+              message(10, mt1, mt2), message(12, mt1, mt2), message(13, mt1, mt2),
+              xsens.encode_frame(xsens.MID.MTDATA, bytes(60))]  # wrong length for two MTs
+    reader = XbusMasterReader(_ChunkTransport(chunks), mts=2)
+    samples = []
+    with pytest.raises(DeviceDisconnected):
+        for _ in range(20):
+            samples.extend(reader.poll(0.0))
+    assert [s.counter for s in samples] == [7, 9, 10, 12, 13]
+    assert [s.missed for s in samples] == [0, 1, 0, 1, 0]
+    first, second = samples[0].values, samples[1].values
+    assert first["mtx1_acc"] == (0.5, 0.25, 9.75) and first["mtx1_ori"] == (1.0, 0.0, 0.0, 0.0)
+    assert first["mtx2_gyr"] == (0.0, 0.0, -0.25) and first["mtx2_mag"] == (0.25, 0.5, -0.5)
+    assert second["mtx1_acc"] == (-1.5, 2.0, 9.5) and second["mtx2_ori"] == (1.0, 0.0, 0.0, 0.0)
+    assert first["counter"] == (7,)
+    assert reader.stats.corrupt == 3 and reader.stats.missed == 2  # quaternion, counter 50000, 60-byte frame
+
+
+def test_plain_mtx_given_to_the_xbus_master_reader_is_a_clear_error():
+    with MTxTwin(realtime=False) as device:
+        reader = XbusMasterReader(SerialTransport(device.port))
+        try:
+            with pytest.raises(DeviceProtocolError, match=r"ReqDID.*00300123 is an MT.*not an Xbus Master.*mtx:PORT"):
+                reader.configure()
+        finally:
+            reader.transport.close()
+
+
+def test_xbus_master_given_to_the_mtx_reader_is_the_existing_clear_error():
+    with XbusMasterTwin(2, realtime=False) as device:
+        reader = _reader(device.port)
+        try:
+            with pytest.raises(DeviceProtocolError, match="MTx ReqDID.*00100321.*Xbus Master"):
+                reader.configure()
+        finally:
+            reader.transport.close()
+
+
+def test_xbus_master_data_length_mismatch_names_the_mt():
+    with XbusMasterTwin(4, realtime=False, config_data_lengths={3: 54}) as device:
+        reader = XbusMasterReader(SerialTransport(device.port))
+        try:
+            with pytest.raises(DeviceProtocolError, match=r"ReqConfiguration.*bus id 3 .*00300203.*54 bytes.*give 52"):
+                reader.configure()
+        finally:
+            reader.transport.close()
+        assert xsens.MID.GO_TO_MEASUREMENT not in device.requests
+
+
+def test_xbus_master_with_another_mt_count_than_expected_is_an_error():
+    with XbusMasterTwin(2, realtime=False) as device:
+        reader = XbusMasterReader(SerialTransport(device.port), mts=4)
+        try:
+            with pytest.raises(DeviceProtocolError, match=r"ReqConfiguration.*2 MTs behind the master, 4 expected"):
+                reader.configure()
+        finally:
+            reader.transport.close()
+
+
+def test_xbus_master_one_percent_corruption_keeps_every_intact_frame(master_recordings):
+    with XbusMasterTwin(4, master_recordings, realtime=False, corrupt_fraction=0.01, corruption_seed=5) as device:
+        reader = XbusMasterReader(SerialTransport(device.port))
+        try:
+            reader.configure()
+            samples = _read_until_counter(reader, 1500)
+        finally:
+            reader.close()
+        sent = dict(device.sent)
+        corrupted = set(device.corrupted)
+    last = max(s.counter for s in samples)
+    assert last >= 1500
+    received: dict[int, dict] = {}
+    for s in samples:
+        received.setdefault(s.counter, s.values)
+    # a 215-byte frame at 1 % per byte is intact with probability 0.99^215 = 0.12
+    assert len(corrupted & set(range(last))) > last // 2
+    intact = [c for c in range(last) if c not in corrupted]
+    assert len(intact) > 50
+    assert all(c in received and received[c] == _master_wire_values(c, sent[c]) for c in intact)
+    lost = [c for c in range(last) if c not in received]
+    assert set(lost) <= corrupted
+    stats = reader.stats
+    assert stats.corrupt > 0 and stats.corrupt + stats.skipped_bytes > len(lost) // 2
+    first = samples[0].counter
+    assert sum(s.missed for s in samples) == stats.missed == len([c for c in lost if c > first])
+
+
+def test_xbus_master_realtime_twin_streams_in_order(master_recordings):
+    with XbusMasterTwin(2, master_recordings[:2], realtime=True) as device:
+        reader = XbusMasterReader(SerialTransport(device.port), baudrate=115200)
+        try:
+            reader.configure()
+            started = time.monotonic()
+            samples = []
+            while time.monotonic() - started < 0.6:
+                samples += reader.poll(0.1)
+        finally:
+            reader.close()
+        assert samples and device.dropped == 0
+        assert [s.counter for s in samples] == list(range(len(samples)))
+        assert all(s.values == _master_wire_values(c, blocks) for s, (c, blocks) in zip(samples, device.sent))
+
+
+def test_xbus_master_poll_never_raises_on_garbage():
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    layout = xsens.mtdata_layout(0x0006, 0x00000001, sample_counter=False)
+    block = xsens.MTDataSample(acc_mps2=(0.0, 0.0, 9.75), gyr_rad_s=(0.0, 0.0, 0.0), mag=(0.5, 0.0, -0.75),
+                               quaternion=(1.0, 0.0, 0.0, 0.0))
+    valid = xsens.encode_frame(xsens.MID.MTDATA,
+                               xsens.encode_master_mtdata(xsens.MasterMTData(3, (block,) * 3), [layout] * 3))
+
+    @settings(max_examples=60, deadline=None)
+    @given(st.lists(st.one_of(st.binary(max_size=300), st.just(valid)), max_size=8))
+    def check(chunks):
+        reader = XbusMasterReader(_ChunkTransport(chunks), mts=3)
+        samples = []
+        with pytest.raises(DeviceDisconnected):
+            for _ in range(len(chunks) + 2):
+                samples.extend(reader.poll(0.0))
+        for sample in samples:
+            assert set(sample.values) == {c.key for c in reader.channels()}
+            assert all(len(sample.values[c.key]) == c.width for c in reader.channels())
+        assert reader.stats.samples == len(samples)
+
+    check()
+
+
+def test_xbus_master_capture_replays_to_the_same_samples(tmp_path):
+    path = tmp_path / "xbus.lkcap"
+    with XbusMasterTwin(3, realtime=False) as device:
+        writer = CaptureWriter(path, device="xbus", packet=False, description="Xbus Master twin")
+        reader = XbusMasterReader(TappedTransport(SerialTransport(device.port), writer))
+        try:
+            reader.configure()
+            live = _read(reader, 200)
+        finally:
+            reader.close()
+            writer.close()
+    capture = read_capture(path)
+    writes = [r.payload for r in capture.records if r.kind == RecordKind.WRITE]
+    # per-MT SetOutputMode 0x0006 to bus id 2: FA 02 D0 02 00 06 | CS = -(02+D0+02+00+06) & 0xFF = 0x26
+    assert bytes.fromhex("FA 02 D0 02 00 06 26") in writes
+    assert bytes.fromhex("FA FF 04 02 04 80 77") in writes  # SetPeriod 1152 to the master (PROTOCOLS 3.5)
+    for configure, mts in ((True, None), (False, 3)):  # without the dialogue, mts=3 says how to decode
+        replayed = XbusMasterReader(ReplayTransport(capture, speed=None), mts=mts)
+        if configure:
+            replayed.configure()
+            assert replayed.info["mt_device_ids"] == ["00300201", "00300202", "00300203"]
+        samples = []
+        with pytest.raises(DeviceDisconnected, match="end of capture"):
+            while True:
+                samples += replayed.poll(0.1)
+        assert [(s.counter, s.values) for s in samples[:len(live)]] == [(s.counter, s.values) for s in live]
+        assert replayed.stats.corrupt == 0 and replayed.stats.missed == 0

@@ -217,3 +217,25 @@ def test_an_mtx_whose_serial_line_goes_dead_is_marked_while_the_ps_move_records_
     assert len(gap) == 1
     assert gap["onset"].iloc[0] + gap["duration"].iloc[0] == pytest.approx(3.0, abs=0.1)
     assert np.all(np.diff(mtx_rec.samples["mtx1_counter"].to_numpy()) == 1)  # intact up to the end
+
+
+def test_four_mtx_behind_an_xbus_master_make_one_recording_with_four_tracked_points(tmp_path):
+    result = record(["sim-xbus:mts=4"], 2.0, tmp_path, task="goniometer")
+    run = result.runs[0]
+    assert run.tracksys == "xbus1" and result.ok()
+    recording = read_recording(run.writer.motion_path)
+    assert recording.tracked_points() == ["mtx1", "mtx2", "mtx3", "mtx4", "xbus1"]
+    assert abs(recording.n_samples - 200) <= 1
+    twin = run.device.twin
+    sent = {counter: mts for counter, mts in twin.sent}
+    received = recording.samples
+    for i in range(1, 5):  # every MT's every value is the float32 the twin sent
+        ori = received[[f"mtx{i}_ori_{c}" for c in "wxyz"]].to_numpy()
+        acc = received[[f"mtx{i}_acc_{c}" for c in "xyz"]].to_numpy()
+        expected = [sent[int(c)][i - 1] for c in received["xbus1_counter"]]
+        assert np.array_equal(ori, np.array([m.quaternion for m in expected]))
+        assert np.array_equal(acc, np.array([m.acc_mps2 for m in expected]))
+    meta = recording.meta
+    assert meta["ManufacturersModelName"].startswith("Xbus Master with 4 MTx")
+    assert len(meta["limbkit"]["device_info"]["mt_device_ids"]) == 4
+    assert not validate_dataset(tmp_path, bids_validator=False).errors

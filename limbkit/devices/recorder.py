@@ -137,11 +137,13 @@ Devices (--device, repeat for several):
                          ~/.psmoveapi/<address>.calibration file; 'none' records without it
   wiimote[:SERIAL]       a Wii Remote (+ MotionPlus) over Bluetooth (hidapi; unbind hid-wiimote first)
   mtx:PORT[,baud=N]      an Xsens MTx on a serial port, e.g. mtx:/dev/ttyUSB0 (baud rate detected if not given)
+  xbus:PORT[,baud=N]     an Xsens Xbus Master and the MTx behind it: one recording, one tracked point per MTx
   replay:FILE.lkcap      play back a capture (sourcedata/*_capture.lkcap) in real time
   sim-mtx[:OPTIONS]      the MTx twin on a pseudo-terminal (simulated data)
+  sim-xbus[:OPTIONS]     an Xbus Master twin with mts=N MTx (default 4) on a pseudo-terminal (simulated data)
   sim-psmove[:OPTIONS]   the PS Move twin (simulated data); model=ZCM2 for the PS4 controller
   sim-wiimote[:OPTIONS]  the Wii Remote + MotionPlus twin (simulated data)
-Twin options: seed=N, corrupt=FRACTION (sim-mtx: bytes replaced at random), disconnect=SECONDS."""
+Twin options: seed=N, corrupt=FRACTION (sim-mtx, sim-xbus: bytes replaced at random), disconnect=SECONDS."""
 
 
 HID_WIIMOTE_MODULE = Path("/sys/module/hid_wiimote")
@@ -197,22 +199,24 @@ def open_device(spec: str, index_of_kind: int = 0) -> OpenDevice:
                 raise RecordError(f"--device {spec}: cannot read the calibration file: {error}") from None
             reader = PSMoveReader(hid, calibration=blob)
         return OpenDevice(reader, name, False, hid.description)
-    if name == "mtx":
+    if name in ("mtx", "xbus"):
         options = _options(",".join((arg or "").split(",")[1:]), spec)
         port = (arg or "").split(",")[0]
         if not port:
-            raise RecordError(f"--device {spec}: name the serial port, e.g. mtx:/dev/ttyUSB0")
+            raise RecordError(f"--device {spec}: name the serial port, e.g. {name}:/dev/ttyUSB0")
         from limbkit.devices.xsens_reader import find_baudrate
 
         baud = int(_float_option(options, "baud", spec, 0)) or find_baudrate(port)
+        if options:
+            raise RecordError(f"--device {spec}: unknown option(s) {sorted(options)}; only baud=N")
         serial = tr.SerialTransport(port, baud)
-        return OpenDevice(_reader_for("mtx", serial), "mtx", False, serial.description)
+        return OpenDevice(_reader_for(name, serial), name, False, serial.description)
     if name == "replay":
         if not arg:
             raise RecordError(f"--device {spec}: name the capture file, e.g. replay:sourcedata/.../x_capture.lkcap")
         replay = tr.ReplayTransport(Path(arg))
         kind = replay.capture.device
-        if kind not in ("psmove", "wiimote", "mtx"):
+        if kind not in ("psmove", "wiimote", "mtx", "xbus"):
             raise RecordError(f"{arg}: capture of device '{kind}', which limbkit cannot read")
         return OpenDevice(_reader_for(kind, replay), kind, "sim" in replay.capture.description, replay.description)
     if name.startswith("sim-"):
@@ -237,6 +241,10 @@ def _reader_for(kind: str, transport):
         from limbkit.devices.wiimote_reader import WiimoteReader
 
         return WiimoteReader(transport)
+    if kind == "xbus":
+        from limbkit.devices.xsens_reader import XbusMasterReader
+
+        return XbusMasterReader(transport)
     from limbkit.devices.xsens_reader import MTxReader
 
     return MTxReader(transport)

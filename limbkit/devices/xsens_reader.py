@@ -1,8 +1,13 @@
-"""Live reader for the Xsens MTx over a serial port (Xbus protocol, legacy MTData 0x32).
+"""Live readers for the Xsens MTx over a serial port (Xbus protocol, legacy MTData 0x32).
 
-:class:`MTxReader` runs the configuration dialogue of an MTx connected directly (BID 0xFF; one MT, no Xbus
-Master), then turns the MTData stream into :class:`~limbkit.devices.reader.Sample` objects. The byte layouts
-are those of :mod:`limbkit.devices.xsens` (PROTOCOLS.md section 3); this module only adds the dialogue:
+Two readers share one implementation of the Xbus dialogue and of the MTData stream handling:
+
+* :class:`MTxReader` -- one MTx connected directly (BID 0xFF; no Xbus Master).
+* :class:`XbusMasterReader` -- an Xbus Master with several MTx daisy-chained behind it, on one serial line
+  (the MTx-era way to run four units at once, as in the paper's static test).
+
+The byte layouts are those of :mod:`limbkit.devices.xsens` (PROTOCOLS.md section 3); this module only adds
+the dialogues. The MTx dialogue:
 
 1. GoToConfig (0x30), sent again every 0.1 s until GoToConfigAck (0x31) arrives: a streaming MTx may miss a
    single request, and the MTData frames that arrive meanwhile are discarded.
@@ -12,10 +17,23 @@ are those of :mod:`limbkit.devices.xsens` (PROTOCOLS.md section 3); this module 
    settings give (:func:`limbkit.devices.xsens.mtdata_layout`), otherwise decoding would be wrong.
 5. GoToMeasurement (0x10) and its ack; MTData follows.
 
+The Xbus Master dialogue (:meth:`XbusMasterReader.configure`): GoToConfig to the master (BID 0xFF, repeated
+until acknowledged); ReqDID of the master (it must have the Xbus Master type nibble, 0x001xxxxx);
+ReqConfiguration, whose per-device blocks (PROTOCOLS.md 3.2) give the number of MTs and their device ids, the
+MT in block ``i`` (0-based) having bus id ``i + 1``; SetOutputMode and SetOutputSettings for each MT;
+SetPeriod (and SetOutputSkipFactor) on the master; ReqConfiguration again, checking each MT's data length;
+GoToMeasurement. The per-MT Set messages are addressed with BID = the MT's bus id (1..N), and their acks are
+accepted from that bus id or from the master (0xFF) [unverified: PROTOCOLS.md does not say whether a real
+master expects per-MT addressing or broadcasts a BID 0xFF setting to every MT, nor which BID the ack carries].
+Each MT's data length in the Configuration is expected to be its block length without a sample counter
+(:func:`~limbkit.devices.xsens.mtdata_layout` with ``sample_counter=False``), since the master's MTData holds a
+single counter of its own [unverified on hardware]. SetPeriod and SetOutputSkipFactor go to the master, which
+paces the bus [unverified].
+
 Every step waits about a second for its reply and retries a few times; when it fails, the
 :class:`~limbkit.devices.errors.DeviceProtocolError` names the step and what came back instead (an Error
-0x42 message is decoded with its meaning). A WakeUp (0x3E, the MTx was just powered or reset) is answered with
-WakeUpAck (0x3F) during the dialogue so that the device stays in configuration mode.
+0x42 message is decoded with its meaning). A WakeUp (0x3E, the device was just powered or reset) is answered
+with WakeUpAck (0x3F) during the dialogue so that the device stays in configuration mode.
 
 Baud rate: when the reader is given no baud rate and its transport is a
 :class:`~limbkit.devices.transport.SerialTransport` (possibly inside a
@@ -29,10 +47,12 @@ scalar-first quaternion R_GS rotating S to the MTx global frame (x magnetic nort
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import struct
 import time
 from collections import deque
-from typing import Iterable
+from collections.abc import Collection, Iterable
 
 from limbkit.devices import reader as _reader
 from limbkit.devices import xsens
@@ -56,9 +76,9 @@ ERROR_CODES = {
 
 _MID_NAMES = {int(m): m.name for m in xsens.MID}
 
-# how often GoToConfig is repeated while waiting for its ack
 QUATERNION_NORM_TOLERANCE = 1e-3
 """A float32 unit quaternion's squared norm is within about 1e-7 of one; beyond this the frame is corrupt."""
+# how often GoToConfig is repeated while waiting for its ack
 _GO_TO_CONFIG_RESEND_S = 0.1
 # the longest single transport read inside the dialogue (keeps deadlines accurate)
 _DIALOGUE_READ_S = 0.05
@@ -77,6 +97,9 @@ _RAW_TEMP = ChannelSpec("temp", 1, "n/a", "count", "n/a", "raw temperature senso
                         True)
 _COUNTER = ChannelSpec("counter", 1, "n/a", "count", "n/a",
                        "MTx sample counter as sent (one count per sample, wraps at 65536)", True)
+_MASTER_COUNTER = ChannelSpec("counter", 1, "n/a", "count", "n/a",
+                              "Xbus Master sample counter as sent (one count per sample of all its MTx, wraps at "
+                              "65536)", True)
 
 _SUPPORTED_MODE_BITS = xsens.MODE_TEMP | xsens.MODE_CALIBRATED | xsens.MODE_ORIENTATION
 
@@ -127,7 +150,8 @@ def _probe_go_to_config(transport: Transport, timeout_s: float) -> bool:
                 transport.write(xsens.wake_up_ack())  # keeps a device that just powered up in config mode
 
 
-def _probe_transport(transport: Transport, candidates: Iterable[int], timeout_s: float) -> int:
+def _probe_transport(transport: Transport, candidates: Iterable[int], timeout_s: float,
+                     device: str = "MTx") -> int:
     """Set each candidate rate on ``transport`` and return the first at which GoToConfig is acknowledged."""
     tried = []
     for baudrate in candidates:
@@ -140,11 +164,11 @@ def _probe_transport(transport: Transport, candidates: Iterable[int], timeout_s:
             return baudrate
     raise DeviceProtocolError(
         f"GoToConfig (baud-rate detection): {transport.description}: no GoToConfigAck at any of "
-        f"{', '.join(str(b) for b in tried)} Bd. Is the MTx powered and connected to this port?")
+        f"{', '.join(str(b) for b in tried)} Bd. Is the {device} powered and connected to this port?")
 
 
 def find_baudrate(port: str, candidates: Iterable[int] = BAUDRATE_CANDIDATES, *, timeout_s: float = 0.3) -> int:
-    """The baud rate at which the MTx on ``port`` answers GoToConfig.
+    """The baud rate at which the MTx (or Xbus Master) on ``port`` answers GoToConfig.
 
     Opens a :class:`~limbkit.devices.transport.SerialTransport` at each candidate rate in turn, sends
     GoToConfig (repeated every 0.1 s) and returns the first rate that brings GoToConfigAck within
@@ -178,61 +202,89 @@ def find_baudrate(port: str, candidates: Iterable[int] = BAUDRATE_CANDIDATES, *,
         f"{', '.join(str(b) for b in tried)} Bd. Is the MTx powered and connected to this port?")
 
 
-class MTxReader(Reader):
-    """An Xsens MTx connected directly to a serial port: configuration dialogue, then MTData samples.
+# ----------------------------------------------------------------------------------------------------------
+# output mode, channels and values: shared by both readers (one MT's part of a sample)
+# ----------------------------------------------------------------------------------------------------------
 
-    Parameters
-    ----------
-    transport : Transport
-        Usually a :class:`~limbkit.devices.transport.SerialTransport` (8N1); a
-        :class:`~limbkit.devices.transport.ReplayTransport` of a capture also works (see :meth:`configure`).
-    output_mode : int
-        Xbus output mode (u16). Supported: any combination of 0x0001 temperature, 0x0002 calibrated data and
-        0x0004 orientation, or 0x4000 raw ADC counts alone. Default 0x0006 (calibrated + orientation).
-    output_settings : int
-        Xbus output settings (u32). Orientation must be a quaternion (bits 3:2 = 00; Euler and matrix are
-        refused because the ``ori`` channel is a quaternion); any data format (float32, 12.20, 16.32,
-        float64); bit 0 = 1 adds the sample counter. The NED bit (31) is refused: the channels say NWU.
-        Default 0x00000001 (sample counter, quaternion, float32, acc/gyr/mag all present).
-    rate_hz : float
-        Sample rate; must be 115200 Hz divided by an integer (100 Hz gives the default period 1152).
-    baudrate : int or None
-        Serial rate in Bd. None: detect it (serial transports only) by trying :data:`BAUDRATE_CANDIDATES`.
-    skip_factor : int or None
-        SetOutputSkipFactor value sent during configuration (0: every sample); None sends nothing.
-    step_timeout_s : float
-        Seconds to wait for the reply of each attempt of a dialogue step.
-    retries : int
-        Attempts per step before :class:`~limbkit.devices.errors.DeviceProtocolError`.
+def _checked_layout(output_mode: int, output_settings: int, who: str) -> xsens.MTDataLayout:
+    """The MTData layout of an output mode and settings a recording can hold; ValueError naming ``who``."""
+    try:
+        layout = xsens.mtdata_layout(output_mode, output_settings)
+    except DecodeError as error:
+        raise ValueError(f"{who}: {error}") from None
+    if output_mode & xsens.MODE_RAW:
+        if output_mode != xsens.MODE_RAW:
+            raise ValueError(f"{who}: output mode 0x{output_mode:04X}: raw mode is supported alone "
+                             "(0x4000); raw GPS is an MTi-G output")
+        return layout
+    if output_mode & ~_SUPPORTED_MODE_BITS:
+        raise ValueError(
+            f"{who}: output mode 0x{output_mode:04X} has bits 0x{output_mode & ~_SUPPORTED_MODE_BITS:04X} "
+            "(auxiliary, position, velocity, status) that an MTx recording does not carry; use temperature "
+            "0x0001, calibrated 0x0002, orientation 0x0004 or raw 0x4000")
+    if (output_mode & xsens.MODE_ORIENTATION
+            and output_settings & xsens.SETTINGS_ORIENTATION_MASK != xsens.SETTINGS_QUATERNION):
+        raise ValueError(f"{who}: output settings 0x{output_settings:08X} ask for Euler angles or a "
+                         "matrix; the 'ori' channel is a quaternion, so use quaternion output (bits 3:2 = 00)")
+    if output_settings & xsens.SETTINGS_NED:
+        raise ValueError(f"{who}: output settings 0x{output_settings:08X} ask for NED output; the "
+                         "recording's global frame is NWU (MTx default), so clear bit 31")
+    if not any(name in ("acc_mps2", "gyr_rad_s", "mag", "quaternion", "temperature_c")
+               for name, _, _ in layout.fields):
+        raise ValueError(f"{who}: output mode 0x{output_mode:04X} / settings 0x{output_settings:08X} "
+                         "give no sensor data")
+    return layout
 
-    Raises
-    ------
-    ValueError
-        An output mode or settings this reader cannot record, or a rate the period cannot express.
+
+def _sensor_channels(layout: xsens.MTDataLayout) -> list[ChannelSpec]:
+    """One MT's sensor channels in file order (acc, gyr, mag, ori, temp: those the layout holds; no counter)."""
+    if layout.output_mode & xsens.MODE_RAW:
+        return [_RAW_ACC, _RAW_GYR, _RAW_MAG, _RAW_TEMP]
+    present = {name for name, _, _ in layout.fields}
+    return [spec for name, spec in (("acc_mps2", _ACC), ("gyr_rad_s", _GYR), ("mag", _MAG),
+                                    ("quaternion", _ORI), ("temperature_c", _TEMP)) if name in present]
+
+
+def _sensor_values(sample: xsens.MTDataSample, raw: bool, prefix: str = "") -> dict:
+    """One MT's values as ``prefix + kind -> tuple`` (the keys of :func:`_sensor_channels`; no counter)."""
+    if raw:
+        values = {"acc": tuple(sample.raw_acc), "gyr": tuple(sample.raw_gyr), "mag": tuple(sample.raw_mag),
+                  "temp": (sample.raw_temperature,)}
+    else:
+        values = {}
+        for name, kind in (("acc_mps2", "acc"), ("gyr_rad_s", "gyr"), ("mag", "mag"), ("quaternion", "ori")):
+            value = getattr(sample, name)
+            if value is not None:
+                values[kind] = tuple(value)
+        if sample.temperature_c is not None:
+            values["temp"] = (sample.temperature_c,)
+    return {prefix + kind: value for kind, value in values.items()} if prefix else values
+
+
+def _unit_quaternion(quaternion) -> bool:
+    return quaternion is None or abs(math.fsum(q * q for q in quaternion) - 1.0) <= QUATERNION_NORM_TOLERANCE
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the shared reader: dialogue steps and the MTData stream
+# ----------------------------------------------------------------------------------------------------------
+
+class _XbusReader(Reader):
+    """What :class:`MTxReader` and :class:`XbusMasterReader` share: the request / reply steps of the Xbus
+    dialogue, baud-rate set-up, and the MTData stream (statistics, counter gaps, corrupt-frame rejection).
+
+    Subclasses set :attr:`_label` (how error messages name the device) and implement :meth:`_decode_data`.
     """
 
-    device = "mtx"
-    counter_modulus = xsens.COUNTER_MODULUS
-    manufacturer = "Xsens"
-    model_name = "MTx"
+    _label = "Xbus"
 
-    def __init__(self, transport: Transport, *, output_mode: int = 0x0006, output_settings: int = 0x00000001,
-                 rate_hz: float = 100.0, baudrate: int | None = None, skip_factor: int | None = 0,
-                 step_timeout_s: float = 1.0, retries: int = 3) -> None:
+    def __init__(self, transport: Transport, *, baudrate: int | None, step_timeout_s: float, retries: int,
+                 bids: Iterable[int]) -> None:
         super().__init__(transport)
-        self.layout = self._check_layout(output_mode, output_settings)
-        self.output_mode = output_mode
-        self.output_settings = output_settings
-        self.period = xsens.period_for_rate(rate_hz)
-        if skip_factor is not None and not 0 <= skip_factor <= 0xFFFF:
-            raise ValueError(f"skip factor must be in 0..65535, got {skip_factor}")
-        self.skip_factor = skip_factor
         self.baudrate = baudrate
         self.step_timeout_s = float(step_timeout_s)
         self.retries = max(int(retries), 1)
-        # Until configure() has run, poll() decodes with the settings asked for (a replay without dialogue).
-        self.rate_hz = xsens.rate_for_period(self.period) / ((skip_factor or 0) + 1)
-        self._parser = xsens.XbusStreamParser(bids=(xsens.BID_MASTER,))
+        self._parser = xsens.XbusStreamParser(bids=bids)
         self._pending: deque[tuple[xsens.XbusFrame, float]] = deque()
         self._baseline = (0, 0, 0)  # parser frames / bad checksums / skipped bytes before measurement
         self._mtdata_corrupt = 0
@@ -241,70 +293,24 @@ class MTxReader(Reader):
         self._held: Sample | None = None  # a sample after a counter skip, waiting for its successor
         self._disconnect: DeviceDisconnected | None = None
 
-    # ------------------------------------------------------------------------------------------------------
-    # layout and channels
-    # ------------------------------------------------------------------------------------------------------
+    # -- dialogue --------------------------------------------------------------------------------------------
 
-    @staticmethod
-    def _check_layout(output_mode: int, output_settings: int) -> xsens.MTDataLayout:
-        try:
-            layout = xsens.mtdata_layout(output_mode, output_settings)
-        except DecodeError as error:
-            raise ValueError(f"MTxReader: {error}") from None
-        if output_mode & xsens.MODE_RAW:
-            if output_mode != xsens.MODE_RAW:
-                raise ValueError(f"MTxReader: output mode 0x{output_mode:04X}: raw mode is supported alone "
-                                 "(0x4000); raw GPS is an MTi-G output")
-            return layout
-        if output_mode & ~_SUPPORTED_MODE_BITS:
-            raise ValueError(
-                f"MTxReader: output mode 0x{output_mode:04X} has bits 0x{output_mode & ~_SUPPORTED_MODE_BITS:04X} "
-                "(auxiliary, position, velocity, status) that an MTx recording does not carry; use temperature "
-                "0x0001, calibrated 0x0002, orientation 0x0004 or raw 0x4000")
-        if (output_mode & xsens.MODE_ORIENTATION
-                and output_settings & xsens.SETTINGS_ORIENTATION_MASK != xsens.SETTINGS_QUATERNION):
-            raise ValueError(f"MTxReader: output settings 0x{output_settings:08X} ask for Euler angles or a "
-                             "matrix; the 'ori' channel is a quaternion, so use quaternion output (bits 3:2 = 00)")
-        if output_settings & xsens.SETTINGS_NED:
-            raise ValueError(f"MTxReader: output settings 0x{output_settings:08X} ask for NED output; the "
-                             "recording's global frame is NWU (MTx default), so clear bit 31")
-        if not any(name in ("acc_mps2", "gyr_rad_s", "mag", "quaternion", "temperature_c")
-                   for name, _, _ in layout.fields):
-            raise ValueError(f"MTxReader: output mode 0x{output_mode:04X} / settings 0x{output_settings:08X} "
-                             "give no sensor data")
-        return layout
+    def _set_up_line(self) -> SerialTransport | None:
+        """Detect or set the baud rate; returns the serial transport inside (None for a replay)."""
+        serial = _serial_inside(self.transport)
+        if self.baudrate is None and serial is not None:
+            self.baudrate = _probe_transport(self.transport, BAUDRATE_CANDIDATES, min(self.step_timeout_s, 0.3),
+                                             self._label)
+        elif self.baudrate is not None:
+            try:
+                self.transport.set_baudrate(self.baudrate)
+            except TransportError as error:
+                raise DeviceProtocolError(f"{self._label} baud rate: {error}") from None
+        return serial
 
-    def channels(self) -> list[ChannelSpec]:
-        """Channels in file order: acc, gyr, mag, ori (those the output mode holds), temp, then counter."""
-        present = {name for name, _, _ in self.layout.fields}
-        if self.output_mode & xsens.MODE_RAW:
-            specs = [_RAW_ACC, _RAW_GYR, _RAW_MAG, _RAW_TEMP]
-        else:
-            specs = [spec for name, spec in (("acc_mps2", _ACC), ("gyr_rad_s", _GYR), ("mag", _MAG),
-                                             ("quaternion", _ORI), ("temperature_c", _TEMP)) if name in present]
-        if self.layout.sample_counter:
-            specs.append(_COUNTER)
-        return specs
-
-    def _values(self, sample: xsens.MTDataSample) -> dict:
-        if self.output_mode & xsens.MODE_RAW:
-            values = {"acc": tuple(sample.raw_acc), "gyr": tuple(sample.raw_gyr), "mag": tuple(sample.raw_mag),
-                      "temp": (sample.raw_temperature,)}
-        else:
-            values = {}
-            for name, kind in (("acc_mps2", "acc"), ("gyr_rad_s", "gyr"), ("mag", "mag"), ("quaternion", "ori")):
-                value = getattr(sample, name)
-                if value is not None:
-                    values[kind] = tuple(value)
-            if sample.temperature_c is not None:
-                values["temp"] = (sample.temperature_c,)
-        if self.layout.sample_counter:
-            values["counter"] = (sample.sample_counter,)
-        return values
-
-    # ------------------------------------------------------------------------------------------------------
-    # dialogue
-    # ------------------------------------------------------------------------------------------------------
+    def _line_rate(self, serial: SerialTransport | None) -> int | None:
+        inner_rate = getattr(serial, "baudrate", None) if serial is not None else None
+        return inner_rate if inner_rate is not None else self.baudrate
 
     def _next_frame(self, deadline: float) -> xsens.XbusFrame | None:
         """The next frame from the device before ``deadline`` (monotonic s), or None."""
@@ -319,11 +325,12 @@ class MTxReader(Reader):
         return self._pending.popleft()[0]
 
     def _wait_for(self, step: str, reply_mid: int, deadline: float, seen: list[str],
-                  resend: bytes | None = None) -> xsens.XbusFrame | None:
+                  resend: bytes | None = None, bids: Collection[int] | None = None) -> xsens.XbusFrame | None:
         """Frames until one with ``reply_mid`` (returned) or an Error (raised); None at the deadline.
 
         MTData and stray replies of earlier requests are dropped (kept in ``seen`` for the error message);
-        a WakeUp is answered with WakeUpAck. ``resend`` is written again every 0.1 s (GoToConfig).
+        a WakeUp is answered with WakeUpAck. ``resend`` is written again every 0.1 s (GoToConfig). With
+        ``bids``, a reply counts only when it comes from one of these bus ids.
         """
         next_resend = time.monotonic() + _GO_TO_CONFIG_RESEND_S
         while True:
@@ -336,7 +343,7 @@ class MTxReader(Reader):
                     self.transport.write(resend)
                     next_resend = time.monotonic() + _GO_TO_CONFIG_RESEND_S
                 continue
-            if frame.mid == reply_mid:
+            if frame.mid == reply_mid and (bids is None or frame.bid in bids):
                 return frame
             if frame.mid == xsens.MID.WAKE_UP:
                 # the device was reset or powered up: the ack keeps it in configuration mode
@@ -344,100 +351,38 @@ class MTxReader(Reader):
                 seen.append("WakeUp (answered with WakeUpAck)")
                 continue
             if frame.mid == xsens.MID.ERROR:
-                raise DeviceProtocolError(f"MTx {step}: {self.transport.description}: the device answered "
-                                          f"{describe_frame(frame)}")
-            seen.append(describe_frame(frame))
+                source = "" if frame.bid == xsens.BID_MASTER else f" (from bus id {frame.bid})"
+                raise DeviceProtocolError(f"{self._label} {step}: {self.transport.description}: the device "
+                                          f"answered {describe_frame(frame)}{source}")
+            seen.append(describe_frame(frame) if frame.mid != reply_mid
+                        else f"{describe_frame(frame)} from bus id {frame.bid}")
 
-    def _step(self, step: str, message: bytes, reply_mid: int, *, resend: bool = False) -> xsens.XbusFrame:
+    def _step(self, step: str, message: bytes, reply_mid: int, *, resend: bool = False,
+              bids: Collection[int] | None = None) -> xsens.XbusFrame:
         """Send ``message`` and return the reply with ``reply_mid``; retry, then raise naming the step."""
         seen: list[str] = []
         for _ in range(self.retries):
             self.transport.write(message)
             deadline = time.monotonic() + self.step_timeout_s
-            frame = self._wait_for(step, reply_mid, deadline, seen, resend=message if resend else None)
+            frame = self._wait_for(step, reply_mid, deadline, seen, resend=message if resend else None, bids=bids)
             if frame is not None:
                 return frame
         raise DeviceProtocolError(
-            f"MTx {step}: {self.transport.description}: no {mid_name(reply_mid)} within "
+            f"{self._label} {step}: {self.transport.description}: no {mid_name(reply_mid)} within "
             f"{self.retries} x {self.step_timeout_s:g} s; " + _summarise(seen))
 
-    def _decode(self, step: str, decoder, frame: xsens.XbusFrame):
+    def _decode(self, step: str, decoder, frame_or_data):
         try:
-            return decoder(frame)
+            return decoder(frame_or_data)
         except DecodeError as error:
-            raise DeviceProtocolError(f"MTx {step}: {self.transport.description}: {error}") from None
+            raise DeviceProtocolError(f"{self._label} {step}: {self.transport.description}: {error}") from None
 
-    def configure(self) -> None:
-        """Run the configuration dialogue and start measurement.
+    def _begin_measurement(self) -> None:
+        """Reset the statistics once GoToMeasurement is acknowledged.
 
-        Afterwards :attr:`rate_hz` is the sample rate, :attr:`info` holds ``device_id`` (8 hex digits),
-        ``device_type``, ``product_code``, ``firmware`` ("major.minor.revision"), ``period`` (1/115200 s),
-        ``skip_factor``, ``output_mode`` and ``output_settings`` (hex strings), ``data_length`` (bytes),
-        ``baudrate`` (Bd, None when the transport has none) and ``configuration`` (the 0x0D reply, hex).
-
-        On a :class:`~limbkit.devices.transport.ReplayTransport` the dialogue replays too: the replies are in
-        the capture in the order they arrived, and each step takes the next frame with its reply MID.
-
-        Raises
-        ------
-        DeviceProtocolError
-            A step got no reply, an Error message, or a reply that contradicts the request; the message names
-            the step (GoToConfig, ReqDID, ..., GoToMeasurement) and what came back.
-        DeviceDisconnected
-            The transport went away.
+        Frames of the dialogue are not part of the statistics; MTData that came in the same chunk as the
+        GoToMeasurement ack stays queued for poll().
         """
-        transport = self.transport
-        serial = _serial_inside(transport)
-        if self.baudrate is None and serial is not None:
-            self.baudrate = _probe_transport(transport, BAUDRATE_CANDIDATES, min(self.step_timeout_s, 0.3))
-        elif self.baudrate is not None:
-            try:
-                transport.set_baudrate(self.baudrate)
-            except TransportError as error:
-                raise DeviceProtocolError(f"MTx baud rate: {error}") from None
-        self._step("GoToConfig", xsens.go_to_config(), xsens.MID.GO_TO_CONFIG_ACK, resend=True)
-        device_id = self._decode("ReqDID", xsens.decode_device_id,
-                                 self._step("ReqDID", xsens.req_device_id(), xsens.MID.DEVICE_ID))
-        kind = xsens.device_type(device_id)
-        if kind == "xbus-master":
-            raise DeviceProtocolError(f"MTx ReqDID: device id {device_id:08X} is an Xbus Master; MTxReader reads "
-                                      "one MTx connected directly")
-        product_code = self._decode("ReqProductCode", xsens.decode_product_code,
-                                    self._step("ReqProductCode", xsens.req_product_code(), xsens.MID.PRODUCT_CODE))
-        firmware = self._decode("ReqFWRev", xsens.decode_firmware_rev,
-                                self._step("ReqFWRev", xsens.req_firmware_rev(), xsens.MID.FIRMWARE_REV))
-        self._step("SetOutputMode", xsens.set_output_mode(self.output_mode), xsens.MID.SET_OUTPUT_MODE_ACK)
-        self._step("SetOutputSettings", xsens.set_output_settings(self.output_settings),
-                   xsens.MID.SET_OUTPUT_SETTINGS_ACK)
-        self._step("SetPeriod", xsens.set_period(self.period), xsens.MID.SET_PERIOD_ACK)
-        if self.skip_factor is not None:
-            self._step("SetOutputSkipFactor", xsens.set_output_skip_factor(self.skip_factor),
-                       xsens.MID.SET_OUTPUT_SKIP_FACTOR_ACK)
-        reply = self._step("ReqConfiguration", xsens.req_configuration(), xsens.MID.CONFIGURATION)
-        try:
-            configuration = xsens.decode_configuration(reply.data)
-        except DecodeError as error:
-            raise DeviceProtocolError(f"MTx ReqConfiguration: {transport.description}: {error}") from None
-        self._check_configuration(configuration)
-        self._step("GoToMeasurement", xsens.go_to_measurement(), xsens.MID.GO_TO_MEASUREMENT_ACK)
-
-        inner_rate = getattr(serial, "baudrate", None) if serial is not None else None
-        self.rate_hz = xsens.rate_for_period(self.period) / ((self.skip_factor or 0) + 1)
-        self.info = {
-            "device_id": f"{device_id:08X}",
-            "device_type": kind,
-            "product_code": product_code,
-            "firmware": ".".join(str(v) for v in firmware),
-            "period": self.period,
-            "skip_factor": self.skip_factor,
-            "output_mode": f"0x{self.output_mode:04X}",
-            "output_settings": f"0x{self.output_settings:08X}",
-            "data_length": self.layout.length,
-            "baudrate": inner_rate if inner_rate is not None else self.baudrate,
-            "configuration": reply.data.hex(),
-        }
-        # Measurement starts here: frames of the dialogue are not part of the statistics; MTData that came
-        # in the same chunk as the GoToMeasurement ack stays queued for poll().
         self._baseline = (self._parser.frames - len(self._pending), self._parser.bad_checksums,
                           self._parser.bytes_skipped)
         self._ignored = 0
@@ -447,31 +392,14 @@ class MTxReader(Reader):
         self._disconnect = None
         self.stats = type(self.stats)()
 
-    def _check_configuration(self, configuration: xsens.Configuration) -> None:
-        where = f"MTx ReqConfiguration: {self.transport.description}"
-        if not configuration.devices:
-            raise DeviceProtocolError(f"{where}: the Configuration lists no MT")
-        mt = configuration.devices[0]
-        if len(configuration.devices) > 1:
-            raise DeviceProtocolError(f"{where}: {len(configuration.devices)} MTs behind an Xbus Master; "
-                                      "MTxReader reads one MTx connected directly")
-        if mt.data_length != self.layout.length:
-            raise DeviceProtocolError(
-                f"{where}: the device will send {mt.data_length} MTData bytes per sample, but output mode "
-                f"0x{self.output_mode:04X} / settings 0x{self.output_settings:08X} give {self.layout.length}; "
-                "its firmware lays the data out differently, so it cannot be decoded")
-        if mt.output_mode != self.output_mode or mt.output_settings != self.output_settings:
-            raise DeviceProtocolError(
-                f"{where}: the device reports output mode 0x{mt.output_mode:04X} / settings "
-                f"0x{mt.output_settings:08X} after being set to 0x{self.output_mode:04X} / "
-                f"0x{self.output_settings:08X}")
-        if configuration.sample_period != self.period:
-            raise DeviceProtocolError(f"{where}: the device reports period {configuration.sample_period} after "
-                                      f"being set to {self.period}")
+    # -- measurement -----------------------------------------------------------------------------------------
 
-    # ------------------------------------------------------------------------------------------------------
-    # measurement
-    # ------------------------------------------------------------------------------------------------------
+    def _decode_data(self, data: bytes) -> tuple[dict, int | None, list]:
+        """An MTData payload as (values by channel key, sample counter or None, quaternions to check).
+
+        Raises DecodeError for a payload that does not fit the configured layout.
+        """
+        raise NotImplementedError
 
     def poll(self, timeout_s: float) -> list[Sample]:
         """Samples decoded from what arrived within ``timeout_s`` (monotonic host time of the read).
@@ -479,8 +407,9 @@ class MTxReader(Reader):
         Frames that are not MTData (acks, WakeUp, Error) are counted in ``stats.ignored``; MTData of the
         wrong length, frames failing their checksum and frames whose checksum passed by chance (see
         :meth:`_samples_of`) in ``stats.corrupt``; bytes the stream parser dropped in ``stats.skipped_bytes``.
-        A sample that follows lost ones is returned one frame late, when its successor confirms it. ``Sample.missed`` is the number of counter values skipped since the
-        previous sample (:func:`limbkit.devices.xsens.missed_samples`, modulo 65536).
+        A sample that follows lost ones is returned one frame late, when its successor confirms it.
+        ``Sample.missed`` is the number of counter values skipped since the previous sample
+        (:func:`limbkit.devices.xsens.missed_samples`, modulo 65536).
 
         Raises
         ------
@@ -520,22 +449,21 @@ class MTxReader(Reader):
         An 8-bit checksum passes one corrupted frame in 256 whose errors happen to cancel, and a sample counter
         corrupted that way would claim thousands of lost samples. So a sample whose counter skips is held back
         until the next one: it is genuine if the next counter follows it at least as closely as it follows
-        the last accepted one, and otherwise it is counted corrupt and dropped. A quaternion that is not of
-        unit norm is corrupt at once.
+        the last accepted one, and otherwise it is counted corrupt and dropped. A quaternion (of any MT) that
+        is not of unit norm is corrupt at once.
         """
         if frame.mid != xsens.MID.MTDATA:
             self._ignored += 1
             return []
         try:
-            decoded = xsens.decode_mtdata(frame.data, self.layout)
+            values, counter, quaternions = self._decode_data(frame.data)
         except DecodeError:
             self._mtdata_corrupt += 1
             return []
-        if decoded.quaternion is not None and abs(math.fsum(q * q for q in decoded.quaternion) - 1.0) > \
-                QUATERNION_NORM_TOLERANCE:
+        if not all(_unit_quaternion(q) for q in quaternions):
             self._mtdata_corrupt += 1
             return []
-        sample = Sample(host_time_s=stamp, values=self._values(decoded), counter=decoded.sample_counter)
+        sample = Sample(host_time_s=stamp, values=values, counter=counter)
         settled = []
         if self._held is not None and sample.counter is not None:
             held, self._held = self._held, None
@@ -568,7 +496,7 @@ class MTxReader(Reader):
         self.stats.ignored = self._ignored
 
     def stop(self) -> None:
-        """Send GoToConfig (a few times over at most 0.5 s, until its ack) so the MTx stops streaming.
+        """Send GoToConfig (a few times over at most 0.5 s, until its ack) so the device stops streaming.
 
         Best effort: transport errors are ignored. Bytes read while waiting for the ack are dropped, so poll
         for everything you want before calling it.
@@ -577,6 +505,413 @@ class MTxReader(Reader):
             _probe_go_to_config(self.transport, 0.5)
         except (TransportError, OSError):
             pass
+
+
+# ----------------------------------------------------------------------------------------------------------
+# one MTx connected directly
+# ----------------------------------------------------------------------------------------------------------
+
+class MTxReader(_XbusReader):
+    """An Xsens MTx connected directly to a serial port: configuration dialogue, then MTData samples.
+
+    Parameters
+    ----------
+    transport : Transport
+        Usually a :class:`~limbkit.devices.transport.SerialTransport` (8N1); a
+        :class:`~limbkit.devices.transport.ReplayTransport` of a capture also works (see :meth:`configure`).
+    output_mode : int
+        Xbus output mode (u16). Supported: any combination of 0x0001 temperature, 0x0002 calibrated data and
+        0x0004 orientation, or 0x4000 raw ADC counts alone. Default 0x0006 (calibrated + orientation).
+    output_settings : int
+        Xbus output settings (u32). Orientation must be a quaternion (bits 3:2 = 00; Euler and matrix are
+        refused because the ``ori`` channel is a quaternion); any data format (float32, 12.20, 16.32,
+        float64); bit 0 = 1 adds the sample counter. The NED bit (31) is refused: the channels say NWU.
+        Default 0x00000001 (sample counter, quaternion, float32, acc/gyr/mag all present).
+    rate_hz : float
+        Sample rate; must be 115200 Hz divided by an integer (100 Hz gives the default period 1152).
+    baudrate : int or None
+        Serial rate in Bd. None: detect it (serial transports only) by trying :data:`BAUDRATE_CANDIDATES`.
+    skip_factor : int or None
+        SetOutputSkipFactor value sent during configuration (0: every sample); None sends nothing.
+    step_timeout_s : float
+        Seconds to wait for the reply of each attempt of a dialogue step.
+    retries : int
+        Attempts per step before :class:`~limbkit.devices.errors.DeviceProtocolError`.
+
+    Raises
+    ------
+    ValueError
+        An output mode or settings this reader cannot record, or a rate the period cannot express.
+    """
+
+    device = "mtx"
+    counter_modulus = xsens.COUNTER_MODULUS
+    manufacturer = "Xsens"
+    model_name = "MTx"
+    _label = "MTx"
+
+    def __init__(self, transport: Transport, *, output_mode: int = 0x0006, output_settings: int = 0x00000001,
+                 rate_hz: float = 100.0, baudrate: int | None = None, skip_factor: int | None = 0,
+                 step_timeout_s: float = 1.0, retries: int = 3) -> None:
+        super().__init__(transport, baudrate=baudrate, step_timeout_s=step_timeout_s, retries=retries,
+                         bids=(xsens.BID_MASTER,))
+        self.layout = self._check_layout(output_mode, output_settings)
+        self.output_mode = output_mode
+        self.output_settings = output_settings
+        self.period = xsens.period_for_rate(rate_hz)
+        if skip_factor is not None and not 0 <= skip_factor <= 0xFFFF:
+            raise ValueError(f"skip factor must be in 0..65535, got {skip_factor}")
+        self.skip_factor = skip_factor
+        # Until configure() has run, poll() decodes with the settings asked for (a replay without dialogue).
+        self.rate_hz = xsens.rate_for_period(self.period) / ((skip_factor or 0) + 1)
+
+    # ------------------------------------------------------------------------------------------------------
+    # layout and channels
+    # ------------------------------------------------------------------------------------------------------
+
+    @staticmethod
+    def _check_layout(output_mode: int, output_settings: int) -> xsens.MTDataLayout:
+        return _checked_layout(output_mode, output_settings, "MTxReader")
+
+    def channels(self) -> list[ChannelSpec]:
+        """Channels in file order: acc, gyr, mag, ori (those the output mode holds), temp, then counter."""
+        specs = _sensor_channels(self.layout)
+        if self.layout.sample_counter:
+            specs.append(_COUNTER)
+        return specs
+
+    def _values(self, sample: xsens.MTDataSample) -> dict:
+        values = _sensor_values(sample, bool(self.output_mode & xsens.MODE_RAW))
+        if self.layout.sample_counter:
+            values["counter"] = (sample.sample_counter,)
+        return values
+
+    def _decode_data(self, data: bytes) -> tuple[dict, int | None, list]:
+        decoded = xsens.decode_mtdata(data, self.layout)
+        return self._values(decoded), decoded.sample_counter, [decoded.quaternion]
+
+    # ------------------------------------------------------------------------------------------------------
+    # dialogue
+    # ------------------------------------------------------------------------------------------------------
+
+    def configure(self) -> None:
+        """Run the configuration dialogue and start measurement.
+
+        Afterwards :attr:`rate_hz` is the sample rate, :attr:`info` holds ``device_id`` (8 hex digits),
+        ``device_type``, ``product_code``, ``firmware`` ("major.minor.revision"), ``period`` (1/115200 s),
+        ``skip_factor``, ``output_mode`` and ``output_settings`` (hex strings), ``data_length`` (bytes),
+        ``baudrate`` (Bd, None when the transport has none) and ``configuration`` (the 0x0D reply, hex).
+
+        On a :class:`~limbkit.devices.transport.ReplayTransport` the dialogue replays too: the replies are in
+        the capture in the order they arrived, and each step takes the next frame with its reply MID.
+
+        Raises
+        ------
+        DeviceProtocolError
+            A step got no reply, an Error message, or a reply that contradicts the request; the message names
+            the step (GoToConfig, ReqDID, ..., GoToMeasurement) and what came back.
+        DeviceDisconnected
+            The transport went away.
+        """
+        serial = self._set_up_line()
+        self._step("GoToConfig", xsens.go_to_config(), xsens.MID.GO_TO_CONFIG_ACK, resend=True)
+        device_id = self._decode("ReqDID", xsens.decode_device_id,
+                                 self._step("ReqDID", xsens.req_device_id(), xsens.MID.DEVICE_ID))
+        kind = xsens.device_type(device_id)
+        if kind == "xbus-master":
+            raise DeviceProtocolError(f"MTx ReqDID: device id {device_id:08X} is an Xbus Master; MTxReader reads "
+                                      "one MTx connected directly")
+        product_code = self._decode("ReqProductCode", xsens.decode_product_code,
+                                    self._step("ReqProductCode", xsens.req_product_code(), xsens.MID.PRODUCT_CODE))
+        firmware = self._decode("ReqFWRev", xsens.decode_firmware_rev,
+                                self._step("ReqFWRev", xsens.req_firmware_rev(), xsens.MID.FIRMWARE_REV))
+        self._step("SetOutputMode", xsens.set_output_mode(self.output_mode), xsens.MID.SET_OUTPUT_MODE_ACK)
+        self._step("SetOutputSettings", xsens.set_output_settings(self.output_settings),
+                   xsens.MID.SET_OUTPUT_SETTINGS_ACK)
+        self._step("SetPeriod", xsens.set_period(self.period), xsens.MID.SET_PERIOD_ACK)
+        if self.skip_factor is not None:
+            self._step("SetOutputSkipFactor", xsens.set_output_skip_factor(self.skip_factor),
+                       xsens.MID.SET_OUTPUT_SKIP_FACTOR_ACK)
+        reply = self._step("ReqConfiguration", xsens.req_configuration(), xsens.MID.CONFIGURATION)
+        configuration = self._decode("ReqConfiguration", xsens.decode_configuration, reply.data)
+        self._check_configuration(configuration)
+        self._step("GoToMeasurement", xsens.go_to_measurement(), xsens.MID.GO_TO_MEASUREMENT_ACK)
+
+        self.rate_hz = xsens.rate_for_period(self.period) / ((self.skip_factor or 0) + 1)
+        self.info = {
+            "device_id": f"{device_id:08X}",
+            "device_type": kind,
+            "product_code": product_code,
+            "firmware": ".".join(str(v) for v in firmware),
+            "period": self.period,
+            "skip_factor": self.skip_factor,
+            "output_mode": f"0x{self.output_mode:04X}",
+            "output_settings": f"0x{self.output_settings:08X}",
+            "data_length": self.layout.length,
+            "baudrate": self._line_rate(serial),
+            "configuration": reply.data.hex(),
+        }
+        self._begin_measurement()
+
+    def _check_configuration(self, configuration: xsens.Configuration) -> None:
+        where = f"MTx ReqConfiguration: {self.transport.description}"
+        if not configuration.devices:
+            raise DeviceProtocolError(f"{where}: the Configuration lists no MT")
+        mt = configuration.devices[0]
+        if len(configuration.devices) > 1:
+            raise DeviceProtocolError(f"{where}: {len(configuration.devices)} MTs behind an Xbus Master; "
+                                      "MTxReader reads one MTx connected directly")
+        if mt.data_length != self.layout.length:
+            raise DeviceProtocolError(
+                f"{where}: the device will send {mt.data_length} MTData bytes per sample, but output mode "
+                f"0x{self.output_mode:04X} / settings 0x{self.output_settings:08X} give {self.layout.length}; "
+                "its firmware lays the data out differently, so it cannot be decoded")
+        if mt.output_mode != self.output_mode or mt.output_settings != self.output_settings:
+            raise DeviceProtocolError(
+                f"{where}: the device reports output mode 0x{mt.output_mode:04X} / settings "
+                f"0x{mt.output_settings:08X} after being set to 0x{self.output_mode:04X} / "
+                f"0x{self.output_settings:08X}")
+        if configuration.sample_period != self.period:
+            raise DeviceProtocolError(f"{where}: the device reports period {configuration.sample_period} after "
+                                      f"being set to {self.period}")
+
+
+# ----------------------------------------------------------------------------------------------------------
+# an Xbus Master with several MTx
+# ----------------------------------------------------------------------------------------------------------
+
+MT_ADDRESSING = "per-MT, BID = bus id 1..N [unverified]"
+"""How :class:`XbusMasterReader` addresses SetOutputMode / SetOutputSettings (kept in its ``info``)."""
+
+
+class XbusMasterReader(_XbusReader):
+    """An Xsens Xbus Master with N MTx daisy-chained behind it, on one serial port.
+
+    The master sends one MTData (BID 0xFF) per sample period: a u16 sample counter, then each MT's block in
+    bus-id order, without per-MT counters (PROTOCOLS.md 3.4). Every MT is set to the same output mode and
+    settings. A :class:`~limbkit.devices.reader.Sample` carries each MT's channels keyed
+    ``"mtx<i>_<kind>"`` (``i`` = bus id 1..N, the tracked point of the recording) and the master's counter
+    under ``"counter"``.
+
+    Parameters
+    ----------
+    transport : Transport
+        Usually a :class:`~limbkit.devices.transport.SerialTransport` (8N1) on the master's port.
+    output_mode, output_settings : int
+        Set on every MT; the same choices as :class:`MTxReader` (default 0x0006 calibrated + orientation,
+        0x00000001 quaternion, float32). The master's sample counter is part of every master MTData whatever
+        the counter bit (PROTOCOLS.md 3.4), so the ``counter`` channel is always there; the bit is sent to
+        the MTs as given.
+    rate_hz : float
+        Sample rate of the bus; 115200 Hz divided by an integer (100 Hz gives period 1152).
+    baudrate : int or None
+        Serial rate in Bd. None: detect it (serial transports only) by trying :data:`BAUDRATE_CANDIDATES`.
+    skip_factor : int or None
+        SetOutputSkipFactor value sent to the master (0: every sample); None sends nothing.
+    mts : int or None
+        How many MTs must be behind the master (configure() refuses another count); None accepts any.
+        Giving it also lets :meth:`poll` decode a replayed capture without running the dialogue.
+    step_timeout_s : float
+        Seconds to wait for the reply of each attempt of a dialogue step.
+    retries : int
+        Attempts per step before :class:`~limbkit.devices.errors.DeviceProtocolError`.
+
+    Raises
+    ------
+    ValueError
+        An output mode or settings this reader cannot record, a rate the period cannot express, or ``mts``
+        outside 1..254.
+    """
+
+    device = "xbus"
+    counter_modulus = xsens.COUNTER_MODULUS
+    manufacturer = "Xsens"
+    model_name = "Xbus Master"
+    _label = "Xbus Master"
+
+    def __init__(self, transport: Transport, *, output_mode: int = 0x0006, output_settings: int = 0x00000001,
+                 rate_hz: float = 100.0, baudrate: int | None = None, skip_factor: int | None = 0,
+                 mts: int | None = None, step_timeout_s: float = 1.0, retries: int = 3) -> None:
+        # during the dialogue the MTs answer through the master under their own bus ids (1..254)
+        super().__init__(transport, baudrate=baudrate, step_timeout_s=step_timeout_s, retries=retries,
+                         bids=range(1, 256))
+        _checked_layout(output_mode, output_settings, "XbusMasterReader")
+        # one MT's block inside the master's MTData: the layout without a counter of its own
+        self.mt_layout = xsens.mtdata_layout(output_mode, output_settings, sample_counter=False)
+        self.output_mode = output_mode
+        self.output_settings = output_settings
+        self.period = xsens.period_for_rate(rate_hz)
+        if skip_factor is not None and not 0 <= skip_factor <= 0xFFFF:
+            raise ValueError(f"skip factor must be in 0..65535, got {skip_factor}")
+        if mts is not None and not 1 <= mts <= 254:
+            raise ValueError(f"mts must be in 1..254 (bus ids 1..N), got {mts}")
+        self.skip_factor = skip_factor
+        self.mts = mts
+        self.rate_hz = xsens.rate_for_period(self.period) / ((skip_factor or 0) + 1)
+        self._layouts: list[xsens.MTDataLayout] = [self.mt_layout] * (mts or 0)
+        self._raw = bool(output_mode & xsens.MODE_RAW)
+        if mts is not None:
+            self.model_name = f"Xbus Master with {mts} MTx"
+
+    # ------------------------------------------------------------------------------------------------------
+    # channels and values
+    # ------------------------------------------------------------------------------------------------------
+
+    def channels(self) -> list[ChannelSpec]:
+        """For each MT ``i`` in bus order its channels (acc, gyr, mag, ori, temp as the output mode holds)
+        with tracked point ``mtx<i>``, then one ``counter`` channel (tracked point None: the master's)."""
+        if not self._layouts:
+            raise RuntimeError("XbusMasterReader.channels(): the number of MTs is known after configure() "
+                               "(or give mts=N)")
+        specs = [dataclasses.replace(spec, tracked_point=f"mtx{bus_id}")
+                 for bus_id in range(1, len(self._layouts) + 1) for spec in _sensor_channels(self.mt_layout)]
+        specs.append(_MASTER_COUNTER)
+        return specs
+
+    def _decode_data(self, data: bytes) -> tuple[dict, int | None, list]:
+        if not self._layouts:
+            raise DecodeError("Xbus Master MTData: the number of MTs is not known (configure() not run)")
+        message = xsens.decode_master_mtdata(data, self._layouts)
+        values: dict = {}
+        for bus_id, sample in enumerate(message.samples, start=1):
+            values.update(_sensor_values(sample, self._raw, f"mtx{bus_id}_"))
+        values["counter"] = (message.sample_counter,)
+        return values, message.sample_counter, [sample.quaternion for sample in message.samples]
+
+    # ------------------------------------------------------------------------------------------------------
+    # dialogue
+    # ------------------------------------------------------------------------------------------------------
+
+    def configure(self) -> None:
+        """Run the Xbus Master dialogue (module docstring) and start measurement.
+
+        Afterwards :attr:`rate_hz` is the sample rate, :attr:`model_name` is ``"Xbus Master with N MTx"`` and
+        :attr:`info` holds ``master_device_id`` (8 hex digits; also as ``device_id``), ``device_type``
+        ("xbus-master"), ``mts`` (N),
+        ``mt_device_ids`` (8 hex digits each, bus order), ``bus_ids`` (1..N), ``period`` (1/115200 s),
+        ``skip_factor``, ``output_mode`` and ``output_settings`` (hex strings, the same for every MT),
+        ``data_lengths`` (each MT's block in bytes, as the Configuration reports it), ``mtdata_length``
+        (bytes of one master MTData: 2 + the blocks), ``mt_addressing`` (:data:`MT_ADDRESSING`), ``baudrate``
+        (Bd, None when the transport has none) and ``configuration`` (the last 0x0D reply, hex).
+
+        Raises
+        ------
+        DeviceProtocolError
+            A step got no reply, an Error message, or a reply that contradicts the request; the message names
+            the step (for per-MT steps, the MT's bus id) and what came back. The device answering ReqDID is
+            a plain MT: the message says to read it with ``--device mtx:PORT``.
+        DeviceDisconnected
+            The transport went away.
+        """
+        self._parser.bids = frozenset(range(1, 256))  # a second configure() after measurement
+        serial = self._set_up_line()
+        where = self.transport.description
+        self._step("GoToConfig", xsens.go_to_config(), xsens.MID.GO_TO_CONFIG_ACK, resend=True,
+                   bids=(xsens.BID_MASTER,))
+        master_id = self._decode("ReqDID", xsens.decode_device_id,
+                                 self._step("ReqDID", xsens.req_device_id(), xsens.MID.DEVICE_ID,
+                                            bids=(xsens.BID_MASTER,)))
+        kind = xsens.device_type(master_id)
+        if kind == "mt":
+            raise DeviceProtocolError(
+                f"Xbus Master ReqDID: {where}: device id {master_id:08X} is an MT (MTi / MTx) connected directly, "
+                "not an Xbus Master; read it with --device mtx:PORT (MTxReader)")
+        if kind != "xbus-master":
+            raise DeviceProtocolError(
+                f"Xbus Master ReqDID: {where}: device id {master_id:08X} has type nibble "
+                f"0x{master_id >> 20 & 0xF:X}, not the Xbus Master's 0x1 (0x001xxxxx)")
+        first = self._configuration("ReqConfiguration")
+        n = len(first.devices)
+        if n == 0:
+            raise DeviceProtocolError(f"Xbus Master ReqConfiguration: {where}: the master lists no MT; are the "
+                                      "MTx plugged into it and is it powered?")
+        if self.mts is not None and n != self.mts:
+            raise DeviceProtocolError(f"Xbus Master ReqConfiguration: {where}: {n} MTs behind the master, "
+                                      f"{self.mts} expected (mts={self.mts})")
+        for bus_id in range(1, n + 1):
+            # addressed to the MT's bus id; the ack may come from the MT or from the master [unverified]
+            source = (bus_id, xsens.BID_MASTER)
+            self._step(f"SetOutputMode (MT at bus id {bus_id})",
+                       xsens.encode_frame(xsens.MID.SET_OUTPUT_MODE, struct.pack(">H", self.output_mode),
+                                          bid=bus_id),
+                       xsens.MID.SET_OUTPUT_MODE_ACK, bids=source)
+            self._step(f"SetOutputSettings (MT at bus id {bus_id})",
+                       xsens.encode_frame(xsens.MID.SET_OUTPUT_SETTINGS, struct.pack(">I", self.output_settings),
+                                          bid=bus_id),
+                       xsens.MID.SET_OUTPUT_SETTINGS_ACK, bids=source)
+        self._step("SetPeriod", xsens.set_period(self.period), xsens.MID.SET_PERIOD_ACK, bids=(xsens.BID_MASTER,))
+        if self.skip_factor is not None:
+            self._step("SetOutputSkipFactor", xsens.set_output_skip_factor(self.skip_factor),
+                       xsens.MID.SET_OUTPUT_SKIP_FACTOR_ACK, bids=(xsens.BID_MASTER,))
+        reply_data: list[bytes] = []
+        configuration = self._configuration("ReqConfiguration (check)", reply_data)
+        self._check_configuration(configuration, first)
+        self._step("GoToMeasurement", xsens.go_to_measurement(), xsens.MID.GO_TO_MEASUREMENT_ACK,
+                   bids=(xsens.BID_MASTER,))
+        # In measurement only the master speaks (BID 0xFF): a corrupted byte that makes a header of another
+        # bus id must not count as a frame.
+        self._parser.bids = frozenset((xsens.BID_MASTER,))
+
+        self._layouts = [self.mt_layout] * n
+        self.model_name = f"Xbus Master with {n} MTx"
+        self.rate_hz = xsens.rate_for_period(self.period) / ((self.skip_factor or 0) + 1)
+        self.info = {
+            "master_device_id": f"{master_id:08X}",
+            "device_id": f"{master_id:08X}",  # the key the recorder (and MTxReader) use for the unit's id
+            "device_type": kind,
+            "mts": n,
+            "mt_device_ids": [f"{d.device_id:08X}" for d in configuration.devices],
+            "mt_device_types": [xsens.device_type(d.device_id) for d in configuration.devices],
+            "bus_ids": list(range(1, n + 1)),
+            "period": self.period,
+            "skip_factor": self.skip_factor,
+            "output_mode": f"0x{self.output_mode:04X}",
+            "output_settings": f"0x{self.output_settings:08X}",
+            "data_lengths": [d.data_length for d in configuration.devices],
+            "mtdata_length": 2 + n * self.mt_layout.length,
+            "mt_addressing": MT_ADDRESSING,
+            "baudrate": self._line_rate(serial),
+            "configuration": reply_data[0].hex(),
+        }
+        self._begin_measurement()
+
+    def _configuration(self, step: str, keep: list | None = None) -> xsens.Configuration:
+        reply = self._step(step, xsens.req_configuration(), xsens.MID.CONFIGURATION, bids=(xsens.BID_MASTER,))
+        if keep is not None:
+            keep.append(reply.data)
+        return self._decode(step, xsens.decode_configuration, reply.data)
+
+    def _check_configuration(self, configuration: xsens.Configuration, first: xsens.Configuration) -> None:
+        where = f"Xbus Master ReqConfiguration (check): {self.transport.description}"
+        before = [d.device_id for d in first.devices]
+        now = [d.device_id for d in configuration.devices]
+        if now != before:
+            raise DeviceProtocolError(
+                f"{where}: the MTs changed during configuration: device ids {_ids(before)} before, {_ids(now)} "
+                "now (an MT was plugged in or out)")
+        expected = self.mt_layout.length
+        for bus_id, mt in enumerate(configuration.devices, start=1):
+            if mt.data_length != expected:
+                raise DeviceProtocolError(
+                    f"{where}: the MT at bus id {bus_id} (device id {mt.device_id:08X}) will send {mt.data_length} "
+                    f"bytes per sample, but output mode 0x{self.output_mode:04X} / settings "
+                    f"0x{self.output_settings:08X} give {expected} (without a counter: the master sends one for "
+                    "all); its firmware lays the data out differently, so it cannot be decoded")
+            if mt.output_mode != self.output_mode or mt.output_settings != self.output_settings:
+                raise DeviceProtocolError(
+                    f"{where}: the MT at bus id {bus_id} (device id {mt.device_id:08X}) reports output mode "
+                    f"0x{mt.output_mode:04X} / settings 0x{mt.output_settings:08X} after being set to "
+                    f"0x{self.output_mode:04X} / 0x{self.output_settings:08X}")
+        if configuration.sample_period != self.period:
+            raise DeviceProtocolError(f"{where}: the master reports period {configuration.sample_period} after "
+                                      f"being set to {self.period}")
+        if self.skip_factor is not None and configuration.output_skip_factor != self.skip_factor:
+            raise DeviceProtocolError(f"{where}: the master reports skip factor {configuration.output_skip_factor} "
+                                      f"after being set to {self.skip_factor}")
+
+
+def _ids(device_ids: list[int]) -> str:
+    return "[" + ", ".join(f"{d:08X}" for d in device_ids) + "]"
 
 
 def _summarise(seen: list[str]) -> str:
@@ -589,4 +924,5 @@ def _summarise(seen: list[str]) -> str:
     return "got " + ", ".join(f"{n} x {what}" for what, n in counts.items())
 
 
-__all__ = ["MTxReader", "find_baudrate", "BAUDRATE_CANDIDATES", "ERROR_CODES", "describe_frame", "mid_name"]
+__all__ = ["MTxReader", "XbusMasterReader", "find_baudrate", "BAUDRATE_CANDIDATES", "ERROR_CODES", "MT_ADDRESSING",
+           "describe_frame", "mid_name"]

@@ -1,7 +1,8 @@
 """Device twins: simulated devices that speak the real protocols, byte for byte (their data are SIMULATED).
 
 * :class:`limbkit.devices.twins.xsens.MTxTwin` -- an Xsens MTx on a real pseudo-terminal (``os.openpty``): it
-  answers the Xbus configuration dialogue and streams legacy MTData, so ``pyserial`` reads a real serial device.
+  answers the Xbus configuration dialogue and streams legacy MTData, so ``pyserial`` reads a real serial device;
+  :class:`limbkit.devices.twins.xsens.XbusMasterTwin` does the same for an Xbus Master with several MTx.
 * :class:`limbkit.devices.twins.psmove.PSMoveTwin` -- a PS Move behind the HID transport interface (input
   report 0x01, calibration feature report 0x10, LED report 0x06).
 * :class:`limbkit.devices.twins.wiimote.WiimoteTwin` -- a Wii Remote with MotionPlus behind the HID transport
@@ -14,7 +15,7 @@ on the wire. No kernel HID emulation is available to the project, so the HID twi
 
 from __future__ import annotations
 
-TWIN_OPTIONS = {"seed": int, "corrupt": float, "disconnect": float, "model": str}
+TWIN_OPTIONS = {"seed": int, "corrupt": float, "disconnect": float, "model": str, "mts": int}
 
 
 def open_twin(kind: str, **options):
@@ -22,7 +23,7 @@ def open_twin(kind: str, **options):
 
     Options (strings, as typed on the command line): ``seed`` (the simulated unit), ``corrupt`` (MTx: fraction
     of bytes replaced at random), ``disconnect`` (seconds of streaming after which the twin goes away), ``model``
-    (PS Move: ``ZCM1`` or ``ZCM2``).
+    (PS Move: ``ZCM1`` or ``ZCM2``), ``mts`` (Xbus Master: number of MTx behind it, default 4).
 
     Returns
     -------
@@ -51,8 +52,21 @@ def open_twin(kind: str, **options):
                        disconnect_after_s=disconnect)
         twin.start()
         return twin, SerialTransport(twin.port), twin.stop
+    if kind == "xbus":
+        from limbkit.devices.transport import SerialTransport
+        from limbkit.devices.twins.xsens import XbusMasterTwin
+
+        if "model" in values:
+            raise ValueError("option 'model' applies to sim-psmove only")
+        twin = XbusMasterTwin(values.get("mts", 4), seed=seed, corrupt_fraction=values.get("corrupt", 0.0),
+                              realtime=True, disconnect_after_s=disconnect)
+        twin.start()
+        return twin, SerialTransport(twin.port), twin.stop
+    if "mts" in values:
+        raise ValueError("option 'mts' applies to sim-xbus only")
     if "corrupt" in values:
-        raise ValueError("option 'corrupt' applies to sim-mtx only (a HID report arrives whole or not at all)")
+        raise ValueError("option 'corrupt' applies to sim-mtx and sim-xbus only (a HID report arrives whole or "
+                         "not at all)")
     if kind == "psmove":
         from limbkit.devices.twins.psmove import PSMoveTwin
 
@@ -66,7 +80,7 @@ def open_twin(kind: str, **options):
             raise ValueError("option 'model' applies to sim-psmove only")
         twin = WiimoteTwin(seed=seed, realtime=True, disconnect_after_s=disconnect)
         return twin, twin, twin.close
-    raise ValueError(f"no twin for '{kind}'; twins: sim-mtx, sim-psmove, sim-wiimote")
+    raise ValueError(f"no twin for '{kind}'; twins: sim-mtx, sim-xbus, sim-psmove, sim-wiimote")
 
 
 __all__ = ["open_twin", "TWIN_OPTIONS"]
