@@ -298,8 +298,6 @@ class IncrementalRecording:
         import numpy as np
         import pandas as pd
 
-        from limbkit.recording import Recording
-
         self._np, self._pd = np, pd
         self.folder, self.stem, self.reader, self.tracksys = Path(folder), stem, reader, tracksys
         self.motion_path = self.folder / f"{stem}_motion.tsv"
@@ -312,7 +310,6 @@ class IncrementalRecording:
         self._events_dirty = True
         self._last_time = -np.inf
         self._file = None
-        self._recording_type = Recording
         self.samples_written = 0
         self.recent: collections.deque = collections.deque(maxlen=RECENT_SAMPLES)
         """The latest samples as (time, row), for a live view (:class:`LivePlot`)."""
@@ -348,7 +345,7 @@ class IncrementalRecording:
         times = np.asarray([t for t, _ in rows], dtype=np.float64)
         return times, pd.DataFrame(data, index=pd.Index(times, name="time"))
 
-    def _recording(self, samples, times):
+    def _recording(self, samples):
         from limbkit.recording import Recording
 
         events = self._pd.DataFrame(self.events, columns=["onset", "duration", "trial_type", "missed"])
@@ -369,7 +366,7 @@ class IncrementalRecording:
             if not rows:
                 return  # BIDS allows no empty motion file: the files appear with the first samples
             times, samples = self._samples_frame(rows)
-            write_recording(self._recording(samples, times), self.folder, self.stem)
+            write_recording(self._recording(samples), self.folder, self.stem)
             self._file = open(self.motion_path, "ab", buffering=0)
             self._times.extend(times.tolist())
             self.samples_written += len(rows)
@@ -385,7 +382,7 @@ class IncrementalRecording:
         # the sidecar's duration and counts follow the data
         np = self._np
         index = self._pd.Index(np.asarray(self._times, dtype=np.float64), name="time")
-        shell = self._recording(self._pd.DataFrame(index=index), None)
+        shell = self._recording(self._pd.DataFrame(index=index))
         json_path = self.folder / f"{self.stem}_motion.json"
         atomic_write_text(json_path, _dump_json(motion_sidecar(shell), json_path))
         if self._events_dirty:
