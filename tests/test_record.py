@@ -78,7 +78,8 @@ class RampReader(Reader):
 
 
 def _device(reader):
-    return OpenDevice(reader, "ramp", simulated=True, transport_description="script")
+    return OpenDevice(reader, "ramp", simulated=True, transport_description="script",
+                      provenance={"generator": "tests/test_record.py ramp", "seed": 0})
 
 
 def test_recording_has_every_sample_in_the_window_and_reads_back(tmp_path):

@@ -182,6 +182,10 @@ def test_a_recorded_capture_replays_into_the_same_samples(tmp_path):
     assert all(tuple(r) in replayed_rows for r in original.samples.to_numpy().tolist())
     info = json.loads(again.writer.motion_path.with_name(again.writer.stem + "_motion.json").read_text())
     assert info["limbkit"]["device"] == "psmove"
+    # a replay of a twin's capture is still simulated data, with the simulation that made it
+    assert info["limbkit"]["synthetic"] is True
+    assert info["limbkit"]["generator"] == "limbkit.sim" and info["limbkit"]["twin"] == "sim-psmove"
+    assert "SIMULATED" in info["TaskDescription"]
 
 
 def test_a_ps_move_over_bluetooth_without_its_calibration_says_how_to_record_anyway(tmp_path):

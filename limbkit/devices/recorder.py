@@ -105,6 +105,8 @@ class OpenDevice:
     cleanup: Callable[[], None] = lambda: None
     twin: object = None
     """The device twin behind a ``sim-*`` device (its ``sent`` list is what went on the wire)."""
+    provenance: dict | None = None
+    """For simulated data: ``{"generator", "generator_version", "seed"}`` of the simulation."""
 
 
 _SPEC_RE = re.compile(r"^(?P<name>[a-z-]+)(?::(?P<arg>.*))?$")
@@ -218,7 +220,9 @@ def open_device(spec: str, index_of_kind: int = 0) -> OpenDevice:
         kind = replay.capture.device
         if kind not in ("psmove", "wiimote", "mtx", "xbus"):
             raise RecordError(f"{arg}: capture of device '{kind}', which limbkit cannot read")
-        return OpenDevice(_reader_for(kind, replay), kind, "sim" in replay.capture.description, replay.description)
+        provenance = replay.capture.provenance
+        return OpenDevice(_reader_for(kind, replay), kind, bool(provenance), replay.description,
+                          provenance=provenance)
     if name.startswith("sim-"):
         from limbkit.devices.twins import open_twin
 
@@ -228,7 +232,12 @@ def open_device(spec: str, index_of_kind: int = 0) -> OpenDevice:
             twin, transport, cleanup = open_twin(kind, **options)
         except (TypeError, ValueError) as error:
             raise RecordError(f"--device {spec}: {error}") from None
-        return OpenDevice(_reader_for(kind, transport), kind, True, transport.description, cleanup, twin)
+        from limbkit.sim.experiments import GENERATOR, SIM_MODEL_VERSION
+
+        provenance = {"generator": GENERATOR, "generator_version": SIM_MODEL_VERSION,
+                      "seed": int(options.get("seed", 0)), "twin": name}
+        return OpenDevice(_reader_for(kind, transport), kind, True, transport.description, cleanup, twin,
+                          provenance)
     raise RecordError(f"--device {spec!r}: unknown device '{name}'.\n{DEVICE_HELP}")
 
 
@@ -488,7 +497,7 @@ def _device_meta(run: DeviceRun, task: str, acq_time: str) -> dict:
         "SamplingFrequency": float(reader.rate_hz),
         "limbkit": {
             "synthetic": bool(run.device.simulated),
-            **({"generator": "limbkit.sim", "generator_version": "1.0", "seed": 0} if run.device.simulated else {}),
+            **(run.device.provenance or {}),
             "device": run.device.kind,
             "device_info": reader.info,
             "transport": run.device.transport_description,
@@ -520,7 +529,8 @@ def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str
     capture = CaptureWriter(capture_folder / f"{stem}_capture.lkcap", device=run.device.kind,
                             packet=reader.transport.packet,
                             description=run.device.transport_description
-                            + (" (simulated twin)" if run.device.simulated else ""))
+                            + (" (simulated twin)" if run.device.simulated else ""),
+                            provenance=run.device.provenance)
     reader.transport = TappedTransport(reader.transport, capture)
     try:
         try:

@@ -16,7 +16,8 @@ to a capture file: that is how ``limbkit record`` keeps every received byte in `
 Capture file format (``.lkcap``, version 1)
 -------------------------------------------
 One header line ``LIMBKIT-CAPTURE 1 <json>\\n``, the JSON holding ``device`` (e.g. ``"mtx"``), ``packet``
-(true when each read is one HID report) and ``description``; then records of a 13-byte little-endian header
+(true when each read is one HID report), ``description`` and, for a device twin, ``provenance`` (the
+simulation that made the data); then records of a 13-byte little-endian header
 ``<d B I`` (host time in seconds since the capture started, record kind, payload length) followed by the
 payload. The kinds are :class:`RecordKind`. A record cut short by a crash is dropped on reading and reported
 (:attr:`Capture.truncated_bytes`), never misread.
@@ -339,7 +340,7 @@ class CaptureWriter:
     """Appends capture records to a file; thread-safe. Call :meth:`flush` at least once a second."""
 
     def __init__(self, path: str | os.PathLike, *, device: str, packet: bool, description: str = "",
-                 clock=time.monotonic) -> None:
+                 provenance: dict | None = None, clock=time.monotonic) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._clock = clock
@@ -347,6 +348,8 @@ class CaptureWriter:
         self._lock = threading.Lock()
         self._file: BinaryIO = open(self.path, "wb")
         header = {"device": device, "packet": bool(packet), "description": description}
+        if provenance:
+            header["provenance"] = provenance
         self._file.write(CAPTURE_MAGIC + json.dumps(header, sort_keys=True).encode() + b"\n")
         self.bytes_written = 0
 
@@ -392,6 +395,8 @@ class Capture:
     description: str
     records: list[CaptureRecord] = field(default_factory=list)
     truncated_bytes: int = 0
+    provenance: dict | None = None
+    """For a capture of a device twin: the simulation that produced it (``synthetic``, ``generator``, ``seed``)."""
 
     def received(self) -> bytes:
         """Every byte the device sent, concatenated."""
@@ -410,7 +415,7 @@ def read_capture(path: str | os.PathLike) -> Capture:
     try:
         header = json.loads(data[len(CAPTURE_MAGIC):end])
         capture = Capture(path=path, device=str(header["device"]), packet=bool(header["packet"]),
-                          description=str(header.get("description", "")))
+                          description=str(header.get("description", "")), provenance=header.get("provenance"))
     except (ValueError, KeyError, TypeError) as error:
         raise DecodeError(f"{path}: capture header is not valid ({error})") from None
     offset = end + 1
