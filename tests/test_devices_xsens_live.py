@@ -630,7 +630,7 @@ def test_xbus_master_data_length_mismatch_names_the_mt():
     with XbusMasterTwin(4, realtime=False, config_data_lengths={3: 54}) as device:
         reader = XbusMasterReader(SerialTransport(device.port))
         try:
-            with pytest.raises(DeviceProtocolError, match=r"ReqConfiguration.*bus id 3 .*00300203.*54 bytes.*give 52"):
+            with pytest.raises(DeviceProtocolError, match=r"ReqConfiguration.*bus id 3 .*00300203.*54 MTData bytes.*give 52"):
                 reader.configure()
         finally:
             reader.transport.close()

@@ -661,19 +661,24 @@ class MTxReader(_XbusReader):
         if len(configuration.devices) > 1:
             raise DeviceProtocolError(f"{where}: {len(configuration.devices)} MTs behind an Xbus Master; "
                                       "MTxReader reads one MTx connected directly")
-        if mt.data_length != self.layout.length:
-            raise DeviceProtocolError(
-                f"{where}: the device will send {mt.data_length} MTData bytes per sample, but output mode "
-                f"0x{self.output_mode:04X} / settings 0x{self.output_settings:08X} give {self.layout.length}; "
-                "its firmware lays the data out differently, so it cannot be decoded")
-        if mt.output_mode != self.output_mode or mt.output_settings != self.output_settings:
-            raise DeviceProtocolError(
-                f"{where}: the device reports output mode 0x{mt.output_mode:04X} / settings "
-                f"0x{mt.output_settings:08X} after being set to 0x{self.output_mode:04X} / "
-                f"0x{self.output_settings:08X}")
+        _check_device_block(where, "the device", mt, self.layout.length, self.output_mode, self.output_settings)
         if configuration.sample_period != self.period:
             raise DeviceProtocolError(f"{where}: the device reports period {configuration.sample_period} after "
                                       f"being set to {self.period}")
+
+
+def _check_device_block(where: str, who: str, mt, expected_length: int, output_mode: int, output_settings: int,
+                        note: str = "") -> None:
+    """One device block of a Configuration (0x0D) reply against what the reader set."""
+    if mt.data_length != expected_length:
+        raise DeviceProtocolError(
+            f"{where}: {who} will send {mt.data_length} MTData bytes per sample, but output mode "
+            f"0x{output_mode:04X} / settings 0x{output_settings:08X} give {expected_length}{note}; its firmware "
+            "lays the data out differently, so it cannot be decoded")
+    if mt.output_mode != output_mode or mt.output_settings != output_settings:
+        raise DeviceProtocolError(
+            f"{where}: {who} reports output mode 0x{mt.output_mode:04X} / settings 0x{mt.output_settings:08X} "
+            f"after being set to 0x{output_mode:04X} / 0x{output_settings:08X}")
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -891,17 +896,9 @@ class XbusMasterReader(_XbusReader):
                 "now (an MT was plugged in or out)")
         expected = self.mt_layout.length
         for bus_id, mt in enumerate(configuration.devices, start=1):
-            if mt.data_length != expected:
-                raise DeviceProtocolError(
-                    f"{where}: the MT at bus id {bus_id} (device id {mt.device_id:08X}) will send {mt.data_length} "
-                    f"bytes per sample, but output mode 0x{self.output_mode:04X} / settings "
-                    f"0x{self.output_settings:08X} give {expected} (without a counter: the master sends one for "
-                    "all); its firmware lays the data out differently, so it cannot be decoded")
-            if mt.output_mode != self.output_mode or mt.output_settings != self.output_settings:
-                raise DeviceProtocolError(
-                    f"{where}: the MT at bus id {bus_id} (device id {mt.device_id:08X}) reports output mode "
-                    f"0x{mt.output_mode:04X} / settings 0x{mt.output_settings:08X} after being set to "
-                    f"0x{self.output_mode:04X} / 0x{self.output_settings:08X}")
+            _check_device_block(where, f"the MT at bus id {bus_id} (device id {mt.device_id:08X})", mt, expected,
+                                self.output_mode, self.output_settings,
+                                " (without a counter: the master sends one for all)")
         if configuration.sample_period != self.period:
             raise DeviceProtocolError(f"{where}: the master reports period {configuration.sample_period} after "
                                       f"being set to {self.period}")
