@@ -136,7 +136,6 @@ def test_kill_9_during_a_recording_leaves_a_readable_recording_that_repair_close
 
 def _channels_without_counter(path):
     table = pd.read_csv(path, sep="\t", dtype=str)
-    table = table[table["type"] != "MISC"] if "counter" in " ".join(table["name"]) else table
     table = table[~table["name"].str.endswith("_counter")]
     return table.drop(columns=["name", "tracked_point"]).reset_index(drop=True)
 

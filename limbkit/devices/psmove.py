@@ -71,6 +71,13 @@ BATTERY_CHARGED = 0xEF
 
 SEQUENCE_MODULUS = 16
 
+CHANNEL_DESCRIPTIONS = {
+    "acc": "accelerometer, signed 16-bit word (0x8000 removed)",
+    "gyr": "gyroscope, signed 16-bit word (0x8000 removed)",
+    "mag": "magnetometer, 12-bit signed, y axis negated as the controller reports it",
+}
+"""What each raw channel of a PS Move recording is: one text for the simulated dataset and for recordings."""
+
 SENSOR_FROM_RAW = ((0, 1, 0), (0, 0, 1), (1, 0, 0))
 """Rows map raw (x, y, z) to the limbkit sensor frame: ``v_S = SENSOR_FROM_RAW @ v_raw``. Unverified on
 hardware; see the module docstring."""

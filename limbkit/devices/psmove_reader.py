@@ -79,12 +79,11 @@ RATE_MEASURE_AFTER_S = 3.0
 BT_ADDRESS_REPORT_ID = 0x04
 BT_ADDRESS_REPORT_LENGTH = 16
 
-# Descriptions, units and raw units of the simulated dataset (limbkit.sim.sensors._simulate_psmove), so that a
-# recording from a controller goes through `limbkit calibrate` like a simulated one.
-_ACC = ChannelSpec("acc", 3, "n/a", "count", "local", "accelerometer, signed 16-bit word (0x8000 removed)", True)
-_GYR = ChannelSpec("gyr", 3, "n/a", "count", "local", "gyroscope, signed 16-bit word (0x8000 removed)", True)
-_MAG = ChannelSpec("mag", 3, "n/a", "count", "local",
-                   "magnetometer, 12-bit signed, y axis negated as the controller reports it", True)
+# Units and raw units of the simulated dataset (limbkit.sim.sensors._simulate_psmove), so that a recording from
+# a controller goes through `limbkit calibrate` like a simulated one.
+_ACC = ChannelSpec("acc", 3, "n/a", "count", "local", psmove.CHANNEL_DESCRIPTIONS["acc"], True)
+_GYR = ChannelSpec("gyr", 3, "n/a", "count", "local", psmove.CHANNEL_DESCRIPTIONS["gyr"], True)
+_MAG = ChannelSpec("mag", 3, "n/a", "count", "local", psmove.CHANNEL_DESCRIPTIONS["mag"], True)
 _COUNTER = ChannelSpec(
     "counter", 1, "n/a", "count", "n/a",
     "PS Move input report sequence counter (byte 4 bits 0-3), modulo 16, +1 per report as the controller sent "

@@ -49,12 +49,10 @@ MODEL_NAME = "Wii Remote RVL-CNT-01 with Wii MotionPlus RVL-035"
 MODEL_NAME_TR = "Wii Remote Plus RVL-CNT-01-TR (Wii MotionPlus built in)"
 MODEL_NAME_NO_MP = "Wii Remote RVL-CNT-01"
 
-ACC_DESCRIPTION = "ADXL330 accelerometer, 10-bit counts (zero about 512; Y and Z have LSB 0)"
-GYR_DESCRIPTION = "MotionPlus gyroscope, 14-bit counts (zero about 8192), range per the flag channel"
-FLAG_DESCRIPTION = ("MotionPlus range of the gyro axis: 1 = fast (8192/2000 counts per deg/s), 0 = slow "
-                    "(8192/440 counts per deg/s); the report's 'slow' bit is its complement")
-"""Channel descriptions, word for word those of the simulated dataset (``limbkit.sim.sensors``), so a recorded
-file and a simulated one read alike."""
+ACC_DESCRIPTION = wiimote.CHANNEL_DESCRIPTIONS["acc"]
+GYR_DESCRIPTION = wiimote.CHANNEL_DESCRIPTIONS["gyr"]
+FLAG_DESCRIPTION = wiimote.CHANNEL_DESCRIPTIONS["flag"]
+"""Channel descriptions: the ones the simulated dataset uses too (one table, in :mod:`limbkit.devices.wiimote`)."""
 
 READ_ERRORS = {7: "no device at that address or a write-only register", 8: "address does not exist"}
 """Meaning of the error nibble of a 0x21 read reply (WiiBrew) [unverified]."""

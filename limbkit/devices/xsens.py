@@ -53,6 +53,14 @@ PERIOD_CLOCK_HZ = 115200
 DEFAULT_PERIOD = 1152
 COUNTER_MODULUS = 65536
 
+CHANNEL_DESCRIPTIONS = {
+    "acc": "calibrated acceleration (specific force)",
+    "gyr": "calibrated rate of turn",
+    "mag": "calibrated magnetic field normalised to the local Earth field (|B| = 1)",
+    "ori": "orientation of the on-board Xsens filter, R_GS (NWU)",
+}
+"""What each channel of a calibrated-mode MTx recording is: one text for the simulated dataset and recordings."""
+
 
 class MID(enum.IntEnum):
     """Message identifiers used with the MTx. A reply or acknowledge has the request's MID + 1; a request

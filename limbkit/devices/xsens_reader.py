@@ -83,12 +83,11 @@ _GO_TO_CONFIG_RESEND_S = 0.1
 # the longest single transport read inside the dialogue (keeps deadlines accurate)
 _DIALOGUE_READ_S = 0.05
 
-# Channel descriptions: the same text as the simulated MTx dataset (limbkit.sim.sensors._simulate_mtx)
-_ACC = ChannelSpec("acc", 3, "m/s^2", "n/a", "local", "calibrated acceleration (specific force)", False)
-_GYR = ChannelSpec("gyr", 3, "rad/s", "n/a", "local", "calibrated rate of turn", False)
-_MAG = ChannelSpec("mag", 3, "n/a", "a.u.", "local",
-                   "calibrated magnetic field normalised to the local Earth field (|B| = 1)", False)
-_ORI = ChannelSpec("ori", 4, "n/a", "n/a", "global", "orientation of the on-board Xsens filter, R_GS (NWU)", False)
+# Units and frames of the simulated MTx dataset (limbkit.sim.sensors._simulate_mtx); one description text for both
+_ACC = ChannelSpec("acc", 3, "m/s^2", "n/a", "local", xsens.CHANNEL_DESCRIPTIONS["acc"], False)
+_GYR = ChannelSpec("gyr", 3, "rad/s", "n/a", "local", xsens.CHANNEL_DESCRIPTIONS["gyr"], False)
+_MAG = ChannelSpec("mag", 3, "n/a", "a.u.", "local", xsens.CHANNEL_DESCRIPTIONS["mag"], False)
+_ORI = ChannelSpec("ori", 4, "n/a", "n/a", "global", xsens.CHANNEL_DESCRIPTIONS["ori"], False)
 _TEMP = ChannelSpec("temp", 1, "oC", "n/a", "n/a", "internal temperature of the MTx", False)
 _RAW_ACC = ChannelSpec("acc", 3, "n/a", "count", "local", "raw accelerometer ADC output, unsigned 16-bit", True)
 _RAW_GYR = ChannelSpec("gyr", 3, "n/a", "count", "local", "raw gyroscope ADC output, unsigned 16-bit", True)

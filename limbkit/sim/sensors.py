@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from limbkit import frames
+from limbkit.devices import psmove, wiimote, xsens
 
 DEG = np.pi / 180.0
 G = frames.GRAVITY_MPS2
@@ -781,11 +782,7 @@ def _simulate_psmove(truth, gyro_true, fs_hz, unit, power_up, rng, point, option
         units={"acc": "n/a", "gyr": "n/a", "mag": "n/a"},
         raw_units={"acc": "count", "gyr": "count", "mag": "count"},
         reference_frame={"acc": "local", "gyr": "local", "mag": "local"},
-        descriptions={
-            "acc": "accelerometer, signed 16-bit word (0x8000 removed)",
-            "gyr": "gyroscope, signed 16-bit word (0x8000 removed)",
-            "mag": "magnetometer, 12-bit signed, y axis negated as the controller reports it",
-        },
+        descriptions=dict(psmove.CHANNEL_DESCRIPTIONS),
         true_parameters=true_parameters,
         manufacturer="Sony",
         model_name="PlayStation Move motion controller CECH-ZCM1 (simulated)",
@@ -828,12 +825,7 @@ def _simulate_wiimote(truth, gyro_true, fs_hz, unit, power_up, rng, point, optio
         units={"acc": "n/a", "gyr": "n/a", "flag": "n/a"},
         raw_units={"acc": "count", "gyr": "count", "flag": "boolean"},
         reference_frame={"acc": "local", "gyr": "local", "flag": "local"},
-        descriptions={
-            "acc": "ADXL330 accelerometer, 10-bit counts (zero about 512; Y and Z have LSB 0)",
-            "gyr": "MotionPlus gyroscope, 14-bit counts (zero about 8192), range per the flag channel",
-            "flag": "MotionPlus range of the gyro axis: 1 = fast (8192/2000 counts per deg/s), 0 = slow "
-                    "(8192/440 counts per deg/s); the report's 'slow' bit is its complement",
-        },
+        descriptions=dict(wiimote.CHANNEL_DESCRIPTIONS),
         true_parameters=true_parameters,
         manufacturer="Nintendo",
         model_name="Wii Remote RVL-CNT-01 with Wii MotionPlus RVL-035 (simulated)",
@@ -942,12 +934,7 @@ def _simulate_mtx(truth, gyro_true, fs_hz, unit, power_up, rng, point, options, 
         units={"acc": "m/s^2", "gyr": "rad/s", "mag": "n/a", "ori": "n/a"},
         raw_units={"mag": "a.u."},
         reference_frame={"acc": "local", "gyr": "local", "mag": "local", "ori": "global"},
-        descriptions={
-            "acc": "calibrated acceleration (specific force)",
-            "gyr": "calibrated rate of turn",
-            "mag": "calibrated magnetic field normalised to the local Earth field (|B| = 1)",
-            "ori": "orientation of the on-board Xsens filter, R_GS (NWU)",
-        },
+        descriptions=dict(xsens.CHANNEL_DESCRIPTIONS),
         true_parameters=true_parameters,
         manufacturer="Xsens",
         model_name="MTx (simulated)",
