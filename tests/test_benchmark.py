@@ -5,14 +5,12 @@ hand from those angles, never by the harness.
 """
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from limbkit import benchmark, frames
+from limbkit import benchmark, datasets, frames
 
-BROAD = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "broad"
 Z = np.array([0.0, 0.0, 1.0])
 X = np.array([1.0, 0.0, 0.0])
 
@@ -140,10 +138,8 @@ def test_the_published_table_reproduces_the_published_39_trial_means():
 def test_harness_reproduces_the_published_madgwick_errors_per_trial():
     """With the benchmark's own Madgwick (original C code, half field reference) at beta 0.12, the harness gives
     the published per-trial total RMSE to 0.02 deg; Mahony (ahrs twin) within 0.5 deg."""
-    files = sorted(BROAD.glob("[0-9][0-9]_*.mat")) if BROAD.is_dir() else []
-    if not files:
-        pytest.skip(f"BROAD data not found at {BROAD} (see ../shared/data/README.md or `limbkit fetch-data broad`)")
-    trials = benchmark.load_broad(BROAD, trials=[2, 24, 35])
+    broad = datasets.pytest_skip_if_missing("broad")
+    trials = benchmark.load_broad(broad, trials=[2, 24, 35])
     table = benchmark.evaluate("madgwick_fast", trials, gain=0.12, field_reference_scale=0.5)
     comparison = benchmark.published_comparison("madgwick", table)
     assert np.abs(comparison["total_rmse_deg_difference"]).max() < 0.02

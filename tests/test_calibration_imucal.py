@@ -7,40 +7,42 @@ check says which g it uses; scale factors are compared after converting imucal's
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from limbkit import calibration as cal
+from limbkit import datasets
 from limbkit.frames import GRAVITY_MPS2
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "imucal"
-SESSION = DATA / "example_ferraris_session.csv"
-SECTIONS = DATA / "example_ferraris_session_list.json"
-ANNOTATED = DATA / "annotated_session.csv"
+SESSION = "example_ferraris_session.csv"
+SECTIONS = "example_ferraris_session_list.json"
+ANNOTATED = "annotated_session.csv"
 FS_HZ = 102.4
 IMUCAL_G = 9.81
 
-pytestmark = pytest.mark.skipif(not SESSION.is_file(), reason=f"real imucal data not found at {DATA} "
-                                                               f"(see ../shared/data/README.md)")
+
+@pytest.fixture(scope="module")
+def imucal_data():
+    """The folder of the imucal example data, found by limbkit's resolution rule (or the test is skipped)."""
+    return datasets.pytest_skip_if_missing("imucal")
 
 
 @pytest.fixture(scope="module")
-def session():
+def session(imucal_data):
     pd = pytest.importorskip("pandas")
-    data = pd.read_csv(SESSION)
+    data = pd.read_csv(imucal_data / SESSION)
     gyr = data[["gyr_x", "gyr_y", "gyr_z"]].to_numpy()  # deg/s, uncalibrated
     acc = data[["acc_x", "acc_y", "acc_z"]].to_numpy()  # m/s^2, uncalibrated
-    return data, gyr, acc, cal.ranges_from_section_list(SECTIONS)
+    return data, gyr, acc, cal.ranges_from_section_list(imucal_data / SECTIONS)
 
 
 @pytest.fixture(scope="module")
-def imucal_reference(session):
+def imucal_reference(imucal_data, session):
     imucal = pytest.importorskip("imucal", reason="imucal (test-only reference) is not installed")
     pd = pytest.importorskip("pandas")
     data, gyr, acc, _ = session
-    sections = pd.DataFrame(json.loads(SECTIONS.read_text())).T
+    sections = pd.DataFrame(json.loads((imucal_data / SECTIONS).read_text())).T
     regions = imucal.ferraris_regions_from_section_list(data.set_index("n_samples"), sections)
     info = imucal.FerrarisCalibration().compute(regions, FS_HZ, "m/s^2", "deg/s")
     acc_cal, gyr_cal = info.calibrate(acc, gyr, "m/s^2", "deg/s")
@@ -52,7 +54,7 @@ def calibrate(session, method, **options):
     options.setdefault("ranges", ranges)
     return cal.calibrate_imu(gyr, acc, FS_HZ, device_id="nilspod-example", device_model="NilsPod", method=method,
                              acc_units="m/s^2", gyr_units="deg/s", date="2020-01-01",
-                             source_recording=SESSION.name, **options)
+                             source_recording=SESSION, **options)
 
 
 def face_norms(session, sensor):
@@ -171,11 +173,9 @@ def test_ranges_from_bids_events_equal_the_section_list(session):
     assert cal.ranges_from_events(events, FS_HZ, time=time) == ranges
 
 
-def test_raw_count_session_calibrates_to_g_and_360_deg():
+def test_raw_count_session_calibrates_to_g_and_360_deg(imucal_data):
     pd = pytest.importorskip("pandas")
-    if not ANNOTATED.is_file():
-        pytest.skip(f"{ANNOTATED} not found")
-    data = pd.read_csv(ANNOTATED)
+    data = pd.read_csv(imucal_data / ANNOTATED)
     gyr = data[["gyr_x", "gyr_y", "gyr_z"]].to_numpy()
     acc = data[["acc_x", "acc_y", "acc_z"]].to_numpy()
     parts = data["part"].to_numpy()

@@ -22,16 +22,6 @@ from limbkit.datasets import (
     verify,
 )
 
-SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-
-
-def shared(name):
-    folder = SHARED_DATA / name
-    if not folder.is_dir():
-        pytest.skip(f"{folder} is absent (the real recordings live beside the repository); nothing to check")
-    return folder
-
-
 # --- a small dataset of our own, so the rules are tested without depending on the real files ---------------
 
 TOY_CONTENT = {
@@ -181,8 +171,8 @@ def test_verify_reports_missing_resized_and_altered_files(toy, tmp_path):
 
 
 @pytest.mark.parametrize("name", sorted(DATASETS))
-def test_the_shared_copies_match_the_registry(name):
-    folder = shared(name)
+def test_the_resolved_copies_match_the_registry(name):
+    folder = datasets.pytest_skip_if_missing(name)
     assert verify(name, folder) == []
 
 
@@ -258,7 +248,7 @@ def test_failed_request_names_file_and_url(toy, tmp_path):
 
 
 def test_fetch_from_a_file_url_mirror_with_the_standard_opener(tmp_path):
-    source = shared("xsens-xbus")
+    source = datasets.pytest_skip_if_missing("xsens-xbus")
     info = DATASETS["xsens-xbus"]
     mirror = tmp_path / "mirror"
     for entry in info.files:  # lay the files out as upstream has them

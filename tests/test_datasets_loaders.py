@@ -9,27 +9,23 @@ import pytest
 
 from limbkit import datasets, frames
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-BROAD_TRIAL = SHARED / "broad" / "24_disturbed_tapping_A.mat"
-TYREX = SHARED / "tyrex"
-MTMANAGER = SHARED / "xsens-mtmanager"
+BROAD_TRIAL = "24_disturbed_tapping_A.mat"
 
 
-def need(path: Path):
-    if not path.exists():
-        pytest.skip(f"{path} not found: the real recordings live in ../shared/data beside the repository "
-                    "(see its README.md, or `limbkit fetch-data --list`)")
+def real(name: str, *parts: str) -> Path:
+    """A path inside dataset ``name``, found by limbkit's resolution rule; skips the test when it is missing."""
+    return datasets.pytest_skip_if_missing(name).joinpath(*parts)
 
 
 # --- BROAD ------------------------------------------------------------------------------------------------------
 
 
 def test_broad_trial_loads_as_a_session_with_the_optical_reference_in_nwu():
-    need(BROAD_TRIAL)
+    trial = real("broad", BROAD_TRIAL)
     from scipy.io import loadmat
 
-    session = datasets.load_broad_trial(BROAD_TRIAL)
-    raw = loadmat(BROAD_TRIAL)
+    session = datasets.load_broad_trial(trial)
+    raw = loadmat(trial)
     imu, omc = session.recordings["imu"], session.recordings["omc"]
     assert session.subject == "broad" and session.task == "trial24"
     assert imu.fs_hz == pytest.approx(285.714, abs=1e-3)
@@ -65,9 +61,9 @@ def test_broad_groups_follow_the_trial_numbers():
 
 
 def test_a_truncated_or_incomplete_broad_file_is_named_with_what_is_missing(tmp_path):
-    need(BROAD_TRIAL)
+    trial = real("broad", BROAD_TRIAL)
     truncated = tmp_path / "24_disturbed_tapping_A.mat"
-    truncated.write_bytes(BROAD_TRIAL.read_bytes()[:200_000])
+    truncated.write_bytes(trial.read_bytes()[:200_000])
     with pytest.raises(ValueError, match=r"24_disturbed_tapping_A\.mat.*(truncated|missing)"):
         datasets.load_broad_trial(truncated)
     with pytest.raises(FileNotFoundError, match="BROAD trial file not found"):
@@ -75,13 +71,13 @@ def test_a_truncated_or_incomplete_broad_file_is_named_with_what_is_missing(tmp_
 
     from scipy.io import loadmat, savemat
 
-    content = {k: v for k, v in loadmat(BROAD_TRIAL).items() if not k.startswith("__")}
+    content = {k: v for k, v in loadmat(trial).items() if not k.startswith("__")}
     del content["opt_quat"]
     incomplete = tmp_path / "25_incomplete.mat"
     savemat(incomplete, content)
     with pytest.raises(ValueError, match="missing variable.*opt_quat"):
         datasets.load_broad_trial(incomplete)
-    content = {k: v for k, v in loadmat(BROAD_TRIAL).items() if not k.startswith("__")}
+    content = {k: v for k, v in loadmat(trial).items() if not k.startswith("__")}
     content["imu_acc"] = content["imu_acc"][:-5]
     short = tmp_path / "26_short.mat"
     savemat(short, content)
@@ -90,17 +86,17 @@ def test_a_truncated_or_incomplete_broad_file_is_named_with_what_is_missing(tmp_
 
 
 def test_broad_hdf5_form_reads_the_same_variables(tmp_path):
-    need(BROAD_TRIAL)
+    trial = real("broad", BROAD_TRIAL)
     h5py = pytest.importorskip("h5py", reason="h5py is needed for the .hdf5 form of BROAD")
     from scipy.io import loadmat
 
-    raw = {k: v for k, v in loadmat(BROAD_TRIAL).items() if not k.startswith("__") and k != "info"}
+    raw = {k: v for k, v in loadmat(trial).items() if not k.startswith("__") and k != "info"}
     path = tmp_path / "24_disturbed_tapping_A.hdf5"
     with h5py.File(path, "w") as handle:
         for name, value in raw.items():
             handle[name] = value
     from_hdf5 = datasets.load_broad_trial(path)
-    from_mat = datasets.load_broad_trial(BROAD_TRIAL)
+    from_mat = datasets.load_broad_trial(trial)
     np.testing.assert_array_equal(from_hdf5.recordings["omc"].samples.to_numpy(),
                                   from_mat.recordings["omc"].samples.to_numpy())
 
@@ -116,8 +112,7 @@ def test_an_unknown_file_type_is_refused(tmp_path):
 
 
 def test_tyrex_recording_loads_phone_and_motion_capture_on_one_clock():
-    need(TYREX)
-    folder = TYREX / "android" / "Guillaume_Nexus5_Dist_AR"
+    folder = real("tyrex", "android", "Guillaume_Nexus5_Dist_AR")
     session = datasets.load_tyrex_recording(folder)
     phone, qualisys = session.recordings["phone"], session.recordings["qualisys"]
     assert phone.fs_hz == pytest.approx(200.0, rel=0.02)
@@ -146,8 +141,7 @@ def test_tyrex_recording_loads_phone_and_motion_capture_on_one_clock():
 
 
 def test_tyrex_gaps_are_reported_and_left_as_nan():
-    need(TYREX)
-    session = datasets.load_tyrex_recording(TYREX / "android" / "Guillaume_Nexus5_NoDist_AR")
+    session = datasets.load_tyrex_recording(real("tyrex", "android", "Guillaume_Nexus5_NoDist_AR"))
     phone = session.recordings["phone"]
     gaps = phone.meta["limbkit"]["stream_gaps_s"]["gyr"]
     assert len(gaps) == 2 and gaps[0][1] - gaps[0][0] > 20.0  # the recording's own 24 s without gyroscope
@@ -158,8 +152,8 @@ def test_tyrex_gaps_are_reported_and_left_as_nan():
 
 
 def test_tyrex_missing_files_are_named(tmp_path):
-    need(TYREX)
-    source = TYREX / "android" / "Guillaume_Nexus5_Dist_AR"
+    tyrex = real("tyrex")
+    source = tyrex / "android" / "Guillaume_Nexus5_Dist_AR"
     copy = tmp_path / "android" / source.name
     shutil.copytree(source, copy)
     (copy / "gyroscope-calibrated.txt").unlink()
@@ -171,15 +165,14 @@ def test_tyrex_missing_files_are_named(tmp_path):
     lines = (source / "accelerometer.txt").read_text().splitlines()
     (copy / "accelerometer.txt").write_text("\n".join(lines[:100] + ["0.5 1.0 2.0"] + lines[100:200]) + "\n")
     with pytest.raises(ValueError, match=r"accelerometer\.txt:101"):
-        datasets.load_tyrex_recording(copy, qualisys=TYREX / "qualisys" / f"{source.name}.mat")
+        datasets.load_tyrex_recording(copy, qualisys=tyrex / "qualisys" / f"{source.name}.mat")
 
 
 # --- Xsens MT Manager ---------------------------------------------------------------------------------------------
 
 
 def test_mtmanager_export_loads_with_a_unit_quaternion_that_agrees_with_gravity():
-    need(MTMANAGER)
-    recording = datasets.load_mtmanager(MTMANAGER / "data_xsens.txt")
+    recording = datasets.load_mtmanager(real("xsens-mtmanager", "data_xsens.txt"))
     assert recording.fs_hz == 50.0
     q = recording.vectors("imu", "ori")
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-3)
@@ -194,8 +187,7 @@ def test_mtmanager_export_loads_with_a_unit_quaternion_that_agrees_with_gravity(
 
 
 def test_mtmanager_bad_line_is_named(tmp_path):
-    need(MTMANAGER)
-    lines = (MTMANAGER / "data_xsens.txt").read_text().splitlines()
+    lines = real("xsens-mtmanager", "data_xsens.txt").read_text().splitlines()
     header_end = next(i for i, line in enumerate(lines) if not line.startswith("//")) + 1
     lines[header_end + 3] = lines[header_end + 3].replace("\t", "\tx", 1)
     path = tmp_path / "broken.txt"

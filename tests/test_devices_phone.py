@@ -2,23 +2,17 @@
 
 import io
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from limbkit import datasets
 from limbkit.devices import DecodeError, phone
 from limbkit.frames import as_rotation
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-TYREX = DATA / "tyrex" / "android"
-
 
 def _tyrex(name):
-    folder = TYREX / name
-    if not folder.is_dir():
-        pytest.skip(f"tyrex recording not found at {folder} (the shared data folder beside the repository)")
-    return phone.read_tyrex_android(folder)
+    return phone.read_tyrex_android(datasets.pytest_skip_if_missing("tyrex") / "android" / name)
 
 
 def _interp(stream, times):

@@ -2,29 +2,24 @@
 
 import random
 import struct
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from limbkit import datasets
 from limbkit.devices import DecodeError, xsens
-
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-XBUS = DATA / "xsens-xbus"
-MTMANAGER = DATA / "xsens-mtmanager"
 
 
 def _captures():
-    if not XBUS.is_dir():
-        pytest.skip(f"real Xbus captures not found at {XBUS} (the shared data folder beside the repository)")
+    xbus = datasets.pytest_skip_if_missing("xsens-xbus")
     out = []
-    for folder in sorted(p for p in XBUS.iterdir() if p.is_dir()):
+    for folder in sorted(p for p in xbus.iterdir() if p.is_dir()):
         stream = (folder / "output.bin").read_bytes()
         golden = [bytes.fromhex(line) for line in (folder / "messages.golden").read_text().split()]
         out.append((folder.name, stream, golden))
-    assert out, f"no capture folders in {XBUS}"
+    assert out, f"no capture folders in {xbus}"
     return out
 
 
@@ -399,10 +394,7 @@ def test_mtdata2_truncated_item():
 
 
 def _mtmanager(name):
-    path = MTMANAGER / name
-    if not path.is_file():
-        pytest.skip(f"MT Manager export not found at {path} (the shared data folder beside the repository)")
-    return xsens.read_mtmanager_txt(path)
+    return xsens.read_mtmanager_txt(datasets.pytest_skip_if_missing("xsens-mtmanager") / name)
 
 
 def _static(export, threshold_rad_s=0.05):

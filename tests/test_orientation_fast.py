@@ -5,17 +5,15 @@ Synthetic data here are deliberately hostile: fast noisy motion, samples near pi
 """
 
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from limbkit import frames
+from limbkit import datasets, frames
 from limbkit import orientation as ori
 
 FS_HZ = 100.0
 TOLERANCE = 1e-9
-BROAD = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "broad"
 
 PAIRS = {  # name: (reference, fast, extra parameters)
     "gyro": (ori.gyro, ori.gyro_fast, {}),
@@ -81,16 +79,12 @@ def test_hostile_data_really_crosses_gimbal_lock_and_180_deg(hostile):
 
 @pytest.fixture(scope="module")
 def broad_slices():
-    if not BROAD.is_dir():
-        pytest.skip(f"BROAD recordings not found at {BROAD} (see the data README for where to get them)")
+    broad = datasets.pytest_skip_if_missing("broad")
     from scipy.io import loadmat
 
     slices = []
     for trial in ("06_undisturbed_fast_rotation_A.mat", "28_disturbed_stationary_magnet_A.mat"):
-        path = BROAD / trial
-        if not path.exists():
-            pytest.skip(f"BROAD trial {trial} missing from {BROAD}")
-        data = loadmat(path)
+        data = loadmat(broad / trial)
         part = slice(6000, 7000)  # 3.5 s of motion
         slices.append(
             (data["imu_gyr"][part], data["imu_acc"][part], data["imu_mag"][part], float(data["sampling_rate"][0, 0]))

@@ -4,19 +4,17 @@ Also the compiled twins of the ahrs Madgwick and Mahony adapters against ahrs it
 """
 
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from limbkit import frames
+from limbkit import datasets, frames
 from limbkit import orientation as ori
 from limbkit.orientation import limbkit_filter as lf
 from limbkit.orientation import peers_fast
 
 TOLERANCE = 1e-9
 FS_HZ = 100.0
-BROAD = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "broad"
 FIELD_UT = np.array([20.0, 0.0, -44.0])  # NWU: north and down, dip about 65 deg
 
 
@@ -58,9 +56,7 @@ def test_fast_kernel_equals_reference_on_synthetic_data(name, with_mag):
 
 @pytest.mark.parametrize("name", ["limbkit", "complementary_bias", "kalman_bias"])
 def test_fast_kernel_equals_reference_on_a_real_disturbed_broad_trial(name):
-    path = BROAD / "28_disturbed_stationary_magnet_A.mat"
-    if not path.is_file():
-        pytest.skip(f"BROAD data not found at {BROAD} (see ../shared/data/README.md or `limbkit fetch-data broad`)")
+    path = datasets.pytest_skip_if_missing("broad") / "28_disturbed_stationary_magnet_A.mat"
     from scipy.io import loadmat
 
     data = loadmat(path)

@@ -1,14 +1,11 @@
 """The WISE loader (column mapping, missing values, malformed rows) and limbkit's segmentation of the real WISE
 recordings against the per-repetition peak tables published with them."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from limbkit import datasets, tasks
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "wise"
 HEADER = ",".join(datasets.WISE_HEADER)
 
 
@@ -98,14 +95,10 @@ def test_peak_tables_in_both_formats(tmp_path):
 # The real recordings.
 # ---------------------------------------------------------------------------------------------------------------
 
-real = pytest.mark.skipif(not DATA.is_dir(), reason=f"real WISE data not found at {DATA} (see "
-                                                    "../shared/data/README.md, or `limbkit fetch-data wise`)")
-
-
 @pytest.fixture(scope="module")
 def wise():
     """Every trial (loaded) and every `_true` table of the real data."""
-    root = datasets.resolve("wise", DATA)
+    root = datasets.pytest_skip_if_missing("wise")
     trials = datasets.wise_trials(root)
     loaded = {(row.subject, row.exercise): datasets.load_wise_trial(row.path) for row in trials.itertuples()}
     tables = {}
@@ -121,7 +114,6 @@ def _peaks(samples, kinect_column, imu_column, joint):
                                        samples[imu_column].to_numpy(), joint=joint)
 
 
-@real
 def test_every_real_trial_loads_whole_and_666_only_in_the_rotation_columns(wise):
     trials, loaded, _ = wise
     assert len(trials) == 96
@@ -132,7 +124,6 @@ def test_every_real_trial_loads_whole_and_666_only_in_the_rotation_columns(wise)
         assert {c for c, n in report.missing_values.items() if n} <= rotation, (subject, exercise)
 
 
-@real
 def test_limbkit_finds_every_tabulated_repetition_and_matches_its_peaks(wise):
     _, loaded, tables = wise
     total, matched, misses = 0, 0, []
@@ -157,7 +148,6 @@ def test_limbkit_finds_every_tabulated_repetition_and_matches_its_peaks(wise):
     assert misses == [("2064", "rie", 5), ("2064", "rie", 6), ("2064", "rie", 7)]
 
 
-@real
 def test_reading_rows_by_the_headers_names_does_not_reproduce_the_tables(wise):
     # Counter-evidence for the mapping: by the header's names, each right-side angle would be the field one
     # place to its left in the true mapping (the header has an extra left pronation/supination name).
@@ -186,7 +176,6 @@ def test_reading_rows_by_the_headers_names_does_not_reproduce_the_tables(wise):
     assert total == 184 and matched == 0
 
 
-@real
 def test_the_fifth_column_of_the_tables_is_a_negated_kinect_trough(wise):
     _, loaded, tables = wise
     total = found = 0
