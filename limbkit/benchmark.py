@@ -22,6 +22,8 @@ error angles do not depend on which of the two the pair shares.
   about 20 minutes on 2 cores, so the notebook loads the stored results unless asked to recompute
   (``python -m limbkit.benchmark --broad``; the ``ahrs`` runs of the harness check, slower still, with
   ``--ahrs madgwick`` and ``--ahrs mahony`` in parallel processes; ``--tyrex`` for the smartphone study).
+  That command publishes the stored results; called from anywhere else (a notebook, a test), the functions
+  write into the scratch folder instead of the repository's ``reports/`` (:func:`limbkit.reports.output_path`).
 * :func:`tyrex_alignment` and :func:`run_tyrex_benchmark` do the same for the smartphone recordings.
 """
 
@@ -37,6 +39,8 @@ from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
+
+from limbkit.reports import input_path, output_path
 
 METRICS = ("total_rmse_deg", "heading_rmse_deg", "inclination_rmse_deg")
 """The three scores of a trial, in this order wherever errors are stored as arrays."""
@@ -717,7 +721,7 @@ def run_broad_benchmark(root: Path | str | None = None, out_dir: Path | str | No
         "Madgwick as the benchmark ran it (original C code: half field reference), published TAGP")
 
     # 2. grid searches (each kept in a checkpoint file as it finishes, so an interrupted run resumes)
-    checkpoint = out_dir / ".broad_grids_partial.json"
+    checkpoint = output_path(out_dir / ".broad_grids_partial.json")
     done = json.loads(checkpoint.read_text(encoding="utf-8")) if checkpoint.is_file() else {}
     grids_document = {}
     tuned = {}
@@ -767,11 +771,14 @@ def run_broad_benchmark(root: Path | str | None = None, out_dir: Path | str | No
     _write_json(out_dir / RESULT_FILES["grids"], grids_document)
     _write_json(out_dir / RESULT_FILES["tuned"], tuned)
     checkpoint.unlink(missing_ok=True)
-    log(f"written to {out_dir} in {document['seconds']:.0f} s")
+    log(f"written to {output_path(out_dir)} in {document['seconds']:.0f} s")
     return document
 
 
 def _write_json(path: Path, document) -> None:
+    """Write ``document`` to ``path`` atomically (into the scratch folder instead when ``path`` is in a published
+    reports folder not being published, see :func:`limbkit.reports.output_path`)."""
+    path = output_path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(f".{path.name}.tmp")
     temporary.write_text(json.dumps(document, indent=1, sort_keys=False, allow_nan=False) + "\n", encoding="utf-8")
@@ -795,7 +802,7 @@ def load_stored(results_dir: Path | str | None = None, prefix: str = "broad") ->
         files.update({f"ahrs_{name}": f"broad_ahrs_{name}.json" for name in ("madgwick", "mahony")})
     out = {}
     for key, name in files.items():
-        path = results_dir / name
+        path = input_path(results_dir / name)
         if path.is_file():
             try:
                 out[key] = json.loads(path.read_text(encoding="utf-8"))
@@ -982,7 +989,8 @@ TYREX_ESTIMATORS = ("madgwick_fast", "mahony_fast", "complementary", "complement
 
 
 def run_tyrex_benchmark(root: Path | str | None = None, out_dir: Path | str | None = None, *,
-                        broad_tuned: Mapping | None = None, log: Callable[[str], None] = print) -> dict:
+                        broad_tuned: Mapping | None = None, recordings: Iterable[str] | None = None,
+                        log: Callable[[str], None] = print) -> dict:
     """Align and score every estimator (and Android's rotation vector) on the tyrex recordings.
 
     Parameters are those tuned on BROAD (``broad_tuned``: the ``broad_tuned_parameters.json`` document; default:
@@ -990,21 +998,40 @@ def run_tyrex_benchmark(root: Path | str | None = None, out_dir: Path | str | No
     estimated from its own data (:func:`tyrex_alignment`). Scored: samples where the motion capture and the
     phone's gyroscope both have data, from 5 s after the start (the filters' start-up). Writes
     ``tyrex_benchmark.json``.
+
+    ``recordings`` names the recordings to score, in order; default: the registered ones
+    (:data:`limbkit.datasets.TYREX_REGISTERED_RECORDINGS`, those of the stored results), whatever else the copy
+    holds. ``[p.name for p in limbkit.datasets.tyrex_recordings(root)]`` scores every loadable one. The folders
+    of the copy that cannot be loaded (calibration sessions, iOS recordings) are named through ``log``.
+
+    Raises
+    ------
+    FileNotFoundError
+        A requested recording is not in the copy or cannot be loaded (the message says why).
     """
     from limbkit import datasets
     from limbkit.reports import reports_folder
 
     out_dir = Path(out_dir) if out_dir is not None else reports_folder() / "results"
     root = datasets.resolve("tyrex", root) if root is None else Path(root)
+    survey = datasets.tyrex_survey(root)
+    if survey.skipped:
+        log(survey.note())
+    loadable = {folder.name: folder for folder in survey.recordings}
+    names = list(recordings) if recordings is not None else list(datasets.TYREX_REGISTERED_RECORDINGS)
+    why_not = {folder.split("/", 1)[1]: reason for folder, reason in survey.skipped}
+    unusable = [f"{name} ({why_not.get(name, 'not in the copy')})" for name in names if name not in loadable]
+    if unusable:
+        raise FileNotFoundError(f"{root}: cannot score {'; '.join(unusable)}; loadable: {', '.join(loadable) or 'none'}")
     if broad_tuned is None:
-        path = out_dir / RESULT_FILES["tuned"]
+        path = input_path(out_dir / RESULT_FILES["tuned"])
         broad_tuned = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
     document = {"source": "Michel T., Geneves P., Fourati H., Layaida N., \"On Attitude Estimation with "
                           "Smartphones\", PerCom 2017 (tyrex-team/benchmarks-attitude-smartphones, CeCILL 2.1)",
                 "recordings": {}}
     manager = _quiet()
     try:
-        for folder in datasets.tyrex_recordings(root):
+        for folder in (loadable[name] for name in names):
             session = datasets.load_tyrex_recording(folder)
             alignment = tyrex_alignment(session)
             time_s, gyr, acc, mag, q_android, fs_hz = _phone_arrays(session)
@@ -1056,12 +1083,16 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if not args.broad and not args.tyrex and not args.ahrs:
         args.broad = args.tyrex = True
-    for name in args.ahrs or ():
-        run_ahrs_check(name, args.broad_data, args.out)
-    if args.broad:
-        run_broad_benchmark(args.broad_data, args.out)
-    if args.tyrex:
-        run_tyrex_benchmark(args.tyrex_data, args.out)
+    from limbkit.reports import publishing, reports_folder
+
+    # This command is how the stored results are made: it writes them into the published reports folder.
+    with publishing(args.out if args.out is not None else reports_folder()):
+        for name in args.ahrs or ():
+            run_ahrs_check(name, args.broad_data, args.out)
+        if args.broad:
+            run_broad_benchmark(args.broad_data, args.out)
+        if args.tyrex:
+            run_tyrex_benchmark(args.tyrex_data, args.out)
     return 0
 
 

@@ -10,24 +10,45 @@ Where results go: the ``reports_dir`` argument, else ``$LIMBKIT_REPORTS``, else 
 repository the code runs in (the nearest folder above the working directory holding ``pyproject.toml``; a
 notebook's working directory is its own folder).
 
+Only :func:`reproduce` writes a repository's published ``reports/`` folder (a ``reports`` folder beside a
+``pyproject.toml``), and ``python -m limbkit.benchmark``, which computes the stored benchmark results. Every
+other write aimed there (a notebook run by hand or by the tests, a test of broken code) lands at the same place
+in the scratch folder ``$LIMBKIT_SCRATCH`` instead (default ``limbkit-scratch-<uid>`` in the system's temporary
+folder), so the committed numbers change only when the results are published (:func:`output_path`,
+:func:`publishing`). Reading is not redirected: a notebook reads the committed stored results, or what this very
+process wrote into the scratch folder in their place (:func:`input_path`).
+
+Provenance (:mod:`limbkit.provenance`: limbkit version, git commit, date, Python, numpy and its SIMD level, the
+CPU numba compiles for) is stamped by :func:`reproduce` into every results file it writes and shown in
+``summary.md`` and ``index.html``.
+
 Heavy modules (nbclient, nbconvert, matplotlib, tqdm) are imported only by the functions that need them.
 """
 
 from __future__ import annotations
 
+import contextlib
 import html
 import json
 import math
 import os
 import re
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Iterable, Iterator, Sequence
 
 from limbkit import paper as _paper
+from limbkit.provenance import provenance, provenance_line
 
 REPORTS_ENV_VAR = "LIMBKIT_REPORTS"
 """Environment variable naming the reports folder (results go to ``$LIMBKIT_REPORTS/results/``)."""
+
+PUBLISH_ENV_VAR = "LIMBKIT_PUBLISH"
+"""Environment variable naming the published reports folder being written (set by :func:`publishing`)."""
+
+SCRATCH_ENV_VAR = "LIMBKIT_SCRATCH"
+"""Environment variable naming the scratch folder that takes writes aimed at a published reports folder."""
 
 NOT_REPRODUCED = "not yet reproduced"
 
@@ -73,6 +94,82 @@ def reports_folder(reports_dir: Path | str | None = None) -> Path:
             f"(no pyproject.toml found above {Path.cwd()})"
         )
     return root / "reports"
+
+
+def published_folder(path: Path | str) -> Path | None:
+    """The published reports folder holding ``path`` (a ``reports`` folder beside a ``pyproject.toml``, the
+    folder itself included), or None."""
+    resolved = Path(path).resolve()
+    for folder in (resolved, *resolved.parents):
+        if folder.name == "reports" and (folder.parent / "pyproject.toml").is_file():
+            return folder
+    return None
+
+
+def is_publishing(folder: Path | str) -> bool:
+    """Whether the published reports ``folder`` is being written now (inside :func:`publishing`)."""
+    target = os.environ.get(PUBLISH_ENV_VAR)
+    return bool(target) and Path(target).resolve() == Path(folder).resolve()
+
+
+@contextlib.contextmanager
+def publishing(folder: Path | str) -> Iterator[Path]:
+    """Within the block, writes aimed at the published reports folder holding ``folder`` (or ``folder`` itself)
+    land there, in this process and in the kernels and subprocesses it starts."""
+    target = published_folder(folder) or Path(folder).resolve()
+    with _environment({PUBLISH_ENV_VAR: str(target)}):
+        yield target
+
+
+def scratch_folder() -> Path:
+    """``$LIMBKIT_SCRATCH``, else ``limbkit-scratch-<uid>`` in the system's temporary folder."""
+    env = os.environ.get(SCRATCH_ENV_VAR)
+    if env:
+        return Path(env)
+    user = os.getuid() if hasattr(os, "getuid") else os.environ.get("USERNAME", "user")
+    return Path(tempfile.gettempdir()) / f"limbkit-scratch-{user}"
+
+
+_SCRATCH_WRITES: set[Path] = set()
+"""Scratch files this process was directed to write in place of published ones (see :func:`input_path`)."""
+
+
+def output_path(path: Path | str) -> Path:
+    """Where a write aimed at ``path`` goes: ``path`` itself, unless it lies in a published reports folder that
+    is not being published (:func:`publishing`); then the same place in :func:`scratch_folder`."""
+    path = Path(path)
+    folder = published_folder(path)
+    if folder is None or is_publishing(folder):
+        return path
+    target = scratch_folder() / path.resolve().relative_to(folder)
+    _SCRATCH_WRITES.add(target)
+    return target
+
+
+def input_path(path: Path | str) -> Path:
+    """Where to read ``path``: its scratch stand-in when this process wrote one in its place
+    (:func:`output_path`), else ``path``; so a computation followed by reading its result sees its own result."""
+    path = Path(path)
+    folder = published_folder(path)
+    if folder is None or is_publishing(folder):
+        return path
+    stand_in = scratch_folder() / path.resolve().relative_to(folder)
+    return stand_in if stand_in in _SCRATCH_WRITES and stand_in.is_file() else path
+
+
+@contextlib.contextmanager
+def _environment(values: dict[str, str]) -> Iterator[None]:
+    """Set environment variables for the block, restoring the earlier values (or their absence) after it."""
+    previous = {name: os.environ.get(name) for name in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for name, value in previous.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 def _notebook_name(notebook: str | Path) -> str:
@@ -146,14 +243,28 @@ def results_path(notebook: str | Path, reports_dir: Path | str | None = None) ->
     return reports_folder(reports_dir) / "results" / f"{_notebook_name(notebook)}.json"
 
 
-def load_results(path: Path | str) -> list[dict]:
-    """The rows of one results file; a malformed file raises ``ValueError`` naming it and the bad row."""
-    path = Path(path)
+def _load_document(path: Path) -> dict:
     try:
         document = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
-    rows = document.get("results") if isinstance(document, dict) else None
+    return document if isinstance(document, dict) else {}
+
+
+def load_provenance(path: Path | str) -> dict | None:
+    """The provenance stamped into a results file by :func:`reproduce`; None for a file without one."""
+    stamp = _load_document(Path(path)).get("provenance")
+    return stamp if isinstance(stamp, dict) else None
+
+
+def load_results(path: Path | str) -> list[dict]:
+    """The rows of one results file; a malformed file raises ``ValueError`` naming it and the bad row.
+
+    Other keys of the file (the ``provenance`` stamped by :func:`reproduce`; files written before it have none)
+    are ignored.
+    """
+    path = Path(path)
+    rows = _load_document(path).get("results")
     if not isinstance(rows, list):
         raise ValueError(f"{path}: expected an object with a 'results' list")
     for number, row in enumerate(rows):
@@ -177,6 +288,9 @@ def record(notebook: str | Path, *, experiment: str, metric: str, device: str, v
 
     A row is identified by ``(experiment, metric, device, data_source)``: recording the same key again replaces
     the row, so re-running a notebook never duplicates results.
+
+    The file is written into the published ``reports/`` folder only while it is being published
+    (:func:`reproduce`); otherwise into its place in the scratch folder (:func:`output_path`).
 
     Parameters
     ----------
@@ -244,7 +358,7 @@ def record(notebook: str | Path, *, experiment: str, metric: str, device: str, v
         raise ValueError(f"record(): paper must be None or 'auto', got {paper!r} (the paper's numbers live in "
                          "limbkit.paper only)")
 
-    path = results_path(notebook, reports_dir)
+    path = output_path(results_path(notebook, reports_dir))
     rows = load_results(path) if path.exists() else []
     key = tuple(row[f] for f in _KEY_FIELDS)
     for index, existing in enumerate(rows):
@@ -363,7 +477,8 @@ def execute_notebooks(paths: Iterable[Path | str], *, timeout_s: float = 1800, p
 
 
 def render_html(notebook_path: Path | str, out_dir: Path | str) -> Path:
-    """Render a (executed) notebook to ``<out_dir>/<name>.html`` with nbconvert, images embedded.
+    """Render a (executed) notebook to ``<out_dir>/<name>.html`` with nbconvert, images embedded
+    (a published reports folder only while publishing, see :func:`output_path`).
 
     Returns
     -------
@@ -374,7 +489,7 @@ def render_html(notebook_path: Path | str, out_dir: Path | str) -> Path:
     from nbconvert import HTMLExporter
 
     notebook_path = Path(notebook_path)
-    out_dir = Path(out_dir)
+    out_dir = output_path(out_dir)
     notebook = nbformat.read(notebook_path, as_version=4)
     exporter = HTMLExporter()
     exporter.embed_images = True  # markdown images become data: URIs, so the page stands alone
@@ -502,11 +617,27 @@ table { border-collapse: collapse; font-size: 0.9em; margin-bottom: 2em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
 th { background: #f0f0f0; }
 tr.missing td { color: #888; font-style: italic; }
+footer { border-top: 1px solid #ccc; color: #555; font-size: 0.85em; margin-top: 2em; padding-top: 0.5em; }
 td:nth-child(4), td:nth-child(5), td:nth-child(6) { text-align: right; white-space: nowrap; }
 """.strip()
 
 
-def write_summary(results_dir: Path | str, out_dir: Path | str) -> tuple[Path, Path]:
+def _results_provenance(results_dir: Path) -> dict[str, dict | None]:
+    """Notebook -> the provenance of its results file (None when it has none)."""
+    if not results_dir.is_dir():
+        return {}
+    return {path.stem: load_provenance(path) for path in sorted(results_dir.glob("[0-9][0-9]_*.json"))}
+
+
+def _results_provenance_text(stamp: dict | None) -> str:
+    if stamp is None:
+        return "results without provenance"
+    commit = stamp.get("git_commit", "unknown") + (" (uncommitted changes)" if stamp.get("git_dirty") else "")
+    return f"results of commit {commit}, {stamp.get('date_utc', 'unknown')}"
+
+
+def write_summary(results_dir: Path | str, out_dir: Path | str, *,
+                  provenance_record: dict | None = None) -> tuple[Path, Path]:
     """Write ``summary.md`` and ``index.html`` comparing the paper's numbers with limbkit's.
 
     Parameters
@@ -514,14 +645,25 @@ def write_summary(results_dir: Path | str, out_dir: Path | str) -> tuple[Path, P
     results_dir : path
         Folder of ``<notebook>.json`` result files (:func:`record`).
     out_dir : path
-        Where to write; rendered notebooks ``<name>.html`` found there are linked from ``index.html``.
+        Where to write (a published reports folder only while publishing, see :func:`output_path`); rendered
+        notebooks ``<name>.html`` found there are linked from ``index.html``.
+    provenance_record : dict, optional
+        The run's :func:`limbkit.provenance.provenance` (default: gathered now), shown in a line at the end of
+        both files and embedded in ``index.html`` (``<meta name="limbkit-provenance">``, JSON) and
+        ``summary.md`` (an HTML comment, JSON). Each notebook's entry also names the commit and date of its
+        results file.
 
     Returns
     -------
     (summary_md_path, index_html_path)
     """
-    out_dir = Path(out_dir)
+    results_dir = Path(results_dir)
+    out_dir = output_path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    stamp = provenance_record if provenance_record is not None else provenance()
+    stamp_json = json.dumps(stamp, sort_keys=True, ensure_ascii=False)
+    stamp_line = f"Produced by {provenance_line(stamp)}."
+    stamps = _results_provenance(results_dir)
     results = collect_results(results_dir)
     paper_rows, other_rows = summary_rows(results)
     rendered = {p.stem for p in out_dir.glob("*.html") if p.name != "index.html"}
@@ -539,6 +681,10 @@ def write_summary(results_dir: Path | str, out_dir: Path | str) -> tuple[Path, P
     md += ["", "## Experiments", ""]
     for experiment, title in _paper.EXPERIMENTS.items():
         md.append(f"- {experiment}: {title} (notebook `{_paper.EXPERIMENT_NOTEBOOKS[experiment]}`)")
+    if stamps:
+        md += ["", "## Results files", ""]
+        md += [f"- `{name}`: {_results_provenance_text(s)}" for name, s in stamps.items()]
+    md += ["", "## Provenance", "", stamp_line, "", f"<!-- limbkit-provenance: {stamp_json.replace('--', '- -')} -->"]
     summary_md = out_dir / "summary.md"
     summary_md.write_text("\n".join(md) + "\n", encoding="utf-8")
 
@@ -546,21 +692,26 @@ def write_summary(results_dir: Path | str, out_dir: Path | str) -> tuple[Path, P
     links = []
     for name in notebooks:
         label = html.escape(name)
-        links.append(f'<li><a href="{label}.html">{label}</a></li>' if name in rendered
-                     else f"<li>{label} (not rendered)</li>")
+        entry = f'<a href="{label}.html">{label}</a>' if name in rendered else f"{label} (not rendered)"
+        if name in stamps:
+            entry += f" <small>({html.escape(_results_provenance_text(stamps[name]))})</small>"
+        links.append(f"<li>{entry}</li>")
     experiments = "".join(
         f"<li>{html.escape(e)}: {html.escape(t)} (<code>{html.escape(_paper.EXPERIMENT_NOTEBOOKS[e])}</code>)</li>"
         for e, t in _paper.EXPERIMENTS.items()
     )
     page = [
         "<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
-        "<title>limbkit: paper vs limbkit</title>", f"<style>\n{_CSS}\n</style>", "</head>", "<body>",
+        "<title>limbkit: paper vs limbkit</title>",
+        f'<meta name="limbkit-provenance" content="{html.escape(stamp_json, quote=True)}">',
+        f"<style>\n{_CSS}\n</style>", "</head>", "<body>",
         "<h1>limbkit: paper vs limbkit</h1>", f"<p>{html.escape(intro)}</p>", f"<p>{html.escape(status)}</p>",
         "<h2>Paper vs limbkit</h2>", _html_table(paper_rows, rendered),
         "<h2>Results not in the paper (real-data validations and extras)</h2>",
         _html_table(other_rows, rendered) if other_rows else "<p>None recorded yet.</p>",
         "<h2>Notebooks</h2>", "<ul>" + "".join(links) + "</ul>" if links else "<p>None rendered yet.</p>",
-        "<h2>Experiments</h2>", f"<ul>{experiments}</ul>", "</body>", "</html>",
+        "<h2>Experiments</h2>", f"<ul>{experiments}</ul>",
+        f'<footer id="provenance"><p>{html.escape(stamp_line)}</p></footer>', "</body>", "</html>",
     ]
     index_html = out_dir / "index.html"
     index_html.write_text("\n".join(page) + "\n", encoding="utf-8")
@@ -599,8 +750,9 @@ def _select_notebooks(root: Path, notebooks: Sequence[str | Path] | None) -> lis
     return chosen
 
 
-def _execute_fresh(path: Path, results_file: Path, timeout_s: float) -> None:
-    """Execute one notebook so that its results file holds exactly what this run recorded.
+def _execute_fresh(path: Path, results_file: Path, timeout_s: float, provenance_record: dict | None = None) -> None:
+    """Execute one notebook so that its results file holds exactly what this run recorded, stamped with
+    ``provenance_record`` (when given and the notebook recorded anything).
 
     Rows recorded by an earlier run (say under another data source) would otherwise linger in the summary. The
     old file is kept aside and put back if the notebook fails, so a failed run loses nothing.
@@ -615,11 +767,17 @@ def _execute_fresh(path: Path, results_file: Path, timeout_s: float) -> None:
             kept.replace(results_file)
         raise
     kept.unlink(missing_ok=True)
+    if provenance_record is not None and results_file.is_file():
+        _write_json_atomic(results_file, {**_load_document(results_file), "provenance": provenance_record})
 
 
 def reproduce(repo_root: Path | str, *, notebooks: Sequence[str | Path] | None = None, progress: bool = True,
               timeout_s: float = 1800) -> ReproduceResult:
     """Execute the notebooks, render them into ``reports/`` and write the summary.
+
+    The one writer of the published ``reports/`` folder (:func:`publishing`). The provenance of the run
+    (:func:`limbkit.provenance.provenance`, gathered before the first notebook starts) is stamped into each
+    results file written and shown in ``summary.md`` and ``index.html``.
 
     Parameters
     ----------
@@ -643,22 +801,16 @@ def reproduce(repo_root: Path | str, *, notebooks: Sequence[str | Path] | None =
     reports = root / "reports"
     chosen = _select_notebooks(root, notebooks)
     rendered = []
+    stamp = provenance(root)
     # The kernels inherit the environment: point record() at this repository's reports whatever the caller's
-    # working directory or own $LIMBKIT_REPORTS.
-    previous = os.environ.get(REPORTS_ENV_VAR)
-    os.environ[REPORTS_ENV_VAR] = str(reports)
-    try:
+    # working directory or own $LIMBKIT_REPORTS, and let it write there.
+    with _environment({REPORTS_ENV_VAR: str(reports), PUBLISH_ENV_VAR: str(reports)}):
         with tqdm(chosen, unit="notebook", desc="reproduce", disable=not progress) as bar:
             for path in bar:
                 bar.set_postfix_str(path.name)
-                _execute_fresh(path, results_path(path, reports), timeout_s)
+                _execute_fresh(path, results_path(path, reports), timeout_s, stamp)
                 rendered.append(render_html(path, reports))
-    finally:
-        if previous is None:
-            os.environ.pop(REPORTS_ENV_VAR, None)
-        else:
-            os.environ[REPORTS_ENV_VAR] = previous
-    summary_md, index_html = write_summary(reports / "results", reports)
+        summary_md, index_html = write_summary(reports / "results", reports, provenance_record=stamp)
     return ReproduceResult(tuple(chosen), tuple(rendered), summary_md, index_html)
 
 

@@ -1,8 +1,11 @@
 """limbkit.reports: the results registry, the summary, and executing/rendering notebooks."""
 
 import json
+import os
+import re
 import struct
 import zlib
+from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
@@ -81,18 +84,82 @@ def test_bad_records_are_refused(tmp_path, overrides, error):
     assert not (tmp_path / "results" / "02_turntable_gyro.json").exists()
 
 
+def make_repo(tmp_path):
+    repo = tmp_path / "repo"
+    (repo / "notebooks").mkdir(parents=True)
+    (repo / "pyproject.toml").write_text("[project]\nname = 'x'\n")
+    return repo
+
+
 def test_reports_folder_from_environment_and_from_the_repository(tmp_path, monkeypatch):
     monkeypatch.setenv(reports.REPORTS_ENV_VAR, str(tmp_path / "elsewhere"))
     turntable_result(None)
     assert (tmp_path / "elsewhere" / "results" / "02_turntable_gyro.json").is_file()
 
     monkeypatch.delenv(reports.REPORTS_ENV_VAR)
-    repo = tmp_path / "repo"
-    (repo / "notebooks").mkdir(parents=True)
-    (repo / "pyproject.toml").write_text("[project]\nname = 'x'\n")
+    repo = make_repo(tmp_path)
     monkeypatch.chdir(repo / "notebooks")  # where a notebook runs
-    turntable_result(None)
-    assert (repo / "reports" / "results" / "02_turntable_gyro.json").is_file()
+    assert reports.reports_folder() == repo / "reports"
+    assert reports.results_path("02_turntable_gyro") == repo / "reports" / "results" / "02_turntable_gyro.json"
+
+
+def test_the_published_reports_are_written_only_while_publishing(tmp_path, monkeypatch):
+    monkeypatch.delenv(reports.REPORTS_ENV_VAR, raising=False)
+    monkeypatch.delenv(reports.PUBLISH_ENV_VAR, raising=False)
+    monkeypatch.setenv(reports.SCRATCH_ENV_VAR, str(tmp_path / "scratch"))
+    repo = make_repo(tmp_path)
+    published = repo / "reports" / "results" / "02_turntable_gyro.json"
+    published.parent.mkdir(parents=True)
+    published.write_text('{"notebook": "02_turntable_gyro", "results": []}\n')
+    committed = published.read_bytes()
+    monkeypatch.chdir(repo / "notebooks")
+
+    turntable_result(None, value=4.70)  # a notebook run by hand or by the tests
+    turntable_result(repo / "reports", value=4.69)  # the folder named explicitly: the same rule
+    assert published.read_bytes() == committed
+    assert [r["value"] for r in stored_rows(tmp_path / "scratch")] == [4.69]
+    assert reports.output_path(published) == tmp_path / "scratch" / "results" / "02_turntable_gyro.json"
+    assert reports.output_path(tmp_path / "elsewhere.json") == tmp_path / "elsewhere.json"  # not a reports folder
+
+    with reports.publishing(repo / "reports") as folder:
+        assert folder == (repo / "reports").resolve()
+        assert reports.output_path(published) == published
+        turntable_result(None, value=4.71)
+    assert [r["value"] for r in stored_rows(repo / "reports")] == [4.71]
+    assert reports.PUBLISH_ENV_VAR not in os.environ  # restored after the block
+
+
+def test_reading_sees_what_this_process_wrote_in_place_of_a_published_file(tmp_path, monkeypatch):
+    monkeypatch.delenv(reports.PUBLISH_ENV_VAR, raising=False)
+    monkeypatch.setenv(reports.SCRATCH_ENV_VAR, str(tmp_path / "scratch"))
+    repo = make_repo(tmp_path)
+    stored = repo / "reports" / "results" / "broad_tuned_parameters.json"
+    stored.parent.mkdir(parents=True)
+    stored.write_text('{"committed": true}\n')
+    stand_in = tmp_path / "scratch" / "results" / stored.name
+    stand_in.parent.mkdir(parents=True)
+    stand_in.write_text('{"committed": false}\n')
+    assert reports.input_path(stored) == stored  # a scratch file of an earlier process is not read
+
+    from limbkit import benchmark
+
+    benchmark._write_json(stored, {"committed": False, "recomputed": True})
+    assert json.loads(stored.read_text()) == {"committed": True}
+    assert reports.input_path(stored) == stand_in
+    assert json.loads(stand_in.read_text()) == {"committed": False, "recomputed": True}
+
+
+def test_results_files_with_and_without_provenance_load(tmp_path):
+    old = tmp_path / "results" / "02_turntable_gyro.json"
+    turntable_result(tmp_path)
+    assert reports.load_provenance(old) is None
+    rows = reports.load_results(old)
+    document = json.loads(old.read_text(encoding="utf-8"))
+    stamped = tmp_path / "results" / "03_stamped.json"
+    stamped.write_text(json.dumps({**document, "provenance": {"git_commit": "abc1234"}}), encoding="utf-8")
+    assert reports.load_results(stamped) == rows
+    assert reports.load_provenance(stamped) == {"git_commit": "abc1234"}
+    assert len(reports.collect_results(tmp_path / "results")) == 2
 
 
 def test_malformed_results_file_is_named(tmp_path):
@@ -150,6 +217,50 @@ def test_summary_joins_results_and_separates_the_extras(tmp_path):
     assert '<a href="02_turntable_gyro.html">' in page
     assert "10_broad (not rendered)" in page
     assert "<script" not in page and "<link" not in page and "src=" not in page  # no external assets
+
+
+class _Provenance(HTMLParser):
+    """The embedded provenance (``<meta name="limbkit-provenance">``) and the footer's text of a page."""
+
+    def __init__(self):
+        super().__init__()
+        self.embedded, self.footer, self._in_footer = None, "", False
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if tag == "meta" and attrs.get("name") == "limbkit-provenance":
+            self.embedded = json.loads(attrs["content"])
+        self._in_footer = self._in_footer or tag == "footer"
+
+    def handle_endtag(self, tag):
+        self._in_footer = self._in_footer and tag != "footer"
+
+    def handle_data(self, data):
+        if self._in_footer:
+            self.footer += data
+
+
+def test_summary_shows_and_embeds_its_provenance(tmp_path):
+    stamp = {**reports.provenance(), "git_commit": "abc1234", "git_dirty": True}
+    turntable_result(tmp_path)
+    summary_md, index_html = write_summary(tmp_path / "results", tmp_path, provenance_record=stamp)
+    page = _Provenance()
+    page.feed(index_html.read_text(encoding="utf-8"))
+    assert page.embedded == stamp
+    assert "commit abc1234 (uncommitted changes)" in page.footer and stamp["date_utc"] in page.footer
+    assert f"numpy {stamp['numpy']} (SIMD {stamp['numpy_simd']['highest']}" in page.footer
+    assert "02_turntable_gyro" in index_html.read_text(encoding="utf-8").split("<h2>Notebooks</h2>")[1]
+    assert "results without provenance" in index_html.read_text(encoding="utf-8")  # recorded, not reproduced
+
+    markdown = summary_md.read_text(encoding="utf-8")
+    assert "## Provenance" in markdown and "commit abc1234 (uncommitted changes)" in markdown
+    embedded = re.search(r"<!-- limbkit-provenance: (.*) -->", markdown).group(1)
+    assert json.loads(embedded) == stamp
+
+    _, index_html = write_summary(tmp_path / "results", tmp_path)  # gathered when not given
+    page = _Provenance()
+    page.feed(index_html.read_text(encoding="utf-8"))
+    assert page.embedded["limbkit"] and "limbkit " in page.footer
 
 
 def test_two_data_sources_give_two_rows_for_one_paper_number(tmp_path):
@@ -255,6 +366,13 @@ def test_reproduce_runs_records_renders_and_summarises(tmp_path, monkeypatch):
     phone = [r for r in table_rows(markdown, "Paper vs limbkit") if "| E2 | turntable_rate_45rpm | phone |" in r]
     assert len(phone) == 1 and "4.713" in phone[0]  # 4.7126 to four significant digits
     assert '<a href="02_turntable_gyro.html">' in result.index_html.read_text(encoding="utf-8")
+    stamp = reports.load_provenance(repo / "reports" / "results" / "02_turntable_gyro.json")
+    assert stamp is not None and re.fullmatch(r"[0-9a-f]+|unknown", stamp["git_commit"])
+    assert f"results of commit {stamp['git_commit']}" in result.index_html.read_text(encoding="utf-8")
+    page = _Provenance()
+    page.feed(result.index_html.read_text(encoding="utf-8"))
+    assert page.embedded == stamp
+    assert reports.PUBLISH_ENV_VAR not in os.environ and reports.REPORTS_ENV_VAR not in os.environ
     with pytest.raises(FileNotFoundError, match="02_turntable_gyro"):
         reports.reproduce(repo, notebooks=["99_missing"], progress=False)
 
@@ -262,10 +380,10 @@ def test_reproduce_runs_records_renders_and_summarises(tmp_path, monkeypatch):
 def test_reproduce_drops_rows_of_earlier_runs_and_keeps_them_when_a_notebook_fails(tmp_path, monkeypatch):
     require_kernel()
     monkeypatch.delenv(reports.REPORTS_ENV_VAR, raising=False)
-    repo = tmp_path / "repo"
-    repo.mkdir()
-    (repo / "pyproject.toml").write_text("[project]\nname = 'x'\n")
-    turntable_result(repo / "reports", data_source="an earlier run")
+    repo = make_repo(tmp_path)
+    with reports.publishing(repo / "reports"):
+        turntable_result(repo / "reports", data_source="an earlier run")
+    assert [row["data_source"] for row in stored_rows(repo / "reports")] == ["an earlier run"]
     notebook = repo / "notebooks" / "02_turntable_gyro.ipynb"
     write_notebook(notebook, [
         "from limbkit import reports\n"
