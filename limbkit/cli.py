@@ -48,9 +48,9 @@ def _simulate(args: argparse.Namespace) -> int:
                 _report_manifest_mismatch("the simulator's output", manifest_path, problems,
                                           f"limbkit simulate --out {out}")
                 return 1
-        if out.exists():
-            shutil.rmtree(out)
-        shutil.move(str(staging), str(out))
+        # Files that agree with their new version by value stay as they are: on another processor the committed
+        # sidecars would otherwise be rewritten with last-digit float differences.
+        manifest.install_tree(staging, out)
     if args.write_manifest:
         if manifest_path is None:
             print("error: --write-manifest needs --manifest PATH", file=sys.stderr)
@@ -66,7 +66,8 @@ def _simulate(args: argparse.Namespace) -> int:
 def _calibrate(args: argparse.Namespace) -> int:
     from limbkit import manifest
     from limbkit.calibration import CalibrationError
-    from limbkit.calibration.dataset import calibrate_dataset, compare_derivative_manifest, derivative_manifest
+    from limbkit.calibration.dataset import (calibrate_dataset, compare_derivative_manifest, derivative_manifest,
+                                              install_derivative)
 
     if args.write_manifest and not args.manifest:
         print("error: --write-manifest needs --manifest PATH", file=sys.stderr)
@@ -78,29 +79,46 @@ def _calibrate(args: argparse.Namespace) -> int:
     if not (raw / "dataset_description.json").is_file():
         print(f"error: {raw} is not a BIDS dataset (no dataset_description.json)", file=sys.stderr)
         return 2
+    out = Path(args.out)
+    expected = None
+    if args.manifest and not args.write_manifest:
+        if not Path(args.manifest).exists():
+            print(f"error: manifest {args.manifest} not found (write it with --write-manifest)", file=sys.stderr)
+            return 2
+        expected = manifest.read_manifest(Path(args.manifest))
     try:
-        report = calibrate_dataset(raw, Path(args.out), method=args.method, jobs=args.jobs,
-                                   progress=not args.quiet, force=args.force)
+        if expected is None:
+            report = calibrate_dataset(raw, out, method=args.method, jobs=args.jobs, progress=not args.quiet,
+                                       force=args.force)
+        else:
+            # Checked against the manifest before anything is installed; files that agree by value with what is
+            # there stay untouched (see limbkit.manifest).
+            out.parent.mkdir(parents=True, exist_ok=True)
+            # The staging folder sits beside the output, so the relative links to the raw dataset are the same.
+            with tempfile.TemporaryDirectory(prefix=".calibrate-", dir=out.parent) as tmp:
+                staging = Path(tmp)
+                if out.is_dir():
+                    shutil.copytree(out, staging, symlinks=True, dirs_exist_ok=True)
+                report = calibrate_dataset(raw, staging, method=args.method, jobs=args.jobs,
+                                           progress=not args.quiet, force=args.force)
+                report.out = out
+                problems = compare_derivative_manifest(staging, expected)
+                if problems:
+                    print(report.format())
+                    _report_manifest_mismatch(out, args.manifest, problems,
+                                              f"limbkit calibrate {args.raw} --out {args.out}")
+                    return 1
+                install_derivative(staging, out)
     except CalibrationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     print(report.format())
-    if args.manifest:
-        manifest_path = Path(args.manifest)
-        if args.write_manifest:
-            entries = derivative_manifest(args.out)
-            manifest.write_manifest(entries, manifest_path)
-            print(f"wrote {manifest_path}: {len(entries)} files, {sum(e.size for e in entries) / 1e6:.1f} MB")
-        elif manifest_path.exists():
-            problems = compare_derivative_manifest(args.out, manifest.read_manifest(manifest_path))
-            if problems:
-                _report_manifest_mismatch(args.out, manifest_path, problems,
-                                          f"limbkit calibrate {args.raw} --out {args.out}")
-                return 1
-            print(f"{args.out}: matches {manifest_path}")
-        else:
-            print(f"error: manifest {manifest_path} not found (write it with --write-manifest)", file=sys.stderr)
-            return 2
+    if expected is not None:
+        print(f"{out}: matches {args.manifest}")
+    elif args.write_manifest:
+        entries = derivative_manifest(out)
+        manifest.write_manifest(entries, Path(args.manifest))
+        print(f"wrote {args.manifest}: {len(entries)} files, {sum(e.size for e in entries) / 1e6:.1f} MB")
     if args.validate:
         from limbkit.recording import validate_dataset
 

@@ -272,3 +272,31 @@ def test_calibrate_recording_reads_units_device_and_event_ranges():
     assert calibrated.meta["limbkit"]["calibration_id"] == result.calibration_id
     with pytest.raises(CalibrationError, match="already calibrated"):
         cal.calibrate_recording(calibrated)
+
+
+def test_calibration_id_is_the_same_for_last_digit_differences_and_changes_beyond_them():
+    first = make_calibration()
+    nudged = {}
+    for kind, sensor in first.sensors.items():
+        # What another processor's BLAS and SIMD loops do to a least-squares calibration: ~1e-13 relative.
+        matrix = sensor.matrix * (1.0 + 3e-13 * np.sign(sensor.matrix + 0.5))
+        nudged[kind] = cal.SensorCalibration(kind, sensor.model, sensor.method, matrix, sensor.bias * (1 + 1e-13),
+                                             sensor.input_units, sensor.output_units, sensor.residuals)
+    assert not np.array_equal(nudged["gyr"].matrix, first.sensors["gyr"].matrix)
+    same = Calibration(device_id=first.device_id, device_model=first.device_model, date=first.date,
+                       method=first.method, sensors=nudged)
+    assert same.calibration_id == first.calibration_id
+    acc = first.sensors["acc"]
+    scaled = cal.SensorCalibration("acc", acc.model, acc.method, acc.matrix * (1 + 1e-4), acc.bias,
+                                   acc.input_units, acc.output_units, acc.residuals)
+    assert first.with_sensor(scaled).calibration_id != first.calibration_id
+
+
+def test_a_file_with_an_id_of_the_full_precision_hash_still_loads():
+    # Files written before ids were processor-independent carry the hash of the full-precision floats.
+    calibration = make_calibration()
+    document = json.loads(calibration.to_json())
+    document["calibration_id"] = calibration._legacy_calibration_id()
+    assert document["calibration_id"] != calibration.calibration_id
+    loaded = Calibration.from_json(json.dumps(document))
+    assert loaded.calibration_id == calibration.calibration_id

@@ -18,17 +18,19 @@ def regenerated(simulated_dataset):
     return simulated_dataset[0]
 
 
-def test_regenerated_dataset_equals_the_manifest_byte_for_byte(regenerated):
+def test_regenerated_dataset_equals_the_manifest(regenerated):
     assert manifest.compare_manifest(regenerated, manifest.read_manifest(MANIFEST)) == []
 
 
 def test_committed_sidecars_equal_the_regenerated_ones(regenerated):
-    # The sidecars are committed; the bulk motion.tsv files are regenerated. Both must match the simulator.
+    # The sidecars are committed; the bulk motion.tsv files are regenerated. Both must match the simulator: byte
+    # for byte on the machine that wrote them, by value (limbkit.manifest's tolerance) on any other.
     committed = [p for p in RAW.rglob("*") if p.is_file() and not p.name.endswith("_motion.tsv")]
     assert committed, "no committed sidecars under data/raw"
     for path in committed:
-        twin = regenerated / path.relative_to(RAW)
-        assert twin.read_bytes() == path.read_bytes(), f"{path.relative_to(REPO)} differs from the simulator's output"
+        relative = path.relative_to(RAW).as_posix()
+        assert manifest.files_agree(path, regenerated / relative, relative), \
+            f"{path.relative_to(REPO)} differs from the simulator's output"
 
 
 def test_simulate_if_needed_repairs_a_damaged_copy(regenerated, tmp_path):

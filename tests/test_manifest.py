@@ -1,7 +1,9 @@
 """Manifests: sizes and SHA-256 of a folder's files, and the differences a regenerated folder can show."""
 
 import hashlib
+import json
 
+import numpy as np
 import pytest
 
 from limbkit import manifest
@@ -62,3 +64,83 @@ def test_excluded_bookkeeping_files_are_neither_listed_nor_compared(tmp_path):
     (tmp_path / ".state.json").write_text('{"changed": true}')
     assert manifest.compare_manifest(tmp_path, entries, exclude=frozenset({".state.json"})) == []
     assert manifest.compare_manifest(tmp_path, entries) == ["not in the manifest: .state.json"]
+
+
+MOTION = "sub-01/motion/sub-01_task-x_tracksys-y_motion.tsv"
+
+
+def write_motion(root, values, counts):
+    path = root / MOTION
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows = [f"{t / 100!r}\t{float(v)!r}\t{int(c)}\tn/a" for t, (v, c) in enumerate(zip(values, counts))]
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def write_sidecar(root, value):
+    path = root / "sub-01" / "motion" / "sidecar.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"SamplingFrequency": 100, "normalised_by_ut": value, "version": "0.1.0"}))
+
+
+@pytest.fixture
+def dataset(tmp_path):
+    rng = np.random.default_rng(1)
+    values = rng.normal(0.0, 9.81, 3000)
+    root = tmp_path / "ref"
+    write_motion(root, values, np.arange(3000) % 65536)
+    write_sidecar(root, 48.68509847910806)
+    return root, values, manifest.build_manifest(root)
+
+
+def test_last_digit_differences_are_the_same_dataset_and_keep_the_first_file(dataset, tmp_path):
+    root, values, entries = dataset
+    other = tmp_path / "other"
+    # Another processor: ~1 ulp on every value, one value's sign of zero, the sidecar's last digit.
+    write_motion(other, np.nextafter(values, np.inf), np.arange(3000) % 65536)
+    write_sidecar(other, 48.68509847910807)
+    assert (other / MOTION).read_bytes() != (root / MOTION).read_bytes()
+    assert manifest.compare_manifest(other, entries) == []
+    before = (root / "sub-01" / "motion" / "sidecar.json").read_bytes()
+    assert manifest.install_tree(other, root) == []
+    assert (root / "sub-01" / "motion" / "sidecar.json").read_bytes() == before
+
+
+@pytest.mark.parametrize("change, phrase", [
+    (lambda v, c: (v + 1e-6, c), "column 2"),                           # a uniform shift beyond the tolerance
+    (lambda v, c: (np.where(np.arange(v.size) == 7, v * 1.01, v), c), "column 2"),  # one sample, 1 %
+    (lambda v, c: (v, np.where(np.arange(c.size) == 5, c + 1, c)), "text other than float values"),  # a count
+    (lambda v, c: (v[::-1].copy(), c), "weighted sum"),                # the same values, reordered
+])
+def test_a_real_change_is_reported(dataset, tmp_path, change, phrase):
+    root, values, entries = dataset
+    other = tmp_path / "other"
+    write_motion(other, *change(values, np.arange(3000) % 65536))
+    write_sidecar(other, 48.68509847910806)
+    problems = manifest.compare_manifest(other, entries)
+    assert len(problems) == 1 and problems[0].startswith(f"differs: {MOTION}") and phrase in problems[0], problems
+
+
+def test_a_sidecar_value_beyond_the_tolerance_is_reported_and_installed(dataset, tmp_path):
+    root, values, entries = dataset
+    other = tmp_path / "other"
+    write_motion(other, values, np.arange(3000) % 65536)
+    write_sidecar(other, 48.685)
+    problems = manifest.compare_manifest(other, entries)
+    assert problems == ["differs: sub-01/motion/sidecar.json (float value 1 is 48.685 instead of 48.68509847910806)"]
+    assert manifest.install_tree(other, root) == ["sub-01/motion/sidecar.json"]
+    assert json.loads((root / "sub-01" / "motion" / "sidecar.json").read_text())["normalised_by_ut"] == 48.685
+
+
+def test_version_strings_and_integers_are_text_not_floats(tmp_path):
+    (tmp_path / "a.json").write_text('{"version": "0.1.0", "n": 3, "x": 1e-05, "run": "run-1.5x"}')
+    fingerprint = manifest.fingerprint_file(tmp_path / "a.json")
+    assert fingerprint["floats"] == [1e-05]
+
+
+def test_fingerprint_weights_do_not_depend_on_the_machine():
+    # Integer hashing only: these are exact binary fractions, so the same on every processor.
+    first, signed_a, signed_b = manifest._weights(4)
+    assert np.all((first >= 1.0) & (first < 2.0))
+    assert np.array_equal(np.abs(signed_a), first) and np.array_equal(np.abs(signed_b), first)
+    assert np.all(first * float(1 << 24) == np.round(first * float(1 << 24)))

@@ -212,7 +212,7 @@ def test_arm_session_round_trips_through_bids_files(session, tmp_path):
     assert back.recordings["truth"].channels_sidecar["reference_frame"]["Levels"]["trunk"]["SpatialAxes"] == "FLU"
 
 
-def test_arm_tasks_are_appended_and_leave_the_bench_protocols_byte_identical(tmp_path):
+def test_arm_tasks_are_appended_and_leave_the_bench_protocols_unchanged(tmp_path):
     tasks = [(p.task, p.run) for p in ex.protocols()]
     arm_tasks = [(p.task, p.run) for p in arm.arm_protocols()]
     assert tasks[-len(arm_tasks):] == arm_tasks
@@ -223,13 +223,13 @@ def test_arm_tasks_are_appended_and_leave_the_bench_protocols_byte_identical(tmp
     manifest_path = REPO / "data" / "raw.manifest.tsv"
     if not manifest_path.exists():
         pytest.skip("data/raw.manifest.tsv is absent: cannot compare the bench protocol's files")
-    from limbkit.manifest import read_manifest, sha256_file
+    from limbkit.manifest import compare_entry, read_manifest
     from limbkit.recording import write_session
 
-    expected = {e.path: e.sha256 for e in read_manifest(manifest_path)}
+    expected = {e.path: e for e in read_manifest(manifest_path)}
     write_session(ex.simulate_session(ex.protocol("rollsweep"), seed=0), tmp_path)
     written = sorted((tmp_path / "sub-bench" / "motion").glob("*"))
     assert written
     for path in written:
         key = f"sub-bench/motion/{path.name}"
-        assert sha256_file(path) == expected[key], key
+        assert compare_entry(path, expected[key]) is None, key

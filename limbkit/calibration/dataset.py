@@ -1130,6 +1130,31 @@ def derivative_manifest(out_root: Path | str):
     return build_manifest(Path(out_root), exclude=frozenset({STATE_FILE}))
 
 
+def install_derivative(staging: Path | str, out_root: Path | str) -> list[str]:
+    """Install a derivative written into ``staging`` as ``out_root`` (:func:`limbkit.manifest.install_tree`).
+
+    Files that agree by value with those already in ``out_root`` are kept; the state file is then brought up to
+    date with the SHA-256 of what is installed, so the next run still skips what has not changed.
+    """
+    from limbkit.manifest import install_tree
+
+    out = Path(out_root)
+    changed = install_tree(Path(staging), out, exclude=frozenset({STATE_FILE}))
+    state = _read_state(out)
+    if state:
+        renamed = {}
+        for entry in state.get("calibrations", {}).values():
+            if entry.get("file") and (out / entry["file"]).is_file():
+                renamed[entry.get("sha256")] = entry["sha256"] = _sha256(out / entry["file"])
+        for entry in state.get("outputs", {}).values():
+            if entry.get("calibration_sha256") in renamed:
+                entry["calibration_sha256"] = renamed[entry["calibration_sha256"]]
+            entry["files"] = {rel: _sha256(out / rel) if (out / rel).is_file() else sha
+                              for rel, sha in entry.get("files", {}).items()}
+        _write_json(out / STATE_FILE, state)
+    return changed
+
+
 def compare_derivative_manifest(out_root: Path | str, expected) -> list[str]:
     """Differences between a derivative and its manifest (the state file is not compared)."""
     from limbkit.manifest import compare_manifest

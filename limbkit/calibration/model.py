@@ -29,6 +29,7 @@ import copy
 import datetime as _dt
 import hashlib
 import json
+import math
 import re
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
@@ -210,6 +211,34 @@ def diagonal_sensor(kind: str, scale_factor, bias, *, method: str, input_units: 
                              residuals=residuals or {})
 
 
+ID_BITS = 20
+"""Bits of each parameter that enter the calibration id: 2**-20, about 1e-6 of the largest value of its array."""
+
+
+def _id_content(value):
+    """``value`` with every float array quantised for the calibration id.
+
+    Each list of numbers (a matrix, a bias, a residual vector) is rounded to multiples of a power of two about
+    1e-6 of its largest magnitude, and each lone float likewise against itself. Dividing by a power of two is
+    exact, so two machines disagree only for a value within its cross-processor difference (about 1e-13 relative)
+    of a rounding midpoint: about one value in ten million.
+    """
+    if isinstance(value, dict):
+        return {key: _id_content(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)) or isinstance(value, float):
+        numbers = np.asarray(value, dtype=object)
+        if numbers.size and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in numbers.flat):
+            array = np.asarray(value, dtype=np.float64)
+            finite = np.isfinite(array)
+            scale = float(np.max(np.abs(array[finite]))) if finite.any() else 0.0
+            quantum = math.ldexp(1.0, math.frexp(scale)[1] - ID_BITS) if scale > 0.0 else 1.0
+            keys = [int(np.round(x / quantum)) if math.isfinite(x) else repr(float(x)) for x in array.ravel()]
+            return {"shape": list(array.shape), "q": keys} if array.ndim else keys[0]
+        if isinstance(value, (list, tuple)):
+            return [_id_content(item) for item in value]
+    return value
+
+
 def _slug(text: str) -> str:
     return re.sub(r"[^0-9A-Za-z]+", "", text) or "device"
 
@@ -271,8 +300,20 @@ class Calibration:
 
     @property
     def calibration_id(self) -> str:
-        """``<device>_<date>_<hash>``: the hash is of the parameters, so different parameters never share an id."""
-        content = json.dumps({k: s.to_dict() for k, s in sorted(self.sensors.items())}, sort_keys=True)
+        """``<device>_<date>_<hash>``: the hash is of the parameters, so different parameters never share an id.
+
+        The parameters enter the hash at about six significant digits (:func:`_id_content`): the same session
+        calibrated on another processor, whose floats differ in the last bits, gets the same id.
+        """
+        content = json.dumps({k: _id_content(s.to_dict()) for k, s in sorted(self.sensors.items())},
+                             sort_keys=True)
+        return self._id_with(content)
+
+    def _legacy_calibration_id(self) -> str:
+        """The id of files written before ids were processor-independent (the hash of the full-precision floats)."""
+        return self._id_with(json.dumps({k: s.to_dict() for k, s in sorted(self.sensors.items())}, sort_keys=True))
+
+    def _id_with(self, content: str) -> str:
         digest = hashlib.sha256(f"{self.device_id}|{self.date}|{self.method}|{content}".encode()).hexdigest()[:10]
         return f"{_slug(self.device_id)}_{self.date.replace('-', '')}_{digest}"
 
@@ -352,7 +393,8 @@ class Calibration:
         except CalibrationError as exc:
             raise CalibrationError(f"{where}: {exc}") from None
         stored_id = data.get("calibration_id")
-        if stored_id is not None and stored_id != calibration.calibration_id:
+        if stored_id is not None and stored_id not in (calibration.calibration_id,
+                                                       calibration._legacy_calibration_id()):
             raise CalibrationError(
                 f"{where}: field 'calibration_id' is {stored_id!r} but the parameters give "
                 f"{calibration.calibration_id!r}; the file was edited by hand or damaged"
