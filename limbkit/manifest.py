@@ -38,8 +38,10 @@ import re
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 MANIFEST_HEADER = ("path", "size", "sha256", "values")
 _LEGACY_HEADER = ("path", "size", "sha256")
@@ -84,6 +86,8 @@ class ManifestEntry:
 
 def _weights(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Three weight vectors of magnitude in [1, 2), the same bits on every machine (integer hashing only)."""
+    import numpy as np
+
     index = np.arange(n, dtype=np.uint64)
     with np.errstate(over="ignore"):
         mixed = index * np.uint64(0x9E3779B97F4A7C15) + np.uint64(0xBF58476D1CE4E5B9)
@@ -98,6 +102,8 @@ def _weights(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def group_fingerprint(values: np.ndarray) -> list:
     """``[n, largest magnitude, min, max, sum_1, sum_2, sum_3]`` of a float vector (see the module text)."""
+    import numpy as np
+
     values = np.asarray(values, dtype=np.float64)
     if values.size == 0:
         return [0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
@@ -139,7 +145,7 @@ def _text_fingerprint(text: str) -> dict | None:
     if len(values) <= SMALL_FILE_FLOATS:
         document["floats"] = values
     else:
-        document["group"] = group_fingerprint(np.array(values))
+        document["group"] = group_fingerprint(values)
     return document
 
 
@@ -152,6 +158,7 @@ def _table_fingerprint(path: Path, text: str) -> dict | None:
     import csv
     import io
 
+    import numpy as np
     import pandas as pd
 
     lines = text.count("\n")
