@@ -9,7 +9,7 @@ export PATH := $(BIN):$(PATH)
 export OMP_NUM_THREADS ?= 1
 export MPLBACKEND ?= Agg
 
-.PHONY: all setup data test reproduce lab bench clean-venv
+.PHONY: all setup data test test-fast reproduce lab bench clean-venv
 
 all: test
 
@@ -29,8 +29,15 @@ data: $(STAMP)
 	$(BIN)/limbkit simulate --out data/raw --manifest data/raw.manifest.tsv --if-needed
 	$(BIN)/limbkit calibrate data/raw --out data/calibrated --manifest data/calibrated.manifest.tsv --quiet
 
+# Two workers (pytest-xdist); a notebook's cells share one kernel, so each file stays on one worker.
+PYTEST := $(BIN)/python -m pytest -p no:cacheprovider -n 2 --dist loadfile
+
 test: data
-	$(BIN)/python -m pytest tests notebooks --nbval-lax -p no:cacheprovider
+	$(PYTEST) tests notebooks --nbval-lax
+
+# The edit loop: every test not marked slow, no notebooks.
+test-fast: data
+	$(PYTEST) tests -m "not slow" -q
 
 reproduce: data
 	$(BIN)/limbkit reproduce

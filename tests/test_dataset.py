@@ -18,10 +18,12 @@ def regenerated(simulated_dataset):
     return simulated_dataset[0]
 
 
+@pytest.mark.slow
 def test_regenerated_dataset_equals_the_manifest(regenerated):
     assert manifest.compare_manifest(regenerated, manifest.read_manifest(MANIFEST)) == []
 
 
+@pytest.mark.slow
 def test_committed_sidecars_equal_the_regenerated_ones(regenerated):
     # The sidecars are committed; the bulk motion.tsv files are regenerated. Both must match the simulator: byte
     # for byte on the machine that wrote them, by value (limbkit.manifest's tolerance) on any other.
@@ -33,6 +35,7 @@ def test_committed_sidecars_equal_the_regenerated_ones(regenerated):
             f"{path.relative_to(REPO)} differs from the simulator's output"
 
 
+@pytest.mark.slow
 def test_simulate_if_needed_repairs_a_damaged_copy(regenerated, tmp_path):
     copy = tmp_path / "raw"
     shutil.copytree(regenerated, copy)
@@ -50,6 +53,7 @@ def test_simulate_refuses_to_overwrite_a_folder_that_is_not_a_dataset(tmp_path, 
     assert (tmp_path / "notes.txt").read_text() == "mine"
 
 
+@pytest.mark.slow
 def test_data_raw_validates_with_zero_bids_errors():
     from limbkit.recording import validate_dataset
 
