@@ -803,15 +803,89 @@ def reproduce(repo_root: Path | str, *, notebooks: Sequence[str | Path] | None =
     rendered = []
     stamp = provenance(root)
     # The kernels inherit the environment: point record() at this repository's reports whatever the caller's
-    # working directory or own $LIMBKIT_REPORTS, and let it write there.
-    with _environment({REPORTS_ENV_VAR: str(reports), PUBLISH_ENV_VAR: str(reports)}):
+    # working directory or own $LIMBKIT_REPORTS, and let it write there; figures go inline into the notebooks
+    # whatever backend the caller chose for itself (make exports Agg for the tests).
+    kernel_environment = {REPORTS_ENV_VAR: str(reports), PUBLISH_ENV_VAR: str(reports),
+                          "MPLBACKEND": "module://matplotlib_inline.backend_inline"}
+    with _environment(kernel_environment):
         with tqdm(chosen, unit="notebook", desc="reproduce", disable=not progress) as bar:
             for path in bar:
                 bar.set_postfix_str(path.name)
-                _execute_fresh(path, results_path(path, reports), timeout_s, stamp)
+                results_file = results_path(path, reports)
+                html_file = reports / f"{path.stem}.html"
+                before = {p: p.read_bytes() for p in (path, html_file, results_file) if p.is_file()}
+                _execute_fresh(path, results_file, timeout_s, stamp)
                 rendered.append(render_html(path, reports))
-        summary_md, index_html = write_summary(reports / "results", reports, provenance_record=stamp)
+                _keep_what_agrees(before, path, results_file)
+        summary_md, index_html = write_summary(reports / "results", reports,
+                                               provenance_record=_newest_provenance(reports / "results", stamp))
     return ReproduceResult(tuple(chosen), tuple(rendered), summary_md, index_html)
+
+
+RESULTS_RTOL = 1e-6
+"""Relative tolerance (absolute floor 1e-9) within which a rerun's results equal the published ones.
+
+Results pass through filters, fits and searches, which can amplify the last-bit differences between processors
+beyond a dataset's 1e-9 (:mod:`limbkit.manifest`); 1e-6 is still far below the digits any result is reported to.
+"""
+
+
+def _values_agree(a, b) -> bool:
+    if isinstance(a, bool) or isinstance(b, bool) or isinstance(a, str) or a is None or b is None:
+        return a == b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        if math.isnan(a) or math.isnan(b):
+            return math.isnan(a) and math.isnan(b)
+        return a == b or abs(a - b) <= 1e-9 + RESULTS_RTOL * max(abs(a), abs(b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_values_agree(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_values_agree(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+def _cell_sources(notebook: bytes) -> list | None:
+    try:
+        return [(c.get("cell_type"), c.get("source")) for c in json.loads(notebook.decode("utf-8"))["cells"]]
+    except (ValueError, KeyError, TypeError):
+        return None
+
+
+def _keep_what_agrees(before: dict[Path, bytes], notebook: Path, results_file: Path) -> None:
+    """Put back each published file whose new version says the same (a rerun on the same or another processor).
+
+    A results file is kept when its rows agree within :data:`RESULTS_RTOL` and it carries a provenance, which then
+    still names the run that produced those numbers. The executed notebook and its page are kept when the
+    notebook's cells are the same and the outputs agree by value within :mod:`limbkit.manifest`'s tolerance (the
+    same text, its numbers equal). So rerunning ``reproduce`` on an unchanged tree leaves ``git status`` clean.
+    """
+    import tempfile
+
+    from limbkit.manifest import files_agree
+
+    same_cells = notebook in before and _cell_sources(before[notebook]) == _cell_sources(notebook.read_bytes())
+    for path, old in before.items():
+        if not path.is_file() or (path != results_file and not same_cells):
+            continue
+        if path == results_file:
+            previous = json.loads(old.decode("utf-8"))
+            current = _load_document(path)
+            if isinstance(previous.get("provenance"), dict) and _values_agree(
+                    previous.get("results"), current.get("results")) and previous.get("notebook") == current.get(
+                    "notebook"):
+                path.write_bytes(old)
+            continue
+        with tempfile.TemporaryDirectory() as tmp:
+            earlier = Path(tmp) / path.name
+            earlier.write_bytes(old)
+            if files_agree(earlier, path):
+                path.write_bytes(old)
+
+
+def _newest_provenance(results_dir: Path, fallback: dict) -> dict:
+    """The provenance of the most recently produced results file (the run's own when none has one)."""
+    stamps = [s for s in _results_provenance(results_dir).values() if s and s.get("date_utc")]
+    return max(stamps, key=lambda s: s["date_utc"]) if stamps else fallback
 
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -408,3 +408,32 @@ def test_use_style_sets_readable_defaults():
         assert mpl.rcParams["axes.grid"] is True
         assert mpl.rcParams["font.size"] >= 9
         assert len(mpl.rcParams["axes.prop_cycle"].by_key()["color"]) >= 6
+
+
+def test_a_rerun_that_finds_the_same_numbers_leaves_every_published_file_as_it_was(tmp_path, monkeypatch):
+    require_kernel()
+    monkeypatch.delenv(reports.REPORTS_ENV_VAR, raising=False)
+    repo = make_repo(tmp_path)
+    notebook = repo / "notebooks" / "02_turntable_gyro.ipynb"
+
+    write_notebook(notebook, [
+        "import os\n"
+        "from limbkit import reports\n"
+        "value = 4.71238898038469 * (1.0 + float(os.environ.get('LIMBKIT_TEST_LAST_DIGITS', '0')))\n"
+        "reports.record('02_turntable_gyro', experiment='E2', metric='turntable_rate_45rpm', device='phone',\n"
+        "               value=value, unit='rad/s', data_source='twin', paper='auto', synthetic=True)\n"
+        "print(repr(value), 'rad/s')",
+    ])
+    reports.reproduce(repo, progress=False)
+    published = sorted(p for p in (repo / "reports").rglob("*") if p.is_file()) + [notebook]
+    first = {p: p.read_bytes() for p in published}
+    # Another processor: the same result but for its last digits. Nothing published changes, provenance included.
+    monkeypatch.setenv("LIMBKIT_TEST_LAST_DIGITS", "3e-16")
+    reports.reproduce(repo, progress=False)
+    assert {p: p.read_bytes() for p in published} == first
+    # A real change is published, with the new run's provenance.
+    monkeypatch.setenv("LIMBKIT_TEST_LAST_DIGITS", "1e-3")
+    reports.reproduce(repo, progress=False)
+    assert stored_rows(repo / "reports")[0]["value"] == pytest.approx(4.71238898038469 * 1.001)
+    assert (repo / "reports" / "index.html").read_bytes() != first[repo / "reports" / "index.html"]
+    assert notebook.read_bytes() != first[notebook]
