@@ -246,9 +246,16 @@ def test_realtime_twin_for_about_a_second(recording):
     with pytest.raises(DeviceDisconnected):
         while True:
             samples += reader.poll(0.1)
-    assert samples, "the paced twin delivered nothing"
+    # every report that fell due in its second of streaming arrives, however late the host reads (the twin
+    # does not wait for the host, nor does it drop what is due)
+    assert len(twin.sent) == 30 and len(samples) == 2 * 30
     assert [s.values["acc"] for s in samples] == [sample_at(recording, i)["acc"] for i in range(len(samples))]
-    assert all(b.host_time_s >= a.host_time_s for a, b in zip(samples, samples[1:]))
+    # reports are stamped in the order they were read; the older half-frame is dated one period before the
+    # newer (so after a late read it can precede the previous report's newer one: the recorder orders them)
+    newer = [s.host_time_s for s in samples[1::2]]
+    assert newer == sorted(newer)
+    assert all(o.host_time_s == pytest.approx(n.host_time_s - 1 / reader.rate_hz)
+               for o, n in zip(samples[::2], samples[1::2]))
 
 
 def test_disconnect_returns_what_was_read_then_raises(recording):

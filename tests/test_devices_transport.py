@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import struct
 import sys
+import time
 import tty
 import types
 
@@ -179,11 +180,10 @@ def test_serial_transport_reads_what_a_pseudo_terminal_sends():
         assert port.read(0.05) == b""
         os.write(master, bytes(range(256)))
         received = b""
-        while len(received) < 256:
-            chunk = port.read(0.5)
-            assert chunk, "bytes written to the pty master did not arrive"
-            received += chunk
-        assert received == bytes(range(256))  # raw mode: no byte translated
+        deadline = time.monotonic() + 60.0  # only against a hang
+        while len(received) < 256 and time.monotonic() < deadline:
+            received += port.read(0.5)
+        assert received == bytes(range(256))  # all arrived, and raw mode translated no byte
         port.write(b"\xfa\xff\x30\x00\xd1")
         assert os.read(master, 5) == b"\xfa\xff\x30\x00\xd1"
         port.set_baudrate(460800)

@@ -2,7 +2,9 @@
 
 The twins (limbkit.devices.twins.xsens.MTxTwin, and XbusMasterTwin for XbusMasterReader) are real ptys, so these
 tests run pyserial end to end. They use ``realtime=False`` (the twin sends as fast as the reader reads) except one
-short real-time check each.
+real-time check each, whose twin runs on a clock the test moves (:class:`DeviceClock`): what they assert is in
+device time and counters, so a slow or busy host changes how long they take, not their outcome. Host-time limits
+below only stop a test that would otherwise hang.
 """
 
 from __future__ import annotations
@@ -30,7 +32,17 @@ from limbkit.devices.xsens_reader import BAUDRATE_CANDIDATES, MTxReader, XbusMas
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _read(reader: MTxReader, n: int, *, limit_s: float = 20.0) -> list:
+class DeviceClock:
+    """A twin's clock that moves only when the test moves it: device time, whatever the host's speed."""
+
+    def __init__(self, t: float = 1000.0) -> None:
+        self.t = t
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def _read(reader: MTxReader, n: int, *, limit_s: float = 60.0) -> list:
     """Poll until ``n`` samples arrived (a generous bound only guards against a hang)."""
     samples: list = []
     end = time.monotonic() + limit_s
@@ -38,6 +50,14 @@ def _read(reader: MTxReader, n: int, *, limit_s: float = 20.0) -> list:
         samples += reader.poll(0.2)
     assert len(samples) >= n, f"only {len(samples)} of {n} samples arrived"
     return samples
+
+
+def _wait_for(condition, limit_s: float = 60.0) -> None:
+    """Wait until ``condition()`` holds (the limit only guards against a hang)."""
+    end = time.monotonic() + limit_s
+    while not condition():
+        assert time.monotonic() < end, "the twin did not get there"
+        time.sleep(0.01)
 
 
 def _wire_values(message: xsens.MTDataSample) -> dict:
@@ -207,7 +227,7 @@ def test_one_percent_corruption_keeps_every_intact_frame():
         try:
             reader.configure()
             target = 3000
-            end = time.monotonic() + 30.0
+            end = time.monotonic() + 120.0  # only against a hang
             while time.monotonic() < end and not any(s.counter >= target for s in samples[-20:]):
                 samples += reader.poll(0.2)
         finally:
@@ -250,39 +270,56 @@ def test_counter_wraps_without_missed_samples():
 def test_disconnect_raises_device_disconnected():
     # pyserial reports a pty whose master closed as SerialException; SerialTransport turns it into
     # DeviceDisconnected, which poll() lets through
-    with MTxTwin(realtime=False, disconnect_after_s=0.3) as device:
+    clock = DeviceClock()
+    with MTxTwin(realtime=False, disconnect_after_s=0.3, clock=clock) as device:
         reader = _reader(device.port)
         samples = []
         try:
             reader.configure()
+            samples += _read(reader, 100)  # no device time has passed: the unit is still there
+            assert not device.disconnected
+            clock.t += 1.0  # 0.3 s of streaming are over: the unit goes away
             with pytest.raises(DeviceDisconnected, match="read failed"):
-                end = time.monotonic() + 10.0
+                end = time.monotonic() + 60.0  # only against a hang
                 while time.monotonic() < end:
                     samples += reader.poll(0.2)
         finally:
             reader.transport.close()
-        assert device.disconnected and samples
+        assert device.disconnected and len(samples) >= 100
         assert [s.counter for s in samples] == list(range(len(samples)))
+        assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent))
 
 
 def test_realtime_twin_is_paced_by_its_clock():
-    with MTxTwin(realtime=True) as device:
+    clock = DeviceClock()
+    with MTxTwin(realtime=True, clock=clock) as device:
         reader = _reader(device.port)
         try:
             reader.configure()
-            started = time.monotonic()
+            start = clock.t  # measurement began at this device time, which has not moved since
+            assert device.measuring and device.sent == []
             samples = []
-            while time.monotonic() - started < 1.5:
-                samples += reader.poll(0.1)
-            elapsed = time.monotonic() - started
-            sent_during = len(device.sent)
+            # 30 steps of 50 ms of device time, read after each: exactly one message per 10 ms, never ahead
+            # (the 5 ms offset keeps the clock off the due times)
+            for step in range(1, 31):
+                clock.t = start + 0.005 + 0.05 * step
+                samples += _read_until_counter(reader, 5 * step - 1, limit_s=60.0)
+                assert len(samples) == len(device.sent) == 5 * step
+            assert device.dropped == 0
+            # a host that does not read for a second of device time: the unit does not wait; what exceeds its
+            # buffer is never sent, but its counter runs on, so the reader counts the loss
+            clock.t += 1.0
+            _wait_for(lambda: device.counter == 5 * 30 + 100)
+            samples += _read_until_counter(reader, device.sent[-1][0], limit_s=60.0)
+            clock.t += 0.05  # the first message after the gap is confirmed by the next one
+            samples += _read_until_counter(reader, 5 * 30 + 100 + 5 - 1, limit_s=60.0)
         finally:
             reader.close()
-        # a 100 Hz device never gets ahead of its clock (this bound holds however slow the machine is)
-        assert 0 < sent_during <= 100 * (elapsed + 0.2) + 2
-        assert [s.counter for s in samples] == list(range(len(samples)))
+        assert device.dropped > 0
+        assert len(device.sent) + device.dropped == 5 * 30 + 100 + 5  # every 10 ms of device time used a counter
+        assert [s.counter for s in samples] == [c for c, _ in device.sent]  # every message sent arrived, in order
         assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent))
-        assert device.dropped == 0
+        assert sum(s.missed for s in samples) == reader.stats.missed == device.dropped
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -356,7 +393,7 @@ def test_twin_answers_mark_iv_output_configuration_with_error_4(twin):
         transport.write(xsens.set_output_configuration_legacy())
         parser = xsens.XbusStreamParser()
         frames = []
-        end = time.monotonic() + 5.0
+        end = time.monotonic() + 30.0  # only against a hang
         while time.monotonic() < end and not any(f.mid == xsens.MID.ERROR for f in frames):
             frames += parser.feed(transport.read(0.1))
     finally:
@@ -373,14 +410,14 @@ def test_find_baudrate_returns_the_first_candidate_that_answers():
     with MTxTwin(realtime=False) as device:  # a pty has no line rate: the first candidate answers
         assert find_baudrate(device.port) == BAUDRATE_CANDIDATES[0] == 115200
     with MTxTwin(realtime=False, baudrate=921600) as device:  # a unit set to 921600 Bd answers only there
-        assert find_baudrate(device.port, timeout_s=0.15) == 921600
+        assert find_baudrate(device.port, timeout_s=1.0) == 921600
         with pytest.raises(DeviceProtocolError, match="GoToConfig.*9600, 57600"):
             find_baudrate(device.port, (9600, 57600), timeout_s=0.15)
 
 
 def test_configure_detects_the_baud_rate():
     with MTxTwin(realtime=False, baudrate=230400) as device:
-        reader = _reader(device.port, step_timeout_s=0.15)
+        reader = _reader(device.port)
         try:
             reader.configure()
             samples = _read(reader, 20)
@@ -500,7 +537,8 @@ def _master_wire_values(counter: int, blocks: list) -> dict:
     return values
 
 
-def _read_until_counter(reader, target: int, limit_s: float = 30.0) -> list:
+def _read_until_counter(reader, target: int, limit_s: float = 120.0) -> list:
+    """Poll until a sample with counter ``target`` or later arrived (the limit only guards against a hang)."""
     samples: list = []
     end = time.monotonic() + limit_s
     while time.monotonic() < end and not any(s.counter >= target for s in samples[-20:]):
@@ -676,17 +714,20 @@ def test_xbus_master_one_percent_corruption_keeps_every_intact_frame(master_reco
 
 
 def test_xbus_master_realtime_twin_streams_in_order(master_recordings):
-    with XbusMasterTwin(2, master_recordings[:2], realtime=True) as device:
+    clock = DeviceClock()
+    with XbusMasterTwin(2, master_recordings[:2], realtime=True, clock=clock) as device:
         reader = XbusMasterReader(SerialTransport(device.port), baudrate=115200)
         try:
             reader.configure()
-            started = time.monotonic()
+            start = clock.t
             samples = []
-            while time.monotonic() - started < 0.6:
-                samples += reader.poll(0.1)
+            for step in range(1, 13):  # 0.6 s of device time in steps of 50 ms
+                clock.t = start + 0.005 + 0.05 * step
+                samples += _read_until_counter(reader, 5 * step - 1, limit_s=60.0)
+                assert len(samples) == len(device.sent) == 5 * step  # one master message per 10 ms
         finally:
             reader.close()
-        assert samples and device.dropped == 0
+        assert device.dropped == 0
         assert [s.counter for s in samples] == list(range(len(samples)))
         assert all(s.values == _master_wire_values(c, blocks) for s, (c, blocks) in zip(samples, device.sent))
 

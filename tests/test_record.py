@@ -2,11 +2,17 @@
 
 The device here is a reader of the test's own (a counter and a ramp, 200 Hz), so these tests are about the
 recorder alone; the end-to-end runs through the device twins are in test_record_twins.py.
+
+The ramp stamps each sample with its own schedule (``start + k / rate``), so which samples fall inside a recording
+does not depend on how fast the host runs. Gaps and disconnects are set off from ``on_update`` (called only once
+the recording has started) and such recordings are ended with ``stop`` once the event is in, rather than
+expected to happen within some number of seconds; host-time limits only stop a test that would otherwise hang.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import threading
 import time
 
@@ -39,11 +45,11 @@ class RampReader(Reader):
     manufacturer = "test"
     model_name = "ramp"
 
-    def __init__(self, *, rate_hz=200.0, skip_at=None, skip=0, disconnect_after_s=None):
+    def __init__(self, *, rate_hz=200.0):
         super().__init__(ScriptTransport())
         self.rate_hz = rate_hz
-        self.skip_at, self.skip = skip_at, skip
-        self.disconnect_after_s = disconnect_after_s
+        self.skip_at, self.skip, self.skipped = None, 0, False
+        self.disconnect_after = None
         self.k = 0
         self.start = None
         self.sent = []
@@ -56,17 +62,27 @@ class RampReader(Reader):
         return [ChannelSpec("acc", 3, "m/s^2", "n/a", "local", "specific force", False),
                 ChannelSpec("counter", 1, "n/a", "count", "local", "report counter, modulo 16", True)]
 
+    def time_of(self, k):
+        """Sample ``k``'s time stamp (host monotonic seconds): the ramp's own schedule."""
+        return self.start + k / self.rate_hz
+
+    def upcoming(self, margin=20):
+        """A sample index that has not been produced yet and is due after now (``margin`` samples on)."""
+        return max(self.k, math.ceil((time.monotonic() - self.start) * self.rate_hz)) + margin
+
     def poll(self, timeout_s):
         time.sleep(timeout_s / 5)
         now = time.monotonic()
-        if self.disconnect_after_s is not None and now - self.start > self.disconnect_after_s:
+        if self.disconnect_after is not None and self.k > self.disconnect_after:
             raise DeviceDisconnected("ramp: unplugged")
         samples = []
         while self.start + self.k / self.rate_hz <= now:
+            if self.disconnect_after is not None and self.k > self.disconnect_after:
+                break  # the last sample before the plug was pulled
             missed = 0
-            if self.skip_at is not None and self.k == self.skip_at:
+            if self.skip_at is not None and self.k >= self.skip_at and not self.skipped:
                 self.k += self.skip  # these never arrive
-                missed = self.skip
+                missed, self.skipped = self.skip, True
             k = self.k
             values = {"acc": (float(k), float(-k), 9.81), "counter": (k % 16,)}
             samples.append(Sample(self.start + k / self.rate_hz, values, counter=k % 16, missed=missed))
@@ -82,13 +98,30 @@ def _device(reader):
                       provenance={"generator": "tests/test_record.py ramp", "seed": 0})
 
 
+def _produced(reader):
+    """Ramp indices of the samples the reader produced, in order."""
+    return [int(values["acc"][0]) for values in reader.sent]
+
+
+def _ramp(recording):
+    """Ramp indices of the recorded samples, in order."""
+    return recording.vectors(recording.tracksys, "acc")[:, 0].astype(int).tolist()
+
+
 def test_recording_has_every_sample_in_the_window_and_reads_back(tmp_path):
     reader = RampReader()
     result = record([_device(reader)], 1.5, tmp_path, task="ramp")
     run = result.runs[0]
     recording = read_recording(run.writer.motion_path)
     n = recording.n_samples
-    assert abs(n - 1.5 * 200) <= 2
+    # every sample produced up to the end of the recording is in it, in order, after those the reader delivered
+    # before the start (counted as such): the window is the device's schedule, however busy the host was
+    t_end = result.start_monotonic + result.duration_s
+    due = [k for k in _produced(reader) if reader.time_of(k) < t_end]
+    assert _ramp(recording) == due[run.samples_before_start:]
+    assert recording.meta["limbkit"]["acquisition"]["samples_before_start"] == run.samples_before_start
+    np.testing.assert_allclose(recording.time, [reader.time_of(k) - result.start_monotonic for k in _ramp(recording)],
+                               rtol=0, atol=2e-6)
     acc = recording.vectors("ramp1", "acc")
     # consecutive samples of the ramp: nothing dropped, nothing repeated, values exactly as sent
     assert np.all(np.diff(acc[:, 0]) == 1.0)
@@ -111,8 +144,17 @@ def test_recording_has_every_sample_in_the_window_and_reads_back(tmp_path):
 
 
 def test_counter_gap_is_counted_and_marked_as_an_event(tmp_path):
-    reader = RampReader(skip_at=100, skip=7)
-    result = record([_device(reader)], 1.0, tmp_path)
+    reader = RampReader()
+    stop = threading.Event()
+
+    def on_update(runs):
+        if reader.skip_at is None:  # the recording has started: 7 samples a little later will be lost
+            reader.skip, reader.skip_at = 7, reader.upcoming()
+        elif reader.skipped and reader.k > reader.skip_at + 7 + 20:
+            stop.set()  # the gap and the samples after it are in
+
+    result = record([_device(reader)], 120.0, tmp_path, stop=stop, on_update=on_update)
+    assert stop.is_set() and reader.skipped
     recording = read_recording(result.runs[0].writer.motion_path)
     events = recording.events
     gaps = events[events["trial_type"] == "samples_missed"]
@@ -127,39 +169,70 @@ def test_counter_gap_is_counted_and_marked_as_an_event(tmp_path):
 
 
 def test_a_device_that_disconnects_is_reported_while_the_other_keeps_recording(tmp_path):
-    steady, flaky = RampReader(), RampReader(disconnect_after_s=0.6)
-    result = record([_device(steady), _device(flaky)], 1.5, tmp_path)
+    steady, flaky = RampReader(), RampReader()
+    stop = threading.Event()
+
+    def on_update(runs):
+        if flaky.disconnect_after is None:  # the recording has started: the flaky one goes away a little later
+            flaky.disconnect_after = flaky.upcoming()
+        elif runs[1].disconnected and steady.sent and steady.time_of(_produced(steady)[-1]) > \
+                flaky.time_of(flaky.k - 1) + 0.1:
+            stop.set()  # the steady one recorded on for a while after the other was gone
+
+    result = record([_device(steady), _device(flaky)], 120.0, tmp_path, stop=stop, on_update=on_update)
+    returned = time.monotonic()
+    assert stop.is_set()
     steady_run, flaky_run = result.runs
     assert flaky_run.disconnected and "unplugged" in flaky_run.disconnected
     assert steady_run.disconnected is None
     steady_rec = read_recording(steady_run.writer.motion_path)
     flaky_rec = read_recording(flaky_run.writer.motion_path)
-    assert abs(steady_rec.n_samples - 300) <= 2
-    assert flaky_rec.n_samples < 200
+    # each holds, in order, the samples its reader produced after those delivered before the start: the flaky
+    # one all of them, up to the last before it went away; the steady one went on after that
+    assert _ramp(flaky_rec) == _produced(flaky)[flaky_run.samples_before_start:]
+    start = steady_run.samples_before_start
+    assert _ramp(steady_rec) == _produced(steady)[start:start + steady_rec.n_samples]
+    assert steady_rec.time[-1] > flaky_rec.time[-1] + 0.1
     event = flaky_rec.events[flaky_rec.events["trial_type"] == "device_disconnected"]
     assert len(event) == 1
-    # the gap runs from the last sample to the end of the recording
-    assert event["onset"].iloc[0] == pytest.approx(flaky_rec.time[-1], abs=0.02)
-    assert event["onset"].iloc[0] + event["duration"].iloc[0] == pytest.approx(1.5, abs=0.1)
+    # the gap runs from the last sample to the end of the recording, which came after the steady one's last
+    assert event["onset"].iloc[0] == pytest.approx(flaky_rec.time[-1], abs=1e-5)
+    end = event["onset"].iloc[0] + event["duration"].iloc[0]
+    assert steady_rec.time[-1] - 1e-5 <= end <= returned - result.start_monotonic
 
 
 def test_files_are_readable_during_the_recording(tmp_path):
+    from limbkit.devices.recorder import FLUSH_INTERVAL_S
+
     reader = RampReader()
-    seen = {}
+    stop = threading.Event()
+    seen = []
 
     def peek():
-        time.sleep(1.2)
-        path = next((tmp_path / "sub-01" / "motion").glob("*_motion.tsv"))
-        seen["recording"] = read_recording(path)
+        # read the files as soon as they appear, and again once they have grown; then end the recording
+        try:
+            folder = tmp_path / "sub-01" / "motion"
+            deadline = time.monotonic() + 120.0  # only against a hang
+            while len(seen) < 2 and time.monotonic() < deadline:
+                path = next(folder.glob("*_motion.tsv"), None) if folder.exists() else None
+                if path is not None and (not seen or path.read_bytes().count(b"\n") > seen[-1].n_samples + 1):
+                    seen.append(read_recording(path))
+                time.sleep(0.05)
+        finally:
+            stop.set()
 
     spy = threading.Thread(target=peek)
     spy.start()
-    record([_device(reader)], 2.0, tmp_path)
+    result = record([_device(reader)], 120.0, tmp_path, stop=stop)
     spy.join()
-    partial = seen["recording"]
-    # flushed at least once a second: by 1.2 s at least 0.7 s of data are on disk
-    assert partial.n_samples >= 0.7 * 200
-    assert partial.meta["limbkit"]["acquisition"]["complete"] is False
+    assert FLUSH_INTERVAL_S <= 1.0  # the files are flushed at least once a second while recording
+    assert len(seen) == 2 and 0 < seen[0].n_samples < seen[1].n_samples
+    final = read_recording(result.runs[0].writer.motion_path)
+    for partial in seen:
+        # readable while recording: the samples up to the last flush, the recording not marked complete
+        assert partial.meta["limbkit"]["acquisition"]["complete"] is False
+        assert np.array_equal(partial.samples.to_numpy(), final.samples.to_numpy()[:partial.n_samples])
+    assert final.meta["limbkit"]["acquisition"]["complete"] is True
 
 
 def test_repair_closes_an_interrupted_recording(tmp_path):
@@ -230,20 +303,19 @@ def test_ctrl_c_ends_the_recording_early_and_cleanly(tmp_path):
     import sys
 
     process = subprocess.Popen([sys.executable, "-m", "limbkit.cli", "record", "--device", "sim-psmove",
-                                "--duration", "60", "--out", str(tmp_path)], stdout=subprocess.PIPE,
+                                "--duration", "600", "--out", str(tmp_path)], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True)
     motion = tmp_path / "sub-01" / "motion" / "sub-01_task-recording_tracksys-psmove1_run-1_motion.tsv"
-    deadline = time.monotonic() + 30
-    while not motion.exists() and time.monotonic() < deadline:
+    deadline = time.monotonic() + 300  # only against a hang
+    while not (motion.exists() and motion.read_bytes().count(b"\n") > 30) and time.monotonic() < deadline:
         time.sleep(0.1)
-    time.sleep(0.5)
-    process.send_signal(signal.SIGINT)
-    out, err = process.communicate(timeout=30)
+    process.send_signal(signal.SIGINT)  # once 30 samples are on disk, however long that took
+    out, err = process.communicate(timeout=300)
     assert process.returncode == 0, err
     assert "psmove1 (sim-psmove):" in out
     recording = read_recording(motion)
     assert recording.meta["limbkit"]["acquisition"]["complete"] is True
-    assert 30 <= recording.n_samples < 60 * 30
+    assert 30 <= recording.n_samples < 600 * 60  # ended early: less than the 600 s asked for at 60 Hz
     assert repair(tmp_path) == []
 
 

@@ -109,7 +109,7 @@ class MTxTwin:
     corruption_seed : int
         Seed of the numpy Generator that chooses the corrupted bytes.
     realtime : bool
-        True: one message per output period, paced by ``time.monotonic`` (for ``limbkit record``); a host that
+        True: one message per output period, paced by ``clock`` (for ``limbkit record``); a host that
         stops reading makes the twin drop samples (see :attr:`dropped`) as a real device would overrun.
         False: messages as fast as the host reads them, in order, never dropped (for fast tests).
     device_id : int
@@ -135,6 +135,9 @@ class MTxTwin:
     output_mode, output_settings, period, skip_factor : int
         Initial configuration (MTx defaults after the reader's usual setup: calibrated + orientation,
         sample counter, quaternion, float32, 100 Hz).
+    clock : callable
+        The device's time source in seconds (default ``time.monotonic``): it paces the realtime stream and
+        measures ``disconnect_after_s``. A test can pass a clock of its own to make device time pass at will.
 
     Attributes
     ----------
@@ -158,7 +161,7 @@ class MTxTwin:
                  firmware: tuple[int, int, int] = DEFAULT_FIRMWARE, baudrate: int | None = None,
                  measuring_at_start: bool = False, config_data_length: int | None = None, silent: bool = False,
                  output_mode: int = 0x0006, output_settings: int = 0x00000001, period: int = xsens.DEFAULT_PERIOD,
-                 skip_factor: int = 0) -> None:
+                 skip_factor: int = 0, clock=time.monotonic) -> None:
         if not 0.0 <= corrupt_fraction <= 1.0:
             raise ValueError(f"corrupt_fraction must be in [0, 1], got {corrupt_fraction}")
         if not 0 <= counter_start < xsens.COUNTER_MODULUS:
@@ -169,6 +172,7 @@ class MTxTwin:
         self.corrupt_fraction = float(corrupt_fraction)
         self._rng = np.random.default_rng(corruption_seed)
         self.realtime = bool(realtime)
+        self._clock = clock
         self.device_id = int(device_id)
         self.disconnect_after_s = disconnect_after_s
         self.counter_start = int(counter_start)
@@ -299,7 +303,7 @@ class MTxTwin:
         master = self._master
         while not self._commands.empty():
             self._commands.get_nowait()()
-        now = time.monotonic()
+        now = self._clock()
         if self._measuring:
             if (self.disconnect_after_s is not None
                     and now - self._measurement_started >= self.disconnect_after_s):
@@ -307,7 +311,7 @@ class MTxTwin:
                 return False
             self._produce(now)
         if self._measuring and self.realtime:
-            timeout = min(max(self._next_due - time.monotonic(), 0.0), 0.02)
+            timeout = min(max(self._next_due - self._clock(), 0.0), 0.02)
         elif self._measuring and len(self._out) < _FAST_BACKLOG_BYTES:
             timeout = 0.0
         else:
@@ -349,7 +353,7 @@ class MTxTwin:
     def _enter_measurement(self) -> None:
         self.layout = xsens.mtdata_layout(self.output_mode, self.output_settings)
         self._measuring = True
-        self._measurement_started = time.monotonic()
+        self._measurement_started = self._clock()
         self._next_due = self._measurement_started + self._output_interval_s()
 
     def _produce(self, now: float) -> None:
@@ -573,7 +577,7 @@ class XbusMasterTwin(MTxTwin):
         As :class:`MTxTwin`: ``corrupt_fraction``, ``corruption_seed``, ``realtime``, ``disconnect_after_s``,
         ``counter_start``, ``baudrate``, ``measuring_at_start``, ``silent``, ``output_mode``,
         ``output_settings`` (the initial setting of every MT), ``period``, ``skip_factor`` (the master's),
-        ``product_code``, ``firmware`` (the master's answers).
+        ``product_code``, ``firmware`` (the master's answers), ``clock``.
 
     Attributes
     ----------
@@ -628,7 +632,7 @@ class XbusMasterTwin(MTxTwin):
     def _enter_measurement(self) -> None:
         self.layouts = self._block_layouts()
         self._measuring = True
-        self._measurement_started = time.monotonic()
+        self._measurement_started = self._clock()
         self._next_due = self._measurement_started + self._output_interval_s()
 
     def _emit(self) -> None:
