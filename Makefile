@@ -35,9 +35,9 @@ PYTEST := $(BIN)/python -m pytest -p no:cacheprovider -n 2 --dist loadfile
 test: data
 	$(PYTEST) tests notebooks --nbval-lax
 
-# The edit loop: every test not marked slow, no notebooks.
+# The edit loop: every test not marked slow, no notebooks (no kernels to keep together: work stealing balances).
 test-fast: data
-	$(PYTEST) tests -m "not slow" -q
+	$(PYTEST) tests -m "not slow" -q --dist worksteal
 
 reproduce: data
 	$(BIN)/limbkit reproduce

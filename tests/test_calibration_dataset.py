@@ -152,6 +152,7 @@ def test_calibrated_recordings_are_si_and_physically_right(derivative):
     assert spin.channel("wiimote1_flag_z")["raw_units"] == "boolean"  # the range flags stay as they were
 
 
+@pytest.mark.slow
 @needs_raw
 def test_a_rerun_skips_what_is_unchanged_and_redoes_what_changed(tmp_path):
     raw = make_raw(tmp_path / "raw")
@@ -187,6 +188,7 @@ def test_a_rerun_skips_what_is_unchanged_and_redoes_what_changed(tmp_path):
     assert read_recording(damaged).n_samples > 100
 
 
+@pytest.mark.slow
 @needs_raw
 def test_serial_and_parallel_runs_write_identical_files(derivative, tmp_path_factory):
     raw, parallel = derivative
@@ -386,6 +388,7 @@ IDENTITY_ACC = diagonal_sensor("acc", np.ones(3), np.zeros(3), method="identity"
 
 
 @settings(max_examples=15, deadline=None)
+@pytest.mark.slow
 @given(scales=st.lists(st.floats(0.9, 1.1), min_size=3, max_size=3),
        biases=st.lists(st.floats(-0.05, 0.05), min_size=3, max_size=3),
        tilt=st.lists(st.floats(-0.03, 0.03), min_size=3, max_size=3))

@@ -410,6 +410,7 @@ def test_use_style_sets_readable_defaults():
         assert len(mpl.rcParams["axes.prop_cycle"].by_key()["color"]) >= 6
 
 
+@pytest.mark.slow
 def test_a_rerun_that_finds_the_same_numbers_leaves_every_published_file_as_it_was(tmp_path, monkeypatch):
     require_kernel()
     monkeypatch.delenv(reports.REPORTS_ENV_VAR, raising=False)
