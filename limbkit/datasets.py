@@ -23,6 +23,7 @@ to the loaders.
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 import tempfile
 import urllib.parse
@@ -1351,6 +1352,12 @@ def broad_trial_files(root: Path | str) -> list[Path]:
 TYREX_PHONE_STREAMS = ("acc", "gyr", "mag", "ori")
 """Streams of a tyrex recording that become channels of the ``phone`` recording (``ori``: Android's rotation vector)."""
 
+TYREX_RECORDING_FILES = ("accelerometer.txt", "gyroscope-calibrated.txt", "magnetometer-calibrated.txt",
+                         "rotation-vector.txt", "timeAlignment.txt")
+"""Files of an ``android/<recording>/`` folder that :func:`load_tyrex_recording` needs (beside the Qualisys export
+``qualisys/<recording>.mat``). The calibration sessions of the dataset (``calib_*``) have no ``timeAlignment.txt``:
+they were not recorded beside the motion capture."""
+
 
 def _interpolate_stream(target_s, time_s, values, *, max_gap_s: float, quaternion: bool = False):
     """``values`` (at ``time_s``) linearly interpolated at ``target_s``; NaN outside the stream and inside gaps
@@ -1456,9 +1463,7 @@ def load_tyrex_recording(folder: Path | str, qualisys: Path | str | None = None)
     if not folder.is_dir():
         raise FileNotFoundError(f"tyrex recording folder not found: {folder}")
     name = folder.name
-    needed = {"acc": "accelerometer.txt", "gyr": "gyroscope-calibrated.txt", "mag": "magnetometer-calibrated.txt",
-              "ori": "rotation-vector.txt"}
-    absent = [f for f in (*needed.values(), "timeAlignment.txt") if not (folder / f).is_file()]
+    absent = [f for f in TYREX_RECORDING_FILES if not (folder / f).is_file()]
     if absent:
         raise FileNotFoundError(f"{folder}: missing {', '.join(absent)}")
     qualisys = Path(qualisys) if qualisys is not None else folder.parent.parent / "qualisys" / f"{name}.mat"
@@ -1515,13 +1520,98 @@ def load_tyrex_recording(folder: Path | str, qualisys: Path | str | None = None)
     return Session(subject="tyrex", task=task, recordings={"phone": phone, "qualisys": qualisys_recording})
 
 
-def tyrex_recordings(root: Path | str) -> list[Path]:
-    """The recording folders ``<root>/android/*`` of a tyrex dataset copy, sorted."""
+@dataclass(frozen=True)
+class TyrexSurvey:
+    """What a tyrex dataset copy holds, as :func:`tyrex_survey` found it.
+
+    Attributes
+    ----------
+    recordings : tuple of Path
+        The ``android/<recording>/`` folders :func:`load_tyrex_recording` can load (every file of
+        :data:`TYREX_RECORDING_FILES` and the Qualisys export present), sorted.
+    skipped : tuple of (str, str)
+        Every other recording folder, as ``("<platform>/<folder>", reason)``: the calibration sessions, recordings
+        without motion-capture alignment or export, and the iOS recordings (limbkit has no reader for them yet).
+    """
+
+    recordings: tuple[Path, ...]
+    skipped: tuple[tuple[str, str], ...]
+
+    def note(self) -> str:
+        """One line per skipped folder with the reason; empty when nothing was skipped."""
+        if not self.skipped:
+            return ""
+        lines = [f"tyrex: {len(self.skipped)} folder(s) skipped (not loadable as benchmark recordings):"]
+        lines += [f"  - {folder}: {reason}" for folder, reason in self.skipped]
+        return "\n".join(lines)
+
+
+TYREX_REGISTERED_RECORDINGS: tuple[str, ...] = tuple(sorted(
+    {f.path.split("/")[1] for f in DATASETS["tyrex"].files if f.path.startswith("android/")}))
+"""The recordings whose files the registry lists (``DATASETS["tyrex"]``): the set :func:`fetch` downloads
+and the stored smartphone benchmark results cover."""
+
+
+def _tyrex_android_problem(folder: Path) -> str | None:
+    """Why :func:`load_tyrex_recording` cannot load ``folder`` (with its default Qualisys export), or None."""
+    problems = []
+    if folder.name.startswith("calib_"):
+        problems.append("a sensor calibration session, not a benchmark recording")
+    absent = [f for f in TYREX_RECORDING_FILES if not (folder / f).is_file()]
+    if absent:
+        problems.append(f"no {', '.join(absent)}")
+    qualisys = folder.parent.parent / "qualisys" / f"{folder.name}.mat"
+    if not qualisys.is_file():
+        problems.append(f"no Qualisys export qualisys/{qualisys.name}")
+    return "; ".join(problems) or None
+
+
+def tyrex_survey(root: Path | str) -> TyrexSurvey:
+    """The loadable recordings of a tyrex dataset copy, and every other recording folder with why it was skipped.
+
+    Loadable: an ``android/<recording>/`` folder holding every file of :data:`TYREX_RECORDING_FILES`, whose Qualisys
+    export ``qualisys/<recording>.mat`` exists, and that is not a calibration session (``calib_*``). Skipped, with
+    the reason: the calibration sessions, Android folders missing a needed file or their export, and every
+    ``ios/<recording>/`` folder (the iOS text files, ``attitude.txt`` instead of a rotation vector, have no
+    reader in limbkit yet). Only existence is checked: a present but broken file is reported when it is loaded.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``root`` has no ``android/`` sub-folder.
+    """
     root = Path(root)
     android = root / "android"
     if not android.is_dir():
         raise FileNotFoundError(f"tyrex folder has no android/ sub-folder: {root}")
-    return sorted(p for p in android.iterdir() if p.is_dir())
+    recordings, skipped = [], []
+    for folder in sorted(p for p in android.iterdir() if p.is_dir()):
+        problem = _tyrex_android_problem(folder)
+        if problem is None:
+            recordings.append(folder)
+        else:
+            skipped.append((f"android/{folder.name}", problem))
+    ios = root / "ios"
+    if ios.is_dir():
+        for folder in sorted(p for p in ios.iterdir() if p.is_dir()):
+            skipped.append((f"ios/{folder.name}", "an iOS recording: limbkit cannot read the iOS text format yet"))
+    return TyrexSurvey(recordings=tuple(recordings), skipped=tuple(skipped))
+
+
+def tyrex_recordings(root: Path | str, *, log: Callable[[str], None] | None = None) -> list[Path]:
+    """The recording folders of a tyrex dataset copy that :func:`load_tyrex_recording` can load, sorted.
+
+    The other folders (calibration sessions, recordings without a needed file, iOS recordings) are left out;
+    what was left out and why is logged (logger ``limbkit.datasets``, level INFO) and passed to ``log`` when given.
+    :func:`tyrex_survey` returns both lists.
+    """
+    survey = tyrex_survey(root)
+    if survey.skipped:
+        note = survey.note()
+        logging.getLogger(__name__).info(note)
+        if log is not None:
+            log(note)
+    return list(survey.recordings)
 
 
 # --- Xsens MT Manager text exports ------------------------------------------------------------------------------
