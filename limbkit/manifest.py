@@ -136,12 +136,19 @@ def _is_motion_table(relative: str) -> bool:
 
 
 def _text_fingerprint(text: str) -> dict | None:
-    floats = FLOAT_TOKEN.findall(text)
-    if not floats:
+    values = []
+
+    def take(match: re.Match) -> str:
+        value = float(match.group())
+        if value != value or value in (float("inf"), float("-inf")):  # "1e999": no number to compare, keep the text
+            return match.group()
+        values.append(value)
+        return _SKELETON_MARK
+
+    skeleton = FLOAT_TOKEN.sub(take, text)
+    if not values:
         return None
-    skeleton = FLOAT_TOKEN.sub(_SKELETON_MARK, text)
     document = {"skeleton": hashlib.sha256(skeleton.encode("utf-8")).hexdigest()[:32]}
-    values = [float(token) for token in floats]
     if len(values) <= SMALL_FILE_FLOATS:
         document["floats"] = values
     else:

@@ -813,7 +813,8 @@ def reproduce(repo_root: Path | str, *, notebooks: Sequence[str | Path] | None =
                 bar.set_postfix_str(path.name)
                 results_file = results_path(path, reports)
                 html_file = reports / f"{path.stem}.html"
-                before = {p: p.read_bytes() for p in (path, html_file, results_file) if p.is_file()}
+                stored = sorted((reports / "results").glob("*.json"))
+                before = {p: p.read_bytes() for p in (path, html_file, results_file, *stored) if p.is_file()}
                 _execute_fresh(path, results_file, timeout_s, stamp)
                 rendered.append(render_html(path, reports))
                 _keep_what_agrees(before, path, results_file)
@@ -855,7 +856,8 @@ def _keep_what_agrees(before: dict[Path, bytes], notebook: Path, results_file: P
     """Put back each published file whose new version says the same (a rerun on the same or another processor).
 
     A results file is kept when its rows agree within :data:`RESULTS_RTOL` and it carries a provenance, which then
-    still names the run that produced those numbers. The executed notebook and its page are kept when the
+    still names the run that produced those numbers; a stored result the notebook recomputed (a benchmark of
+    ``reports/results/``) when all its values agree within that tolerance. The executed notebook and its page are kept when the
     notebook's cells are the same and the outputs agree by value within :mod:`limbkit.manifest`'s tolerance (the
     same text, its numbers equal). So rerunning ``reproduce`` on an unchanged tree leaves ``git status`` clean.
     """
@@ -865,7 +867,16 @@ def _keep_what_agrees(before: dict[Path, bytes], notebook: Path, results_file: P
 
     same_cells = notebook in before and _cell_sources(before[notebook]) == _cell_sources(notebook.read_bytes())
     for path, old in before.items():
-        if not path.is_file() or (path != results_file and not same_cells):
+        if not path.is_file():
+            continue
+        if path.suffix == ".json" and path != results_file:  # a stored result the notebook recomputed
+            try:
+                if _values_agree(json.loads(old.decode("utf-8")), _load_document(path)):
+                    path.write_bytes(old)
+            except ValueError:
+                pass
+            continue
+        if path != results_file and not same_cells:
             continue
         if path == results_file:
             previous = json.loads(old.decode("utf-8"))

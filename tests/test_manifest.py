@@ -144,3 +144,10 @@ def test_fingerprint_weights_do_not_depend_on_the_machine():
     assert np.all((first >= 1.0) & (first < 2.0))
     assert np.array_equal(np.abs(signed_a), first) and np.array_equal(np.abs(signed_b), first)
     assert np.all(first * float(1 << 24) == np.round(first * float(1 << 24)))
+
+
+def test_a_literal_beyond_float_range_is_compared_as_text(tmp_path):
+    (tmp_path / "a.txt").write_text("x 1e999 y 2.5\n")
+    (tmp_path / "b.txt").write_text("x 1e998 y 2.5\n")
+    assert manifest.fingerprint_file(tmp_path / "a.txt")["floats"] == [2.5]
+    assert not manifest.files_agree(tmp_path / "a.txt", tmp_path / "b.txt")
