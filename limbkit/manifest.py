@@ -111,8 +111,13 @@ def group_fingerprint(values: np.ndarray) -> list:
     return [int(values.size), float(np.max(np.abs(values))), float(values.min()), float(values.max()), *sums]
 
 
-def _tolerance(scale: float) -> float:
-    return ATOL + RTOL * scale
+def _tolerance(scale: float, rtol: float = RTOL) -> float:
+    return ATOL + rtol * scale
+
+
+def floats_agree(a: float, b: float, rtol: float = RTOL) -> bool:
+    """``|a - b| <= ATOL + rtol * max(|a|, |b|)``: the one float comparison of limbkit's reproducibility checks."""
+    return a == b or abs(a - b) <= _tolerance(max(abs(a), abs(b)), rtol)
 
 
 def _compare_groups(expected: list, actual: list, where: str) -> str | None:
@@ -156,7 +161,7 @@ def _text_fingerprint(text: str) -> dict | None:
     return document
 
 
-def _table_fingerprint(path: Path, text: str) -> dict | None:
+def _table_fingerprint(text: str) -> dict | None:
     """A headerless tab-separated table: the skeleton, and one fingerprint per column of floats.
 
     Integer and text columns go into the skeleton as their text; a float column contributes its ``n/a`` and
@@ -192,16 +197,28 @@ def _table_fingerprint(path: Path, text: str) -> dict | None:
     return {"skeleton": skeleton.hexdigest()[:32], "columns": groups}
 
 
-def fingerprint_file(path: Path, relative: str | None = None) -> dict | None:
-    """The value fingerprint of a file (None when it holds no float literal or is not UTF-8 text)."""
-    path = Path(path)
+def fingerprint_bytes(content: bytes, relative: str) -> dict | None:
+    """The value fingerprint of a file's content (None when it holds no float literal or is not UTF-8 text);
+    ``relative`` is the file's name or path, which says whether it is a motion table."""
     try:
-        text = path.read_bytes().decode("utf-8")
+        text = content.decode("utf-8")
     except UnicodeDecodeError:
         return None
-    if _is_motion_table(relative or path.name):
-        return _table_fingerprint(path, text)
-    return _text_fingerprint(text)
+    return _table_fingerprint(text) if _is_motion_table(relative) else _text_fingerprint(text)
+
+
+def fingerprint_file(path: Path, relative: str | None = None) -> dict | None:
+    """:func:`fingerprint_bytes` of a file."""
+    path = Path(path)
+    return fingerprint_bytes(path.read_bytes(), relative or path.name)
+
+
+def contents_agree(a: bytes, b: bytes, relative: str) -> bool:
+    """Whether two versions of a file are identical, or equal by value within the tolerance of this module."""
+    if a == b:
+        return True
+    expected = fingerprint_bytes(a, relative)
+    return expected is not None and compare_fingerprints(expected, fingerprint_bytes(b, relative)) is None
 
 
 def compare_fingerprints(expected: dict, actual: dict | None) -> str | None:
@@ -215,7 +232,7 @@ def compare_fingerprints(expected: dict, actual: dict | None) -> str | None:
         if wanted is None or found is None or len(wanted) != len(found):
             return "the number of float values differs"
         for index, (a, b) in enumerate(zip(wanted, found)):
-            if abs(a - b) > _tolerance(max(abs(a), abs(b))):
+            if not floats_agree(a, b):
                 return f"float value {index + 1} is {b!r} instead of {a!r}"
         return None
     if "group" in expected:
@@ -235,8 +252,7 @@ def files_agree(a: Path, b: Path, relative: str | None = None) -> bool:
     a, b = Path(a), Path(b)
     if a.stat().st_size == b.stat().st_size and sha256_file(a) == sha256_file(b):
         return True
-    expected = fingerprint_file(a, relative)
-    return expected is not None and compare_fingerprints(expected, fingerprint_file(b, relative)) is None
+    return contents_agree(a.read_bytes(), b.read_bytes(), relative or a.name)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -297,10 +313,11 @@ def read_manifest(path: Path) -> list[ManifestEntry]:
 def compare_entry(path: Path, entry: ManifestEntry) -> str | None:
     """None when the file at ``path`` matches its manifest entry (by bytes, or by value), else why not."""
     path = Path(path)
-    if path.stat().st_size == entry.size and sha256_file(path) == entry.sha256:
+    size, digest = path.stat().st_size, sha256_file(path)
+    if size == entry.size and digest == entry.sha256:
         return None
     if entry.values is None:
-        return f"size {path.stat().st_size} vs {entry.size}, sha256 {sha256_file(path)[:12]}... vs {entry.sha256[:12]}..."
+        return f"size {size} vs {entry.size}, sha256 {digest[:12]}... vs {entry.sha256[:12]}..."
     return compare_fingerprints(json.loads(entry.values), fingerprint_file(path, entry.path))
 
 

@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
 from limbkit import paper as _paper
+from limbkit.manifest import contents_agree, floats_agree
 from limbkit.provenance import provenance, provenance_line
 
 REPORTS_ENV_VAR = "LIMBKIT_REPORTS"
@@ -837,7 +838,7 @@ def _values_agree(a, b) -> bool:
     if isinstance(a, (int, float)) and isinstance(b, (int, float)):
         if math.isnan(a) or math.isnan(b):
             return math.isnan(a) and math.isnan(b)
-        return a == b or abs(a - b) <= 1e-9 + RESULTS_RTOL * max(abs(a), abs(b))
+        return floats_agree(a, b, RESULTS_RTOL)
     if isinstance(a, dict) and isinstance(b, dict):
         return a.keys() == b.keys() and all(_values_agree(a[k], b[k]) for k in a)
     if isinstance(a, list) and isinstance(b, list):
@@ -861,10 +862,6 @@ def _keep_what_agrees(before: dict[Path, bytes], notebook: Path, results_file: P
     notebook's cells are the same and the outputs agree by value within :mod:`limbkit.manifest`'s tolerance (the
     same text, its numbers equal). So rerunning ``reproduce`` on an unchanged tree leaves ``git status`` clean.
     """
-    import tempfile
-
-    from limbkit.manifest import files_agree
-
     same_cells = notebook in before and _cell_sources(before[notebook]) == _cell_sources(notebook.read_bytes())
     for path, old in before.items():
         if not path.is_file():
@@ -886,11 +883,8 @@ def _keep_what_agrees(before: dict[Path, bytes], notebook: Path, results_file: P
                     "notebook"):
                 path.write_bytes(old)
             continue
-        with tempfile.TemporaryDirectory() as tmp:
-            earlier = Path(tmp) / path.name
-            earlier.write_bytes(old)
-            if files_agree(earlier, path):
-                path.write_bytes(old)
+        if contents_agree(old, path.read_bytes(), path.name):
+            path.write_bytes(old)
 
 
 def _newest_provenance(results_dir: Path, fallback: dict) -> dict:
