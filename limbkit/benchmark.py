@@ -983,6 +983,10 @@ def tyrex_errors(q_est, q_ref, mask) -> dict:
             "yaw_rmse_deg": yaw}
 
 
+TYREX_OWN_FUSION = {"android": "android_rotation_vector", "ios": "ios_core_motion"}
+"""Platform -> the result key of the phone's own orientation (Android's rotation vector, Core Motion's attitude)."""
+
+
 TYREX_ESTIMATORS = ("madgwick_fast", "mahony_fast", "complementary", "complementary_quaternion", "kalman",
                     "complementary_bias", "kalman_bias", "limbkit", "vqf_9d", "imufusion")
 """The estimators run on the smartphone recordings (9D), at the BROAD TAGP where one was tuned."""
@@ -1002,7 +1006,10 @@ def run_tyrex_benchmark(root: Path | str | None = None, out_dir: Path | str | No
     ``recordings`` names the recordings to score, in order; default: the registered ones
     (:data:`limbkit.datasets.TYREX_REGISTERED_RECORDINGS`, those of the stored results), whatever else the copy
     holds. ``[p.name for p in limbkit.datasets.tyrex_recordings(root)]`` scores every loadable one. The folders
-    of the copy that cannot be loaded (calibration sessions, iOS recordings) are named through ``log``.
+    of the copy that cannot be loaded (calibration sessions, folders missing a file) are named through ``log``.
+
+    The phone's own fusion is scored beside the filters: ``android_rotation_vector`` for an Android recording,
+    ``ios_core_motion`` (Core Motion's attitude) for an iOS one (:data:`TYREX_OWN_FUSION`).
 
     Raises
     ------
@@ -1045,7 +1052,9 @@ def run_tyrex_benchmark(root: Path | str | None = None, out_dir: Path | str | No
                 "gyro_missing_s": float((~gyro_present).sum() / fs_hz),
                 "results": {},
             }
-            entry["results"]["android_rotation_vector"] = {**tyrex_errors(q_android, q_ref, mask & np.isfinite(
+            platform = session.recordings["phone"].meta["limbkit"].get("platform", "android")
+            entry["platform"] = platform
+            entry["results"][TYREX_OWN_FUSION[platform]] = {**tyrex_errors(q_android, q_ref, mask & np.isfinite(
                 q_android).all(axis=1)), "params": {}}
             for estimator in TYREX_ESTIMATORS:
                 key = f"{estimator.removesuffix('_fast')}_tuned_9d"

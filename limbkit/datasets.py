@@ -4,8 +4,7 @@ None of these recordings was made by the limbkit project. Each :class:`DatasetIn
 repository and commit, the licence, how to cite it, and every file with its size and SHA-256, so that a copy
 can be verified byte for byte wherever it comes from.
 
-Where a dataset is looked for (:func:`resolve`), in order; the first folder that exists and holds all of the
-dataset's files wins:
+Where a dataset is looked for (:func:`resolve`, :func:`resolve_copy`), in order:
 
 1. an explicit ``path`` given by the caller (e.g. a notebook's ``parameters`` cell);
 2. ``$LIMBKIT_DATA/<name>``;
@@ -14,6 +13,17 @@ dataset's files wins:
 
 ``<repository>`` is the folder holding limbkit's ``pyproject.toml``: the one above the imported package, then
 the one above the current working directory.
+
+The two places a user names (1 and 2) are *used* whenever they exist, never passed over for another copy. Such a
+folder may be anyone's copy in the registered layout: the whole upstream dataset, other subjects or recordings,
+part of the registered files. Every registered file present there is checked against its registered size and
+SHA-256 (a mismatch is a :class:`DatasetCopyError` naming the file); every other file is analysed too, and the
+copy is reported as *not the registered copy* (a :class:`DatasetCopyWarning`, and the :class:`DatasetCopy` that
+:func:`resolve_copy` returns says what was checked, absent and extra). A folder holding nothing of the dataset's
+layout is an error naming what was expected. If ``$LIMBKIT_DATA`` is set but has no ``<name>`` folder, limbkit
+says so loudly (a :class:`DatasetFallbackWarning` naming both folders) and goes on to the next place: one
+``$LIMBKIT_DATA`` serves several datasets, and a user who keeps only some of them there still gets the others,
+never silently. The places limbkit manages itself (3 and 4) count only when they hold every registered file.
 
 This module locates and checks files; the one loader here reads the WISE tables (:func:`load_wise_trial`,
 :func:`load_wise_peaks`), whose column layout needs explaining; reading other datasets into Recordings belongs
@@ -28,6 +38,7 @@ import os
 import tempfile
 import urllib.parse
 import urllib.request
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
@@ -54,6 +65,18 @@ class DatasetDownloadError(OSError):
 
 class DatasetChecksumError(DatasetDownloadError):
     """A downloaded file does not have the registered size or SHA-256 (the file has been deleted)."""
+
+
+class DatasetCopyError(ValueError):
+    """A file of a copy that the registry lists does not have its registered size or SHA-256 (names the file)."""
+
+
+class DatasetCopyWarning(UserWarning):
+    """The copy in use is not the registered copy: registered files are absent or other files are present."""
+
+
+class DatasetFallbackWarning(UserWarning):
+    """``$LIMBKIT_DATA`` is set but does not hold the dataset; another copy is used (both folders named)."""
 
 
 @dataclass(frozen=True)
@@ -100,6 +123,11 @@ class DatasetInfo:
         What it is and what limbkit checks with it.
     files : tuple of DatasetFile
         Every file limbkit expects, licence file included.
+    layout : tuple of str
+        Glob patterns (relative to the dataset folder) of the data files of the dataset's layout, registered or
+        not: a folder holding none of them and none of the registered files is not a copy of the dataset.
+    layout_description : str
+        The layout in words, for messages.
     """
 
     name: str
@@ -110,6 +138,8 @@ class DatasetInfo:
     citation: str
     description: str
     files: tuple[DatasetFile, ...]
+    layout: tuple[str, ...] = ()
+    layout_description: str = ""
 
     @property
     def total_bytes(self) -> int:
@@ -399,6 +429,8 @@ DATASETS: dict[str, DatasetInfo] = {
             "ground-truth orientation; validates orientation filters"
         ),
         files=_files(_BROAD_FILES, {"": "data_mat/", "LICENSE": "LICENSE"}),
+        layout=("[0-9][0-9]_*.mat", "[0-9][0-9]_*.hdf5"),
+        layout_description="one file per trial, NN_<group>_<description>.mat (or .hdf5)",
     ),
     "imucal": DatasetInfo(
         name="imucal",
@@ -415,6 +447,8 @@ DATASETS: dict[str, DatasetInfo] = {
             "about each axis; validates six-position accelerometer and gyroscope calibration"
         ),
         files=_files(_IMUCAL_FILES, {"": "example_data/", "LICENSE": "LICENSE"}),
+        layout=("*.csv",),
+        layout_description="session tables <name>.csv (with <name>_list.json)",
     ),
     "tyrex": DatasetInfo(
         name="tyrex",
@@ -431,6 +465,9 @@ DATASETS: dict[str, DatasetInfo] = {
             "raw phone sensors beside a Qualisys rigid body; validates smartphone import and filters"
         ),
         files=_files(_TYREX_FILES, {"": "datasets/", "LICENCE": "LICENCE", "UPSTREAM_README.md": "README.md"}),
+        layout=("android/*/accelerometer.txt", "ios/*/accelerometer.txt", "qualisys/*.mat"),
+        layout_description=("android/<recording>/ and ios/<recording>/ folders of sensor text files "
+                            "(accelerometer.txt, ...), qualisys/<recording>.mat"),
     ),
     "wise": DatasetInfo(
         name="wise",
@@ -448,6 +485,9 @@ DATASETS: dict[str, DatasetInfo] = {
             "angles, with per-repetition peak tables; validates range of motion and test-retest"
         ),
         files=_files(_WISE_FILES, {"": "matlab/kinect+imudata/", "LICENSE": "LICENSE"}),
+        layout=("*/*_WISE+KINECT_*.txt", "*/*_true.txt"),
+        layout_description=("one folder per subject, <subject>/<subject>_WISE+KINECT_testing_<date time>_"
+                            "<exercise>.txt (and <subject>_true.txt peak tables)"),
     ),
     "xsens-mtmanager": DatasetInfo(
         name="xsens-mtmanager",
@@ -461,6 +501,8 @@ DATASETS: dict[str, DatasetInfo] = {
             "quaternion; validates the Xsens import and the on-board orientation as a reference"
         ),
         files=_files(_XSENS_MTMANAGER_FILES, {"": "tests/data/", "LICENSE": "LICENSE.txt"}),
+        layout=("*.txt",),
+        layout_description="MT Manager text exports <name>.txt",
     ),
     "xsens-xbus": DatasetInfo(
         name="xsens-xbus",
@@ -474,6 +516,8 @@ DATASETS: dict[str, DatasetInfo] = {
             "into; validates Xbus framing, checksum and resynchronisation"
         ),
         files=_files(_XSENS_XBUS_FILES, {"": "testdata/", "LICENSE": "LICENSE"}),
+        layout=("*/output.bin",),
+        layout_description="capture folders <n>/output.bin (with <n>/messages.golden)",
     ),
 }
 """limbkit's name -> :class:`DatasetInfo`."""
@@ -556,12 +600,233 @@ def how_to_get(name: str) -> str:
     )
 
 
-def resolve(name: str, path: Path | str | None = None, *, repo: Path | str | None = None) -> Path:
-    """The folder holding dataset ``name``.
+@dataclass(frozen=True)
+class DatasetCopy:
+    """A copy of a dataset as :func:`resolve_copy` found and checked it.
+
+    Attributes
+    ----------
+    name : str
+        Dataset name.
+    path : pathlib.Path
+        The folder.
+    source : str
+        Where it was found: ``"explicit path"``, ``"$LIMBKIT_DATA/<name>"``, ``"repository data/external"`` or
+        ``"shared data beside the repository"``.
+    checked : tuple of str
+        Registered files present, each with its registered size and SHA-256.
+    absent : tuple of str
+        Registered files not present.
+    unregistered : tuple of str
+        Files present that the registry does not list (hidden files and download leftovers ``*.part`` aside);
+        they are analysed like the others, but nobody has checked them.
+    """
+
+    name: str
+    path: Path
+    source: str
+    checked: tuple[str, ...]
+    absent: tuple[str, ...]
+    unregistered: tuple[str, ...]
+
+    @property
+    def is_registered_copy(self) -> bool:
+        """Every registered file present and checked, and nothing else."""
+        return not self.absent and not self.unregistered
+
+    @property
+    def complete(self) -> bool:
+        """Every registered file present and checked (other files may be present too)."""
+        return not self.absent
+
+    def note(self) -> str:
+        """One paragraph: what this copy is; says plainly when it is not the registered copy."""
+        info = dataset_info(self.name)
+        total = len(info.files)
+        if self.is_registered_copy:
+            return (f"{self.name} at {self.path} ({self.source}): the registered copy, all {total} files checked "
+                    f"(SHA-256; {info.repository} @ {info.commit}).")
+        extra = ""
+        if self.unregistered:
+            shown = ", ".join(self.unregistered[:3])
+            more = f" and {len(self.unregistered) - 3} more" if len(self.unregistered) > 3 else ""
+            extra = (f"{len(self.unregistered)} files not in the registry, analysed as found and checked by nobody "
+                     f"({shown}{more})")
+        if self.complete:
+            return (f"{self.name} at {self.path} ({self.source}) holds the registered copy (all {total} files "
+                    f"checked, SHA-256) and more: {extra}. Results that include those files are results on this "
+                    "copy, not limbkit's published numbers.")
+        parts = [f"{len(self.checked)} of its {total} registered files present and checked (SHA-256)",
+                 f"{len(self.absent)} absent (e.g. {self.absent[0]})"] + ([extra] if extra else [])
+        return (f"{self.name} at {self.path} ({self.source}) is NOT the registered copy: " + "; ".join(parts)
+                + ". Results on it are results on this copy, not limbkit's published numbers.")
+
+
+_SHA256_CACHE: dict[tuple[str, int, int], str] = {}
+
+
+def _cached_sha256(path: Path) -> str:
+    """SHA-256 of a file, remembered by (path, size, modification time) so a copy is hashed once per process."""
+    stat = path.stat()
+    key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
+    if key not in _SHA256_CACHE:
+        _SHA256_CACHE[key] = sha256_file(path)
+    return _SHA256_CACHE[key]
+
+
+def _is_listed_file(relative: str) -> bool:
+    """Whether a file below a dataset folder counts (hidden files, download leftovers and caches do not)."""
+    parts = relative.split("/")
+    return not any(part.startswith(".") or part == "__pycache__" for part in parts) and not relative.endswith(".part")
+
+
+def _layout_files(info: DatasetInfo, folder: Path) -> list[str]:
+    """Files below ``folder`` matching the dataset's layout patterns, relative, sorted."""
+    found = set()
+    for pattern in info.layout:
+        for match in folder.glob(pattern):
+            if match.is_file():
+                relative = match.relative_to(folder).as_posix()
+                if _is_listed_file(relative):
+                    found.add(relative)
+    return sorted(found)
+
+
+def _expected_layout(info: DatasetInfo) -> str:
+    example = next((f.path for f in info.files if any(Path(f.path).match(p) for p in info.layout)),
+                   info.files[0].path if info.files else "")
+    layout = f"{info.layout_description} " if info.layout_description else ""
+    return f"expected the {info.name} layout: {layout}(e.g. {example})"
+
+
+def inspect_copy(name: str, folder: Path | str, source: str = "explicit path") -> DatasetCopy:
+    """Check a folder as a copy of dataset ``name``: registered files against the registry, the rest listed.
+
+    Parameters
+    ----------
+    name : str
+        Dataset name.
+    folder : path
+        The folder (must exist).
+    source : str
+        Where it was found, for the messages.
+
+    Returns
+    -------
+    DatasetCopy
+
+    Raises
+    ------
+    DatasetCopyError
+        A registered file present in ``folder`` has another size or SHA-256 than registered (names the file and
+        both values).
+    DatasetNotFound
+        ``folder`` does not exist, or holds neither a registered file nor a file of the dataset's layout (the
+        message names the layout expected).
+    """
+    info = dataset_info(name)
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise DatasetNotFound(f"dataset {name!r}: {source} {folder} does not exist.\n" + how_to_get(name))
+    registered = {f.path: f for f in info.files}
+    checked, absent = [], []
+    for entry in info.files:
+        target = folder / entry.path
+        if not target.is_file():
+            absent.append(entry.path)
+            continue
+        size = target.stat().st_size
+        if size != entry.size_bytes:
+            raise DatasetCopyError(f"{target}: {size} B, but the registered {name} file {entry.path} has "
+                                   f"{entry.size_bytes} B ({info.repository} @ {info.commit}); it is another "
+                                   "version of the file: restore it (`limbkit fetch-data "
+                                   f"{name} --dest {folder}`) or give it another name")
+        sha256 = _cached_sha256(target)
+        if sha256 != entry.sha256:
+            raise DatasetCopyError(f"{target}: SHA-256 {sha256}, but the registered {name} file {entry.path} has "
+                                   f"{entry.sha256} ({info.repository} @ {info.commit}); it is another version of "
+                                   f"the file: restore it (`limbkit fetch-data {name} --dest {folder}`) or give it "
+                                   "another name")
+        checked.append(entry.path)
+    unregistered = []
+    for item in folder.rglob("*"):
+        if item.is_file():
+            relative = item.relative_to(folder).as_posix()
+            if relative not in registered and _is_listed_file(relative):
+                unregistered.append(relative)
+    unregistered.sort()
+    if not checked and not _layout_files(info, folder):
+        found = f"{len(unregistered)} other files (e.g. {unregistered[0]})" if unregistered else "no files"
+        raise DatasetNotFound(f"dataset {name!r}: {source} {folder} holds none of the {name} files ({found}); "
+                              f"{_expected_layout(info)}.\n" + how_to_get(name))
+    return DatasetCopy(name=name, path=folder, source=source, checked=tuple(checked), absent=tuple(absent),
+                       unregistered=tuple(unregistered))
+
+
+def resolve_copy(name: str, path: Path | str | None = None, *, repo: Path | str | None = None,
+                 warn: bool = True, _stacklevel: int = 2) -> DatasetCopy:
+    """The copy of dataset ``name`` to use, checked (see the module docstring for the rule).
 
     Tries, in order: ``path``, ``$LIMBKIT_DATA/<name>``, ``<repository>/data/external/<name>``,
-    ``<repository>/../shared/data/<name>``; the first folder that exists and holds every registered file wins.
-    Only existence is checked here (cheap); :func:`verify` checks sizes and hashes.
+    ``<repository>/../shared/data/<name>``.
+
+    * ``path`` and ``$LIMBKIT_DATA/<name>``: the first that exists is used, whatever it holds of the dataset
+      (:func:`inspect_copy`: registered files present are checked, others listed; a folder holding nothing of the
+      layout is an error). When ``path`` is given but unusable, that is an error: a researcher who names a folder
+      is never given another copy instead.
+    * ``$LIMBKIT_DATA`` set without a ``<name>`` folder: a :class:`DatasetFallbackWarning` naming that folder and
+      the copy used instead.
+    * ``data/external/<name>`` and ``../shared/data/<name>`` count only when they hold every registered file.
+
+    A copy that is not the registered copy (:attr:`DatasetCopy.is_registered_copy` false) raises a
+    :class:`DatasetCopyWarning` with :meth:`DatasetCopy.note` (unless ``warn`` is false).
+
+    Raises
+    ------
+    DatasetNotFound
+        No usable copy; with every place looked, why it did not qualify, and how to get the dataset.
+    DatasetCopyError
+        A registered file of the copy is altered (names the file).
+    KeyError
+        For an unknown dataset name.
+    """
+    looked = []
+    env_missing = None
+    for label, folder in candidate_folders(name, path, repo=repo):
+        if folder is None:
+            reason = "not set" if label.startswith("$") else "not given" if label == "explicit path" else "none found"
+            looked.append(f"  - {label}: {reason}")
+            continue
+        user_named = label == "explicit path" or label.startswith("$")
+        if not folder.is_dir():
+            if label == "explicit path":
+                raise DatasetNotFound(f"dataset {name!r}: the explicit path {folder} does not exist.\n"
+                                      + how_to_get(name))
+            if label.startswith("$"):
+                env_missing = folder
+            looked.append(f"  - {label}: {folder}: does not exist")
+            continue
+        if user_named:
+            copy = inspect_copy(name, folder, source=label)
+        else:
+            missing = missing_files(name, folder)
+            if missing:
+                total = len(dataset_info(name).files)
+                looked.append(f"  - {label}: {folder}: {len(missing)} of {total} files missing (e.g. {missing[0]})")
+                continue
+            copy = inspect_copy(name, folder, source=label)
+        if env_missing is not None:
+            warnings.warn(f"${DATA_ENV_VAR} is set, but {env_missing} does not exist: {name} is taken from "
+                          f"{copy.path} ({copy.source}) instead. Put your copy at {env_missing} to use it.",
+                          DatasetFallbackWarning, stacklevel=_stacklevel)
+        if warn and not copy.is_registered_copy:
+            warnings.warn(copy.note(), DatasetCopyWarning, stacklevel=_stacklevel)
+        return copy
+    raise DatasetNotFound(f"dataset {name!r} not found. Looked in:\n" + "\n".join(looked) + "\n" + how_to_get(name))
+
+
+def resolve(name: str, path: Path | str | None = None, *, repo: Path | str | None = None) -> Path:
+    """The folder holding dataset ``name``: :func:`resolve_copy` (same rule, checks and warnings), its path.
 
     Parameters
     ----------
@@ -579,29 +844,10 @@ def resolve(name: str, path: Path | str | None = None, *, repo: Path | str | Non
 
     Raises
     ------
-    DatasetNotFound
-        With every place looked and why it did not qualify, and how to get the dataset.
-    KeyError
-        For an unknown dataset name.
+    DatasetNotFound, DatasetCopyError, KeyError
+        See :func:`resolve_copy`.
     """
-    looked = []
-    for label, folder in candidate_folders(name, path, repo=repo):
-        if folder is None:
-            reason = "not set" if label.startswith("$") else "not given" if label == "explicit path" else "none found"
-            looked.append(f"  - {label}: {reason}")
-            continue
-        if not folder.is_dir():
-            reason = "does not exist"
-        else:
-            missing = missing_files(name, folder)
-            if not missing:
-                return folder
-            total = len(dataset_info(name).files)
-            reason = f"{len(missing)} of {total} files missing (e.g. {missing[0]})"
-        if label == "explicit path":
-            raise DatasetNotFound(f"dataset {name!r}: the explicit path {folder} {reason}.\n" + how_to_get(name))
-        looked.append(f"  - {label}: {folder}: {reason}")
-    raise DatasetNotFound(f"dataset {name!r} not found. Looked in:\n" + "\n".join(looked) + "\n" + how_to_get(name))
+    return resolve_copy(name, path, repo=repo, _stacklevel=3).path
 
 
 def require(name: str, path: Path | str | None = None) -> Path:
@@ -1083,28 +1329,197 @@ def load_wise_peaks(path: Path | str):
     return peaks, report
 
 
-def wise_trials(root: Path | str):
-    """The WISE trial files below ``root`` (a folder holding one folder per subject).
+_WISE_TABLE_SUFFIXES = ("", "_true", "_dtw", "_dtw_normalized", "_Mean_2SD", "_Mean_3SD")
+"""File-name endings (after ``<subject>``) of the WISE authors' per-subject result tables."""
 
-    Returns
-    -------
-    pandas.DataFrame
-        Columns ``subject`` (str), ``exercise`` (the file-name suffix, a key of :data:`WISE_EXERCISES` for the
-        published trials), ``path``; sorted by subject and exercise order of :data:`WISE_EXERCISES`.
+
+@dataclass(frozen=True)
+class WiseSurvey:
+    """What a WISE folder holds, as :func:`wise_survey` found it.
+
+    Attributes
+    ----------
+    trials : pandas.DataFrame
+        The trial files used: ``subject``, ``exercise``, ``path`` (see :func:`wise_trials`).
+    skipped : tuple of (str, str)
+        Every folder or file below the root that is neither a trial used nor an expected companion (the licence,
+        the authors' result tables), as ``(relative path, reason)``.
+    """
+
+    trials: object
+    skipped: tuple[tuple[str, str], ...]
+
+    def note(self) -> str:
+        """One line per skipped folder or file with the reason; empty when nothing was skipped."""
+        if not self.skipped:
+            return ""
+        lines = [f"WISE: {len(self.skipped)} folder(s)/file(s) skipped, not analysed:"]
+        lines += [f"  - {path}: {reason}" for path, reason in self.skipped]
+        return "\n".join(lines)
+
+
+def _wise_trial_name(name: str, subject: str) -> tuple[str | None, str | None]:
+    """(exercise, None) for a trial file of ``subject``, else (None, why it is not one); (None, None) for an
+    expected companion file (a result table)."""
+    stem = name[:-4] if name.endswith(".txt") else None
+    if stem is None:
+        return None, "not a WISE text file"
+    if stem in {f"{subject}{suffix}" for suffix in _WISE_TABLE_SUFFIXES}:
+        return None, None
+    parts = stem.split("_")
+    if len(parts) >= 2 and parts[1] == "WISE+KINECT":
+        if parts[0] != subject:
+            return None, f"a recording of subject {parts[0]!r}, not of the folder's subject {subject!r}"
+        if len(parts) < 5 or parts[2] != "testing":
+            kind = parts[2] if len(parts) > 2 else "unnamed"
+            return None, f"a WISE+KINECT {kind} recording, not an exercise trial (<subject>_WISE+KINECT_testing_" \
+                         "<date time>_<exercise>.txt)"
+        return parts[-1], None
+    return None, "not a WISE trial (<subject>_WISE+KINECT_testing_<date time>_<exercise>.txt) or result table"
+
+
+def wise_survey(root: Path | str) -> WiseSurvey:
+    """The WISE trial files below ``root`` and everything skipped, with the reason.
+
+    A subject is a folder whose name is a number (the WISE subject ids); other folders (the upstream ``data_old``,
+    ``final``, ...) are skipped. In a subject folder, a trial is ``<subject>_WISE+KINECT_testing_<date time>_
+    <exercise>.txt``; the authors' result tables (``<subject>.txt``, ``_true``, ``_dtw``, ``_dtw_normalized``,
+    ``_Mean_2SD``, ``_Mean_3SD``) are expected companions; any other file is skipped (offset recordings, files of
+    another subject, stray files). Where a subject has several recordings of one exercise, the last recorded
+    (latest date and time in the name) is used and the others are skipped. Files directly in ``root`` other
+    than the licence and read-me files are skipped.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``root`` is not a folder.
     """
     import pandas as pd
 
     root = Path(root)
     if not root.is_dir():
         raise FileNotFoundError(f"WISE folder not found: {root}")
-    rows = []
-    for file in sorted(root.glob("*/*_WISE+KINECT_testing_*.txt")):
-        exercise = file.stem.rsplit("_", 1)[-1]
-        rows.append((file.parent.name, exercise, file))
-    order = {code: i for i, code in enumerate(WISE_EXERCISES)}
+    rows, skipped = [], []
+    for item in sorted(root.iterdir()):
+        if item.name.startswith("."):
+            continue
+        if item.is_file():
+            if item.name.upper().startswith(("LICENSE", "LICENCE", "README", "UPSTREAM_README")):
+                continue
+            skipped.append((item.name, "a file beside the subject folders, not in one"))
+            continue
+        if not item.name.isdigit():
+            skipped.append((f"{item.name}/", "not a subject folder (its name is not a numeric subject id)"))
+            continue
+        for file in sorted(item.iterdir()):
+            if file.name.startswith("."):
+                continue
+            relative = f"{item.name}/{file.name}"
+            if file.is_dir():
+                skipped.append((f"{relative}/", "a folder inside a subject folder"))
+                continue
+            exercise, reason = _wise_trial_name(file.name, item.name)
+            if exercise is not None:
+                rows.append((item.name, exercise, file))
+            elif reason is not None:
+                skipped.append((relative, reason))
     table = pd.DataFrame(rows, columns=["subject", "exercise", "path"])
-    table["_order"] = table["exercise"].map(order).fillna(len(order))
-    return table.sort_values(["subject", "_order"]).drop(columns="_order").reset_index(drop=True)
+    # Several recordings of one exercise: keep the last recorded (date and time in the name; same format in all).
+    def recorded(path: Path) -> tuple:
+        parts = path.stem.split("_")
+        stamp = parts[3] if len(parts) >= 5 else ""
+        try:
+            date, clock = stamp.split(" ")
+            month, day, year = date.split("-")
+            return (year, month, day, clock, path.name)
+        except ValueError:
+            return ("", "", "", "", path.name)
+    keep = []
+    for _, group in table.groupby(["subject", "exercise"], sort=False):
+        ordered = sorted(group.index, key=lambda i: recorded(table.at[i, "path"]))
+        keep.append(ordered[-1])
+        for i in ordered[:-1]:
+            skipped.append((f"{table.at[i, 'subject']}/{table.at[i, 'path'].name}",
+                            f"an earlier recording of {table.at[i, 'exercise']!r}; the last one, "
+                            f"{table.at[ordered[-1], 'path'].name}, is used"))
+    table = table.loc[sorted(keep)] if keep else table
+    order = {code: i for i, code in enumerate(WISE_EXERCISES)}
+    table = table.assign(_order=table["exercise"].map(order).fillna(len(order)))
+    table = table.sort_values(["subject", "_order"]).drop(columns="_order").reset_index(drop=True)
+    return WiseSurvey(trials=table, skipped=tuple(sorted(skipped)))
+
+
+def wise_trials(root: Path | str, *, log: Callable[[str], None] | None = None):
+    """The WISE trial files below ``root`` (a folder holding one folder per subject).
+
+    What :func:`wise_survey` skipped (non-subject folders such as ``data_old``, stray files, offset recordings,
+    earlier recordings of an exercise) is never dropped silently: it is logged (logger ``limbkit.datasets``, level
+    WARNING), passed to ``log`` when given, and raised as a :class:`DatasetCopyWarning` (so a notebook shows it).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``subject`` (str), ``exercise`` (the file-name suffix, a key of :data:`WISE_EXERCISES` for the
+        published trials), ``path``; sorted by subject (as text) and exercise order of :data:`WISE_EXERCISES`.
+        ``table.attrs["skipped"]`` holds the skipped ``(relative path, reason)`` pairs.
+    """
+    survey = wise_survey(root)
+    table = survey.trials
+    table.attrs["skipped"] = list(survey.skipped)
+    if survey.skipped:
+        note = f"{root}: " + survey.note()
+        logging.getLogger(__name__).warning(note)
+        if log is not None:
+            log(note)
+        warnings.warn(note, DatasetCopyWarning, stacklevel=2)
+    return table
+
+
+def wise_peak_tables(root: Path | str, trials=None, *, log: Callable[[str], None] | None = None) -> dict:
+    """The authors' per-repetition peak tables (``<subject>/<subject>_true.txt``), restricted to what can be
+    compared: rows of exercises with a trial file in ``trials`` and a code in :data:`WISE_EXERCISES`.
+
+    Rows left out (an exercise whose trial file is absent, an unknown exercise code) are named with the reason:
+    logged (level WARNING), passed to ``log``, and raised as a :class:`DatasetCopyWarning`. Subjects without a
+    ``_true`` table are simply absent from the result (not every subject has one).
+
+    Parameters
+    ----------
+    root : path
+        The WISE folder.
+    trials : pandas.DataFrame, optional
+        :func:`wise_trials` of ``root`` (computed when not given).
+
+    Returns
+    -------
+    dict
+        Subject -> the table of :func:`load_wise_peaks` (index reset).
+    """
+    root = Path(root)
+    if trials is None:
+        trials = wise_trials(root, log=log)
+    available = set(zip(trials["subject"], trials["exercise"]))
+    tables, left_out = {}, []
+    for subject in trials["subject"].unique():
+        path = root / subject / f"{subject}_true.txt"
+        if not path.is_file():
+            continue
+        table, _ = load_wise_peaks(path)
+        usable = []
+        for exercise in table["exercise"]:
+            usable.append(exercise in WISE_EXERCISES and (subject, exercise) in available)
+        for exercise, rows in table[[not u for u in usable]].groupby("exercise", sort=False):
+            why = ("not a WISE exercise code" if exercise not in WISE_EXERCISES
+                   else "no trial file of this exercise in the subject's folder")
+            left_out.append(f"  - {subject}/{path.name}: {exercise} ({len(rows)} rows): {why}")
+        tables[subject] = table[usable].reset_index(drop=True)
+    if left_out:
+        note = f"{root}: WISE peak-table rows left out of the comparison:\n" + "\n".join(left_out)
+        logging.getLogger(__name__).warning(note)
+        if log is not None:
+            log(note)
+        warnings.warn(note, DatasetCopyWarning, stacklevel=2)
+    return tables
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1358,6 +1773,98 @@ TYREX_RECORDING_FILES = ("accelerometer.txt", "gyroscope-calibrated.txt", "magne
 ``qualisys/<recording>.mat``). The calibration sessions of the dataset (``calib_*``) have no ``timeAlignment.txt``:
 they were not recorded beside the motion capture."""
 
+TYREX_IOS_RECORDING_FILES = ("accelerometer.txt", "gyroscope.txt", "magnetometer-calibrated.txt", "attitude.txt",
+                             "description.txt", "timeAlignment.txt")
+"""Files of an ``ios/<recording>/`` folder that :func:`load_tyrex_recording` needs (beside the Qualisys export)."""
+
+STANDARD_GRAVITY_M_S2 = 9.80665
+"""The conversion of Core Motion's accelerations (in g) to m/s^2."""
+
+# The iOS files (iPhone 4S, Core Motion), each line "time value...", space-separated, time in s on the phone's
+# clock since boot; description.txt gives BootTime, the clock reading at the start of the recording (the time
+# origin of timeAlignment.txt, as the Android files' times start at 0). Checked on the two shared recordings:
+#   accelerometer.txt  x y z in g, Core Motion's sign (a phone at rest face up reads z = -1 g): the specific force
+#                      is MINUS the value; |a| at rest 1.009-1.013 g; about 90 Hz;
+#   gyroscope.txt      x y z rad/s (device motion's rotation rate, bias-compensated), 107.5 Hz;
+#   magnetometer-calibrated.txt  x y z uT and Core Motion's calibration accuracy (-1 uncalibrated, 0 low,
+#                      1 medium, 2 high), 107.5 Hz; |B| 40-42 uT (magnetometer.txt is the raw field, offsets
+#                      of about 600 uT, 38 Hz, not used);
+#   attitude.txt       w x y z, the rotation taking device-frame vectors into Core Motion's reference frame, which
+#                      is x magnetic north, z up (i.e. NWU): the specific force rotated by it averages +z (0.99-1.005
+#                      g) and the calibrated field averages (0.47..0.54, 0.00, -0.84) -- north and down, no west
+#                      part, dip 57-61 deg; read as x y z w, or inverted, neither holds.
+# The device axes are Android's: x right, y up the screen, z out of the screen.
+
+
+def _read_tyrex_columns(path: Path, n_values: int, *, min_values: int | None = None):
+    """(time, values) of a tyrex text file with ``n_values`` numbers after the time (``min_values`` to accept
+    fewer); ValueError names the file and the first bad line."""
+    import numpy as np
+
+    if not path.is_file():
+        raise FileNotFoundError(f"tyrex sensor file not found: {path}")
+    rows, width = [], None
+    for number, line in enumerate(_read_lines(path), start=1):
+        fields = line.split()
+        if not fields:
+            continue
+        if width is None:
+            width = len(fields)
+            low = 1 + (min_values if min_values is not None else n_values)
+            if not low <= width <= 1 + n_values:
+                raise ValueError(f"{path}, line {number}: {width} fields, expected the time and {n_values} values")
+        if len(fields) != width:
+            raise ValueError(f"{path}, line {number}: {len(fields)} fields, earlier lines have {width}")
+        try:
+            rows.append([float(v) for v in fields])
+        except ValueError:
+            bad = next(v for v in fields if not _is_number(v))
+            raise ValueError(f"{path}, line {number}: {bad!r} is not a number") from None
+    if len(rows) < 2:
+        raise ValueError(f"{path}: {len(rows)} samples, a recording needs at least 2")
+    table = np.asarray(rows, dtype=float)
+    if np.any(np.diff(table[:, 0]) <= 0):
+        first = int(np.flatnonzero(np.diff(table[:, 0]) <= 0)[0])
+        raise ValueError(f"{path}: time does not increase at sample {first + 2} ({table[first, 0]:g} s -> "
+                         f"{table[first + 1, 0]:g} s)")
+    return table[:, 0], table[:, 1:]
+
+
+def _read_tyrex_ios(folder: Path) -> dict:
+    """The streams of an ``ios/<recording>/`` folder in limbkit's units and frames (see the notes above)."""
+    import configparser
+
+    import numpy as np
+
+    description = folder / "description.txt"
+    parser = configparser.ConfigParser(interpolation=None)
+    try:
+        parser.read_string(_read_lines(description) and "\n".join(_read_lines(description)), source=str(description))
+        boot_s = float(parser["Time"]["BootTime"])
+    except (configparser.Error, KeyError, ValueError) as exc:
+        raise ValueError(f"{description}: expected a [Time] section with BootTime = <seconds> ({exc})") from None
+    alignment = folder / "timeAlignment.txt"
+    fields = "\n".join(_read_lines(alignment)).split()
+    if len(fields) != 1 or not _is_number(fields[0]):
+        raise ValueError(f"{alignment}: expected one number (the phone-to-Qualisys offset in s), got {fields[:3]}")
+    streams = {}
+    t, values = _read_tyrex_columns(folder / "accelerometer.txt", 3)
+    streams["acc"] = (t - boot_s, -STANDARD_GRAVITY_M_S2 * values)
+    t, values = _read_tyrex_columns(folder / "gyroscope.txt", 3)
+    streams["gyr"] = (t - boot_s, values)
+    t, values = _read_tyrex_columns(folder / "magnetometer-calibrated.txt", 4, min_values=3)
+    streams["mag"] = (t - boot_s, values[:, :3])
+    accuracy = values[:, 3] if values.shape[1] == 4 else np.full(len(t), np.nan)
+    t, values = _read_tyrex_columns(folder / "attitude.txt", 4)
+    norms = np.linalg.norm(values, axis=1)
+    if np.any(np.abs(norms - 1.0) > 1e-2):
+        bad = int(np.flatnonzero(np.abs(norms - 1.0) > 1e-2)[0])
+        raise ValueError(f"{folder / 'attitude.txt'}, sample {bad + 1}: |q| = {norms[bad]:.4f}, not a unit quaternion")
+    streams["ori"] = (t - boot_s, values / norms[:, None])
+    levels, counts = np.unique(accuracy[np.isfinite(accuracy)], return_counts=True)
+    return {"streams": streams, "boot_time_s": boot_s, "time_alignment_s": float(fields[0]),
+            "mag_accuracy_counts": {str(int(level)): int(n) for level, n in zip(levels, counts)}}
+
 
 def _interpolate_stream(target_s, time_s, values, *, max_gap_s: float, quaternion: bool = False):
     """``values`` (at ``time_s``) linearly interpolated at ``target_s``; NaN outside the stream and inside gaps
@@ -1425,7 +1932,8 @@ def load_tyrex_recording(folder: Path | str, qualisys: Path | str | None = None)
     ----------
     folder : path
         ``<dataset>/android/<recording>/`` (the Android text files, read by
-        :func:`limbkit.devices.phone.read_tyrex_android`).
+        :func:`limbkit.devices.phone.read_tyrex_android`) or ``<dataset>/ios/<recording>/`` (the iOS Core Motion
+        files, recognised by their ``attitude.txt``; see the notes above :func:`_read_tyrex_ios`).
     qualisys : path, optional
         The Qualisys export; default ``<dataset>/qualisys/<recording>.mat``.
 
@@ -1441,6 +1949,11 @@ def load_tyrex_recording(folder: Path | str, qualisys: Path | str | None = None)
           interpolated onto those time stamps (quaternions sign-continuous, renormalised) and NaN inside gaps of
           their own stream longer than 3 of its median intervals (the undisturbed recording's gyroscope has one of
           24 s);
+        * for an iOS recording the same channels, on the **gyroscope's** time stamps (107.5 Hz, the device-motion
+          stream; the accelerometer's 90 Hz are interpolated): ``phone_acc_*`` the specific force in m/s^2 (Core
+          Motion's g, sign reversed, times 9.80665), ``phone_gyr_*`` (rad/s), ``phone_mag_*`` (uT, Core Motion's
+          calibrated field), ``phone_ori_*`` (Core Motion's attitude, already R_GS in **NWU**: x magnetic north,
+          z up); times are the phone clock minus ``BootTime`` of ``description.txt``;
         * ``qualisys`` (60 Hz): ``rigidbody_ori_*`` (the body's rotation to the **Qualisys lab frame**, not the
           earth frame) and ``rigidbody_pos_*`` (m), its time stamps moved onto the phone's clock with the
           recording's ``timeAlignment.txt``: ``t_phone = t_qualisys - offset`` (the sign checked on the data: the
@@ -1455,47 +1968,77 @@ def load_tyrex_recording(folder: Path | str, qualisys: Path | str | None = None)
     """
     import numpy as np
 
-    from limbkit import frames
     from limbkit.devices import phone as phone_files
-    from limbkit.recording import Recording, Session
 
     folder = Path(folder)
     if not folder.is_dir():
         raise FileNotFoundError(f"tyrex recording folder not found: {folder}")
     name = folder.name
-    absent = [f for f in TYREX_RECORDING_FILES if not (folder / f).is_file()]
+    ios = (folder / "attitude.txt").is_file()
+    needed = TYREX_IOS_RECORDING_FILES if ios else TYREX_RECORDING_FILES
+    absent = [f for f in needed if not (folder / f).is_file()]
     if absent:
         raise FileNotFoundError(f"{folder}: missing {', '.join(absent)}")
     qualisys = Path(qualisys) if qualisys is not None else folder.parent.parent / "qualisys" / f"{name}.mat"
+    if ios:
+        return _tyrex_session(folder, qualisys, _read_tyrex_ios(folder), platform="ios")
     try:
         export = phone_files.read_tyrex_android(folder)
     except phone_files.DecodeError as exc:
         raise ValueError(str(exc)) from None
-    offset_s = float(export.meta["time_alignment_s"])
-    base = export["acc"]
-    time_s = np.asarray(base.time_s, dtype=float)
+    streams = {kind: (np.asarray(export[kind].time_s, dtype=float), np.asarray(export[kind].values, dtype=float))
+               for kind in ("acc", "gyr", "mag", "ori")}
+    properties = export.meta.get("properties", {})
+    return _tyrex_session(folder, qualisys, {"streams": streams, "time_alignment_s": float(export.meta["time_alignment_s"]),
+                                             "device": properties.get("Device", {}), "ori_enu": True},
+                          platform="android")
+
+
+def _tyrex_session(folder: Path, qualisys: Path, content: dict, *, platform: str):
+    """The Session of one tyrex recording from its phone streams (limbkit units, ``ori`` R_GS in NWU) and its
+    Qualisys export."""
+    import numpy as np
+
+    from limbkit import frames
+    from limbkit.recording import Recording, Session
+
+    name = folder.name
+    streams = content["streams"]
+    offset_s = float(content["time_alignment_s"])
+    base_kind = "acc" if platform == "android" else "gyr"
+    time_s = streams[base_kind][0]
     if len(time_s) < 2 or np.any(np.diff(time_s) <= 0):
-        raise ValueError(f"{base.source}: time stamps must increase")
-    arrays = {("phone", "acc"): np.asarray(base.values, dtype=float)}
+        raise ValueError(f"{folder}: the {base_kind} time stamps must increase")
+    arrays = {("phone", base_kind): np.asarray(streams[base_kind][1], dtype=float)}
     gaps = {}
-    for kind in ("gyr", "mag", "ori"):
-        stream = export[kind]
-        t = np.asarray(stream.time_s, dtype=float)
+    for kind in ("acc", "gyr", "mag", "ori"):
+        if kind == base_kind:
+            continue
+        t, values = streams[kind]
         step = float(np.median(np.diff(t)))
-        arrays[("phone", kind)] = _interpolate_stream(time_s, t, stream.values, max_gap_s=3.0 * step,
+        arrays[("phone", kind)] = _interpolate_stream(time_s, t, values, max_gap_s=3.0 * step,
                                                       quaternion=kind == "ori")
         long_gaps = np.flatnonzero(np.diff(t) > 3.0 * step)
         gaps[kind] = [[float(t[i]), float(t[i + 1])] for i in long_gaps]
-    arrays[("phone", "ori")] = frames.quat_nwu_from_enu(arrays[("phone", "ori")])
+    if content.get("ori_enu"):  # Android's rotation vector refers to ENU: converted after the interpolation
+        arrays[("phone", "ori")] = frames.quat_nwu_from_enu(arrays[("phone", "ori")])
+    arrays = {key: arrays[key] for key in (("phone", k) for k in ("acc", "gyr", "mag", "ori"))}
     fs_phone = float(1.0 / np.median(np.diff(time_s)))
     task = "".join(ch for ch in name if ch.isalnum()) or "recording"
-    properties = export.meta.get("properties", {})
+    others = ", ".join(k for k in ("acc", "gyr", "mag", "ori") if k != base_kind)
     meta_phone = {"limbkit": {
-        "synthetic": False, "dataset": "tyrex", "recording": name, "device": properties.get("Device", {}),
+        "synthetic": False, "dataset": "tyrex", "recording": name, "platform": platform,
+        "device": content.get("device", {}) if platform == "android" else {"Model": name.split("_")[1]},
         "time_alignment_s": offset_s, "stream_gaps_s": gaps,
-        "resampled": "gyr, mag, ori linearly interpolated onto the accelerometer time stamps",
+        "resampled": f"{others} linearly interpolated onto the "
+                     f"{'accelerometer' if base_kind == 'acc' else 'gyroscope'} time stamps",
+        "own_fusion": "Android rotation vector" if platform == "android" else "Core Motion attitude (x magnetic north, z up)",
         "source": str(folder.name),
     }}
+    if platform == "ios":
+        meta_phone["limbkit"].update({
+            "boot_time_s": content["boot_time_s"], "mag_accuracy_counts": content["mag_accuracy_counts"],
+            "units_converted": "acc: Core Motion g with the sign reversed (specific force) times 9.80665 m/s^2"})
     phone = Recording.from_arrays("phone", fs_phone, time_s, arrays,
                                   units={"acc": "m/s^2", "gyr": "rad/s", "mag": "uT", "ori": "n/a"},
                                   reference_frame={"acc": "local", "gyr": "local", "mag": "local", "ori": "global"},
@@ -1527,11 +2070,12 @@ class TyrexSurvey:
     Attributes
     ----------
     recordings : tuple of Path
-        The ``android/<recording>/`` folders :func:`load_tyrex_recording` can load (every file of
-        :data:`TYREX_RECORDING_FILES` and the Qualisys export present), sorted.
+        The ``android/<recording>/`` and ``ios/<recording>/`` folders :func:`load_tyrex_recording` can load (every
+        file of :data:`TYREX_RECORDING_FILES`, resp. :data:`TYREX_IOS_RECORDING_FILES`, and the Qualisys export
+        present): the Android ones sorted, then the iOS ones sorted.
     skipped : tuple of (str, str)
-        Every other recording folder, as ``("<platform>/<folder>", reason)``: the calibration sessions, recordings
-        without motion-capture alignment or export, and the iOS recordings (limbkit has no reader for them yet).
+        Every other recording folder, as ``("<platform>/<folder>", reason)``: the calibration sessions (no
+        motion capture), recordings without a needed file or their Qualisys export.
     """
 
     recordings: tuple[Path, ...]
@@ -1552,12 +2096,12 @@ TYREX_REGISTERED_RECORDINGS: tuple[str, ...] = tuple(sorted(
 and the stored smartphone benchmark results cover."""
 
 
-def _tyrex_android_problem(folder: Path) -> str | None:
+def _tyrex_problem(folder: Path, needed: tuple[str, ...]) -> str | None:
     """Why :func:`load_tyrex_recording` cannot load ``folder`` (with its default Qualisys export), or None."""
     problems = []
     if folder.name.startswith("calib_"):
         problems.append("a sensor calibration session, not a benchmark recording")
-    absent = [f for f in TYREX_RECORDING_FILES if not (folder / f).is_file()]
+    absent = [f for f in needed if not (folder / f).is_file()]
     if absent:
         problems.append(f"no {', '.join(absent)}")
     qualisys = folder.parent.parent / "qualisys" / f"{folder.name}.mat"
@@ -1569,39 +2113,40 @@ def _tyrex_android_problem(folder: Path) -> str | None:
 def tyrex_survey(root: Path | str) -> TyrexSurvey:
     """The loadable recordings of a tyrex dataset copy, and every other recording folder with why it was skipped.
 
-    Loadable: an ``android/<recording>/`` folder holding every file of :data:`TYREX_RECORDING_FILES`, whose Qualisys
-    export ``qualisys/<recording>.mat`` exists, and that is not a calibration session (``calib_*``). Skipped, with
-    the reason: the calibration sessions, Android folders missing a needed file or their export, and every
-    ``ios/<recording>/`` folder (the iOS text files, ``attitude.txt`` instead of a rotation vector, have no
-    reader in limbkit yet). Only existence is checked: a present but broken file is reported when it is loaded.
+    Loadable: an ``android/<recording>/`` folder holding every file of :data:`TYREX_RECORDING_FILES`, or an
+    ``ios/<recording>/`` folder holding every file of :data:`TYREX_IOS_RECORDING_FILES`, whose Qualisys export
+    ``qualisys/<recording>.mat`` exists, and that is not a calibration session (``calib_*``: recorded without
+    the motion capture, no time alignment, nothing to score against). Skipped, with the reason: the calibration
+    sessions and the folders missing a needed file or their export. Only existence is checked: a present but
+    broken file is reported when it is loaded.
 
     Raises
     ------
     FileNotFoundError
-        ``root`` has no ``android/`` sub-folder.
+        ``root`` has neither an ``android/`` nor an ``ios/`` sub-folder.
     """
     root = Path(root)
-    android = root / "android"
-    if not android.is_dir():
-        raise FileNotFoundError(f"tyrex folder has no android/ sub-folder: {root}")
+    android, ios = root / "android", root / "ios"
+    if not android.is_dir() and not ios.is_dir():
+        raise FileNotFoundError(f"tyrex folder has no android/ sub-folder (nor ios/): {root}")
     recordings, skipped = [], []
-    for folder in sorted(p for p in android.iterdir() if p.is_dir()):
-        problem = _tyrex_android_problem(folder)
-        if problem is None:
-            recordings.append(folder)
-        else:
-            skipped.append((f"android/{folder.name}", problem))
-    ios = root / "ios"
-    if ios.is_dir():
-        for folder in sorted(p for p in ios.iterdir() if p.is_dir()):
-            skipped.append((f"ios/{folder.name}", "an iOS recording: limbkit cannot read the iOS text format yet"))
+    for platform, needed in (("android", TYREX_RECORDING_FILES), ("ios", TYREX_IOS_RECORDING_FILES)):
+        base = root / platform
+        if not base.is_dir():
+            continue
+        for folder in sorted(p for p in base.iterdir() if p.is_dir()):
+            problem = _tyrex_problem(folder, needed)
+            if problem is None:
+                recordings.append(folder)
+            else:
+                skipped.append((f"{platform}/{folder.name}", problem))
     return TyrexSurvey(recordings=tuple(recordings), skipped=tuple(skipped))
 
 
 def tyrex_recordings(root: Path | str, *, log: Callable[[str], None] | None = None) -> list[Path]:
     """The recording folders of a tyrex dataset copy that :func:`load_tyrex_recording` can load, sorted.
 
-    The other folders (calibration sessions, recordings without a needed file, iOS recordings) are left out;
+    The other folders (calibration sessions, recordings without a needed file or export) are left out;
     what was left out and why is logged (logger ``limbkit.datasets``, level INFO) and passed to ``log`` when given.
     :func:`tyrex_survey` returns both lists.
     """

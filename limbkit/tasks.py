@@ -18,9 +18,10 @@ Joint-angle repetitions (range of motion; the WISE recordings)
     and its neighbouring peaks; :func:`peaks_per_repetition` reads another system's peak inside each of those
     windows, so two systems are compared repetition by repetition, by time, not by rank.
     :func:`wise_repetition_peaks` is the complete WISE protocol (the published analysis of the WISE authors,
-    ``dataanalysis_individual.m`` of rashwinr/WISE, re-stated, not copied): first 12 s discarded, out-of-range
-    samples dropped, a 3-sample centred moving average, the IMU shoulder-rotation angle re-zeroed where the
-    Kinect reads near neutral, then the peak criteria of that analysis.
+    ``dataanalysis_individual.m`` of rashwinr/WISE, re-stated, not copied): the samples up to and including the
+    first one whose time rounds to 12 s discarded (:func:`wise_start_index`), out-of-range samples dropped, a
+    3-sample centred moving average, the IMU shoulder-rotation angle re-zeroed where the Kinect reads near neutral,
+    then the peak criteria of that analysis.
 """
 
 from __future__ import annotations
@@ -195,7 +196,44 @@ WISE_PEAK_CRITERIA: dict[str, tuple[float, float]] = {
 """Joint -> (minimum peak, minimum prominence), deg, as in the WISE authors' analysis."""
 
 WISE_SKIP_S = 12.0
-"""The WISE analysis ignores the first 12 s of each 65 s trial (rest and settling before the exercise)."""
+"""The WISE analysis drops the start of each 65 s trial (rest and settling before the exercise) up to and including
+its first sample whose time *rounds* to 12 s; see :func:`wise_start_index`."""
+
+
+def wise_start_index(time_s) -> int:
+    """Index of the first sample the WISE analysis keeps: the one after the first whose time rounds to 12 s.
+
+    The WISE authors' analysis drops the samples of a trial up to and including the first one whose time, rounded
+    to the nearest second (MATLAB ``round``: halves away from zero), equals :data:`WISE_SKIP_S` (12 s), and keeps
+    the rest. At the files' 3.6 Hz the dropped sample lies between 11.5 and 12.5 s, so the first sample kept is
+    one to three tenths of a second before or after 12 s: a trial does not start at a fixed 12.0 s. The rule is by
+    position, not a time mask: a later sample with an earlier time stamp is kept. (Checked on the data: the IMU
+    shoulder-rotation angle is re-zeroed over the samples kept, so the first sample kept shifts every tabulated
+    rotation peak; this rule reproduces the re-zeroing behind all 18 rotation tables of the nine ``_true`` files,
+    while "from 12.0 s on" and "from the sample that rounds to 12 s on" each miss some by up to 0.23 deg.)
+
+    Where no sample rounds to 12 s (a gap in the recording around 12 s), the trial is kept from the first sample
+    at or after 11.5 s (the first that rounds to more than 12 s); where every sample is before 11.5 s, the result is
+    ``len(time_s)`` (nothing is kept).
+
+    Parameters
+    ----------
+    time_s : (N,) array_like
+        The trial's time stamps, s, as recorded.
+
+    Returns
+    -------
+    int
+    """
+    t = np.asarray(time_s, dtype=float)
+    if t.ndim != 1:
+        raise ValueError(f"time_s must be 1-D, got shape {t.shape}")
+    rounded = np.where(t >= 0, np.floor(t + 0.5), np.ceil(t - 0.5))  # MATLAB round: halves away from zero
+    hits = np.flatnonzero(rounded == WISE_SKIP_S)
+    if len(hits):
+        return int(hits[0]) + 1
+    later = np.flatnonzero(t >= WISE_SKIP_S - 0.5)
+    return int(later[0]) if len(later) else len(t)
 
 WISE_SMOOTH_SAMPLES = 3
 """Moving-average span of the WISE analysis: about one second at the files' 3.6 Hz."""
@@ -214,7 +252,7 @@ class WiseRepetitions:
     Attributes
     ----------
     time_s : (N,) ndarray
-        Times of the samples analysed (after the 12 s skip and the removal of invalid samples).
+        Times of the samples analysed (after the first sample that rounds to 12 s, invalid samples removed).
     kinect_deg, imu_deg : (N,) ndarray
         The smoothed angles that were segmented (IMU re-zeroed for shoulder rotation).
     repetitions : Repetitions
@@ -240,7 +278,8 @@ class WiseRepetitions:
 def wise_repetition_peaks(time_s, kinect_deg, imu_deg, *, joint: str) -> WiseRepetitions:
     """Find the repetitions of a WISE trial and each system's peak in each (the WISE authors' protocol).
 
-    Steps: keep samples from 12 s on (:data:`WISE_SKIP_S`); drop samples where either angle is missing (NaN)
+    Steps: drop the samples up to and including the first one whose time rounds to 12 s (:func:`wise_start_index`,
+    the authors' rule); drop samples where either angle is missing (NaN)
     or, for the elbow, at or above 200 deg; for shoulder rotation subtract from the IMU angle its mean over the
     samples where the Kinect angle is within 15 deg of neutral (the two systems' rotation angles have different
     zeros); smooth both with a 3-sample moving average (:func:`moving_average`); segment the Kinect angle with
@@ -267,13 +306,15 @@ def wise_repetition_peaks(time_s, kinect_deg, imu_deg, *, joint: str) -> WiseRep
     if not (t.ndim == k.ndim == i.ndim == 1 and len(t) == len(k) == len(i)):
         raise ValueError(f"time_s, kinect_deg and imu_deg must be 1-D and equally long, got {t.shape}, {k.shape}, "
                          f"{i.shape}")
-    after_skip = t >= WISE_SKIP_S
+    after_skip = np.arange(len(t)) >= wise_start_index(t)
     valid = after_skip & np.isfinite(k) & np.isfinite(i)
     if joint == "elbow_flexion":
         valid &= (k < WISE_ELBOW_VALID_BELOW_DEG) & (i < WISE_ELBOW_VALID_BELOW_DEG)
     t, k, i = t[valid], k[valid], i[valid]
     if len(t) < 3:
-        raise ValueError(f"fewer than 3 valid samples after {WISE_SKIP_S:g} s")
+        last = f"{t[-1]:g} s" if len(t) else "no sample"
+        raise ValueError(f"fewer than 3 valid samples after the first sample that rounds to {WISE_SKIP_S:g} s "
+                         f"({int(np.count_nonzero(valid))} valid; the trial ends at {last})")
     offset = 0.0
     if joint == "shoulder_rotation":
         neutral = np.abs(k) < WISE_ROTATION_NEUTRAL_DEG

@@ -299,9 +299,15 @@ def test_08_wise_elbow_test_retest(wise):
     retest = pd.DataFrame(rows)
     assert len(retest) == 19 and retest["subject"].nunique() == 10
     assert [retest["abduction_0"].median(), retest["abduction_1"].median()] == pytest.approx([13, 89], abs=1)
-    printed = {  # median r before warping (min, max), after (min, max), median r of the mean cycles; CMC pairs
-        "imu": (0.104, -0.617, 0.322, 0.985, 0.843, 0.994, 0.930, 11),
-        "kinect": (0.104, -0.619, 0.355, 0.977, 0.869, 0.993, 0.971, 10),
+    # Median r before warping (min, max), after (min, max), median r of the mean cycles; CMC pairs. With the
+    # authors' start rule (tasks.wise_start_index: the trial starts after the first sample that rounds to 12 s,
+    # usually at 11.9 s, not at 12.0 s) the first repetition window of 29 of the 76 elbow series segmented here
+    # moves (its start, the lowest sample before the first peak, up to 1.4 s earlier or 0.3 s later), which moves
+    # the IMU's median r of the mean cycles from 0.930 to 0.923 and the Kinect's smallest r before warping from
+    # -0.619 to -0.620; the other numbers here and those tested for notebook 05 stay.
+    printed = {
+        "imu": (0.104, -0.617, 0.322, 0.985, 0.843, 0.994, 0.923, 11),
+        "kinect": (0.104, -0.620, 0.355, 0.977, 0.869, 0.993, 0.971, 10),
     }
     for system, (before, before_min, before_max, after, after_min, after_max, mean_cycle, defined) in printed.items():
         r_before, r_after = retest[f"{system}_r_before"], retest[f"{system}_r_after"]

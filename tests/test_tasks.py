@@ -177,7 +177,7 @@ def test_wise_protocol_on_a_synthetic_trial():
     result = tasks.wise_repetition_peaks(t, kinect, imu, joint="elbow_flexion")
     assert len(result.repetitions) == 6
     assert result.dropped_samples == 2
-    assert result.time_s[0] >= tasks.WISE_SKIP_S
+    assert result.time_s[0] == t[tasks.wise_start_index(t)]
     # Peaks of the smoothed angles: below the raw peaks by at most the 3-sample average's loss.
     assert np.all(result.kinect_peak_deg <= np.array(peaks)) and np.all(result.kinect_peak_deg > np.array(peaks) - 8)
     assert result.imu_peak_deg == pytest.approx(result.kinect_peak_deg - 10.0, abs=1e-9)

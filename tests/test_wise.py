@@ -92,6 +92,40 @@ def test_peak_tables_in_both_formats(tmp_path):
 
 
 # ---------------------------------------------------------------------------------------------------------------
+# The authors' start rule.
+# ---------------------------------------------------------------------------------------------------------------
+
+
+def test_the_trial_starts_after_the_first_sample_that_rounds_to_12_s():
+    # 3.6 Hz from 0.1 s: samples at ..., 11.2111, 11.4889, 11.7667 (the first that rounds to 12), 12.0444, ...
+    t = 0.1 + np.arange(240) / 3.6
+    k = int(np.flatnonzero(np.round(t) == 12)[0])
+    assert 11.5 <= t[k] < 12.5 and t[k - 1] < 11.5
+    assert tasks.wise_start_index(t) == k + 1  # dropped up to and including it
+    # The sample at 11.7667 s is dropped, 12.0444 s on are kept; with time stamps 0.3 s later the first sample
+    # that rounds to 12 s is at 11.5111 s and the one at 11.7889 s, before 12 s, is kept (a repetition starting
+    # there keeps its start, which a "from 12.0 s on" rule would cut).
+    assert t[tasks.wise_start_index(t)] == pytest.approx(12.0444, abs=1e-4)
+    assert (t + 0.3)[tasks.wise_start_index(t + 0.3)] == pytest.approx(11.7889, abs=1e-4)
+    # MATLAB's round takes halves away from zero: 11.5 rounds to 12 (numpy's round-half-even would give 12 too,
+    # but 12.5 rounds to 13, not to 12 as numpy's would).
+    assert tasks.wise_start_index([11.0, 11.5, 11.8, 12.2]) == 2
+    assert tasks.wise_start_index([11.0, 11.4, 12.5, 12.8]) == 2  # none rounds to 12: from 11.5 s on
+    assert tasks.wise_start_index([1.0, 2.0]) == 2  # nothing reaches 11.5 s: nothing kept
+    # By position, not a time mask: a later sample with an earlier stamp stays.
+    assert tasks.wise_start_index([11.0, 11.9, 12.3, 11.7, 12.6]) == 2
+
+
+def test_the_protocol_keeps_what_the_start_rule_keeps():
+    t = 0.1 + np.arange(240) / 3.6
+    angle = 20 + 100 * np.sin(np.pi * (t - 11.0) / 6) ** 2 * (t > 11.0)
+    result = tasks.wise_repetition_peaks(t, angle, angle - 5, joint="elbow_flexion")
+    assert result.time_s[0] == pytest.approx(12.0444, abs=1e-4)
+    with pytest.raises(ValueError, match="after the first sample that rounds to 12 s"):
+        tasks.wise_repetition_peaks(t[:40], angle[:40], angle[:40], joint="elbow_flexion")
+
+
+# ---------------------------------------------------------------------------------------------------------------
 # The real recordings.
 # ---------------------------------------------------------------------------------------------------------------
 
