@@ -50,6 +50,12 @@ Tasks (subject ``bench``; the arm is simulated, no person was recorded)
     ``ninePeg`` (E7: nine-hole peg test, 3 x 3 holes 3 cm apart, one wrist path per peg from a bowl) and
     ``beanBag`` (E8: five bags moved about 30 cm).
 
+One device alone (for the device twins, :mod:`limbkit.devices.twins`)
+    :func:`simulate_arm_device` straps one unit to the upper arm or the forearm with the task's nominal mounting of
+    a device of its kind there (:func:`nominal_mount`), at its single-unit rate, optionally after a longer rest in
+    the reference pose; :meth:`ArmDeviceSession.truth` gives the arm (:class:`ArmTruth`) at any task time. It adds
+    nothing to the simulated dataset: the dataset's sessions draw exactly what they drew before.
+
 This module imports no algorithm (ARCHITECTURE.md): it has its own forward and inverse kinematics.
 """
 
@@ -1001,7 +1007,7 @@ JOINT_CONVENTION = (
 
 def simulate_arm_session(protocol: ArmProtocol, seed: int = 0, *, field=None, options=None, site=None):
     """Simulate one arm-task protocol: a Session with every device's Recording plus ``truth``."""
-    from limbkit.recording import Recording, Session
+    from limbkit.recording import Session
     from limbkit.sim import experiments as ex
     from limbkit.sim.site import DEFAULT_SITE, site_field
 
@@ -1012,40 +1018,49 @@ def simulate_arm_session(protocol: ArmProtocol, seed: int = 0, *, field=None, op
     n_truth = len(state.motion.joints.time_s)
     recordings = {}
     for tracksys, setup in state.setups.items():
-        mount = setup.mount
         index = device_sample_index(setup, state.truth_fs_hz, n_truth)
         trajectory = _subset(state.sensor_trajectories[tracksys], index)
-        truth = sensors.sensor_truth(trajectory, field)
-        power_up = sensors.draw_power_up(mount.device, sensors.random_stream(
-            seed, "power-up", protocol.task, protocol.run or 0, tracksys))
-        noise = np.random.SeedSequence(entropy=int(seed), spawn_key=sensors.stream_key(
-            "noise", protocol.task, protocol.run or 0, tracksys))
-        output = sensors.simulate_device(mount.device, truth, setup.fs_hz, setup.unit, power_up, noise,
-                                         tracked_point=tracksys, options=options)
-        device_time = np.arange(len(index), dtype=float) / setup.fs_hz
-        meta = {
-            "TaskDescription": protocol.description,
-            "Manufacturer": output.manufacturer,
-            "ManufacturersModelName": output.model_name,
-            "DeviceSerialNumber": f"simulated-{tracksys}",
-            "SoftwareVersions": f"{ex.GENERATOR} {ex.SIM_MODEL_VERSION}",
-            "limbkit": ex._provenance(seed, mount.device, arm_model_version=ARM_MODEL_VERSION, true_parameters={
-                **output.true_parameters,
-                "mount": _mount_description(setup),
-                "clock": {"start_offset_s": setup.start_offset_s,
-                          "definition": "device time t_device = t_true - start_offset_s (the device started "
-                                        "recording start_offset_s after the truth's time zero)"},
-            }),
-        }
-        recording = Recording.from_arrays(
-            tracksys, setup.fs_hz, device_time, output.arrays, output.units,
-            raw_units=output.raw_units or None, reference_frame=output.reference_frame, meta=meta,
-            events=None, task_name=protocol.task)
-        ex._describe_channels(recording, output.descriptions)
-        recordings[tracksys] = recording
+        recordings[tracksys] = _device_recording(protocol, setup, trajectory, field, options, seed)
     recordings["truth"] = _truth_recording(protocol, state, plan_phases, field, seed)
     return Session(subject=ex.SUBJECT, task=protocol.task, run=protocol.run, recordings=recordings,
                    acq_time=protocol.acq_time)
+
+
+def _device_recording(protocol: ArmProtocol, setup: DeviceSetup, trajectory: Trajectory, field, options, seed: int):
+    """One device's raw Recording from its sensor trajectory at its own samples (device clock from 0)."""
+    from limbkit.recording import Recording
+    from limbkit.sim import experiments as ex
+
+    mount = setup.mount
+    tracksys = mount.tracksys
+    truth = sensors.sensor_truth(trajectory, field)
+    power_up = sensors.draw_power_up(mount.device, sensors.random_stream(
+        seed, "power-up", protocol.task, protocol.run or 0, tracksys))
+    noise = np.random.SeedSequence(entropy=int(seed), spawn_key=sensors.stream_key(
+        "noise", protocol.task, protocol.run or 0, tracksys))
+    output = sensors.simulate_device(mount.device, truth, setup.fs_hz, setup.unit, power_up, noise,
+                                     tracked_point=tracksys, options=options)
+    device_time = np.arange(len(trajectory.time_s), dtype=float) / setup.fs_hz
+    meta = {
+        "TaskDescription": protocol.description,
+        "Manufacturer": output.manufacturer,
+        "ManufacturersModelName": output.model_name,
+        "DeviceSerialNumber": f"simulated-{tracksys}",
+        "SoftwareVersions": f"{ex.GENERATOR} {ex.SIM_MODEL_VERSION}",
+        "limbkit": ex._provenance(seed, mount.device, arm_model_version=ARM_MODEL_VERSION, true_parameters={
+            **output.true_parameters,
+            "mount": _mount_description(setup),
+            "clock": {"start_offset_s": setup.start_offset_s,
+                      "definition": "device time t_device = t_true - start_offset_s (the device started "
+                                    "recording start_offset_s after the truth's time zero)"},
+        }),
+    }
+    recording = Recording.from_arrays(
+        tracksys, setup.fs_hz, device_time, output.arrays, output.units,
+        raw_units=output.raw_units or None, reference_frame=output.reference_frame, meta=meta,
+        events=None, task_name=protocol.task)
+    ex._describe_channels(recording, output.descriptions)
+    return recording
 
 
 def _mount_description(setup: DeviceSetup) -> dict:
@@ -1145,3 +1160,191 @@ def device_truth(truth, tracksys: str) -> dict[str, np.ndarray]:
     time_true = truth.time[index]
     return {"time_s": np.arange(len(index)) / float(mount["sample_rate_hz"]), "time_true_s": time_true,
             "q_gs": q_gs, "gyr_rad_s": gyr}
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# One device alone on the arm (what a device twin plays, limbkit.devices.twins.source)
+# ----------------------------------------------------------------------------------------------------------------
+
+ARM_TASKS = ("abductionHealthy", "abductionPatient", "elbowExtension", "ninePeg", "beanBag")
+"""The arm tasks of the simulated dataset (:func:`arm_protocols`)."""
+SEGMENTS = ("upperarm", "forearm")
+
+
+def arm_protocol(task: str, run: int | None = None) -> ArmProtocol:
+    """The arm-task protocol of ``task`` (``run`` 1 by default for ``abductionHealthy``, the only task with runs)."""
+    candidates = [p for p in arm_protocols() if p.task == task]
+    if not candidates:
+        raise ValueError(f"unknown arm task {task!r}; arm tasks: {', '.join(ARM_TASKS)}")
+    runs = sorted(p.run for p in candidates if p.run is not None)
+    if run is None:
+        run = runs[0] if runs else None
+    for p in candidates:
+        if p.run == run:
+            return p
+    raise ValueError(f"arm task {task!r} has no run {run!r}; runs: {runs or 'none'}")
+
+
+def nominal_mount(protocol: ArmProtocol, device: str, segment: str, tracksys: str | None = None) -> ArmMount:
+    """The nominal mounting of a ``device`` on ``segment`` in ``protocol``, for the unit ``tracksys``.
+
+    It is the protocol's own mount of a device of that kind on that segment (the first one), else the two-segment
+    set-up's (:func:`two_segment_devices`): e.g. an MTx on the upper arm in ``elbowExtension``, where the protocol
+    has none, is strapped as in the abduction tasks. Only the label changes (``tracksys``, default
+    ``<device>1``): the label names the physical unit (its drawn parameters), the mount where it sits.
+    """
+    if segment not in SEGMENTS:
+        raise ValueError(f"unknown segment {segment!r}; segments: {', '.join(SEGMENTS)}")
+    for mount in tuple(protocol.mounts) + two_segment_devices():
+        if mount.device == device and mount.segment == segment:
+            return ArmMount(tracksys or f"{device}1", device, segment, mount.q_segment_sensor, mount.lever_arm_m,
+                            mount.wobble)
+    raise ValueError(f"no nominal mounting of a {device} on the {segment}: the arm tasks strap "
+                     f"{sorted({m.device for m in two_segment_devices()})}")
+
+
+def delayed_plan(plan: JointPlan, lead_s: float) -> JointPlan:
+    """``plan`` after ``lead_s`` more seconds in its start posture (every submovement and phase later by lead_s)."""
+    lead_s = float(lead_s)
+    if lead_s < 0:
+        raise ValueError(f"lead_s must be >= 0, got {lead_s}")
+    out = JointPlan(plan.start)
+    if lead_s > 0:
+        out.hold(lead_s, "rest")
+    for sub in plan._subs:
+        out._subs.append(Submovement(sub.start_s + lead_s, sub.duration_s, sub.delta))
+    for phase in plan.phases():
+        out._phase(phase.label, phase.onset_s + lead_s, phase.duration_s)
+    out._target = plan.posture
+    out._t_end = plan.duration_s + lead_s
+    return out
+
+
+@dataclass(frozen=True)
+class ArmTruth:
+    """The exact arm at given times (what a test compares a pipeline's joint angles with; never the pipeline's).
+
+    Attributes
+    ----------
+    task_time_s : (N,) s
+        Time in the task plan at which the arm was evaluated (0 = the task's start; the reference pose before it).
+    q_t_upperarm, q_t_forearm : (N, 4)
+        Segment orientations ``R_T,segment`` in the trunk frame T (x anterior, y left, z up), scalar-first.
+    joints : (N, 5) rad
+        The ISB joint coordinates :data:`JOINTS` (plane of elevation, elevation, axial rotation, elbow flexion,
+        pronation), as :func:`segment_rotations` composes them.
+    elbow_t_m, wrist_t_m : (N, 3) m
+        Joint positions in T (shoulder at the origin).
+    q_gs : (N, 4)
+        The device's true sensor orientation ``R_GS`` (soft-tissue wobble included for a PS Move), scalar-first.
+    q_global_trunk : (4,)
+        ``R_GT``: the trunk frame in the global NWU frame (a rotation about z by ``trunk_heading_deg``).
+    trunk_heading_deg : float
+        The trunk's heading, degrees west of magnetic north.
+    upper_arm_m, forearm_m : float
+        Segment lengths.
+    segment : str
+        The segment the device is strapped to.
+    """
+
+    task_time_s: np.ndarray
+    q_t_upperarm: np.ndarray
+    q_t_forearm: np.ndarray
+    joints: np.ndarray
+    elbow_t_m: np.ndarray
+    wrist_t_m: np.ndarray
+    q_gs: np.ndarray
+    q_global_trunk: np.ndarray
+    trunk_heading_deg: float
+    upper_arm_m: float
+    forearm_m: float
+    segment: str
+    joint_names: tuple = JOINTS
+
+    @property
+    def shoulder_elevation_deg(self) -> np.ndarray:
+        return np.degrees(self.joints[:, 1])
+
+    @property
+    def elbow_flexion_deg(self) -> np.ndarray:
+        return np.degrees(self.joints[:, 3])
+
+
+@dataclass(frozen=True)
+class ArmDeviceSession:
+    """One device alone on the arm performing a task after ``lead_s`` s in the reference pose.
+
+    ``recording`` is the device's raw Recording (SIMULATED), sampled at the device's single-unit rate from motion
+    time ``-lead_s`` (its row ``lead_samples`` is the task's start); ``sensor_trajectory`` the device's exact
+    sensor frame on the same samples. The unit is ``mount.tracksys`` under ``seed`` (:func:`device_setup`: the
+    same label and seed give the same drawn unit parameters in every task and on either segment); the session's
+    own draws (turn-on biases, noise, attachment misalignment, soft-tissue stiffness) are keyed by the task, run
+    and label like every arm session's. The device's clock starts at motion time ``-lead_s`` (no clock offset).
+    """
+
+    protocol: ArmProtocol
+    setup: DeviceSetup
+    task_plan: JointPlan
+    lead_s: float
+    recording: object
+    sensor_trajectory: Trajectory
+    geometry: ArmGeometry
+
+    @property
+    def fs_hz(self) -> float:
+        return self.setup.fs_hz
+
+    @property
+    def lead_samples(self) -> int:
+        return int(round(self.lead_s * self.fs_hz))
+
+    @property
+    def task_samples(self) -> int:
+        return int(round(self.task_plan.duration_s * self.fs_hz))
+
+    def truth(self, task_time_s, device_rows=None) -> ArmTruth:
+        """The arm at task times ``task_time_s`` (the reference pose before 0, the last posture after the end);
+        ``q_gs`` from the device's samples ``device_rows`` (rows of :attr:`recording`; default the nearest row)."""
+        t = np.atleast_1d(np.asarray(task_time_s, dtype=float))
+        motion = arm_motion(self.task_plan, t, self.geometry)
+        if device_rows is None:
+            device_rows = np.clip(np.round((t + self.lead_s) * self.fs_hz).astype(int), 0,
+                                  len(self.sensor_trajectory.time_s) - 1)
+        q_gt = np.asarray(self.geometry.q_gt, dtype=float)
+        return ArmTruth(
+            task_time_s=t, q_t_upperarm=motion.q_t_upperarm, q_t_forearm=motion.q_t_forearm,
+            joints=motion.joints.q, elbow_t_m=motion.elbow_t_m, wrist_t_m=motion.wrist_t_m,
+            q_gs=self.sensor_trajectory.q_gb[np.asarray(device_rows, dtype=int)], q_global_trunk=q_gt,
+            trunk_heading_deg=TRUNK_HEADING_DEG, upper_arm_m=self.geometry.upper_arm_m,
+            forearm_m=self.geometry.forearm_m, segment=self.setup.mount.segment)
+
+
+def simulate_arm_device(task: str, device: str, segment: str = "upperarm", seed: int = 0, *,
+                        tracksys: str | None = None, run: int | None = None, lead_s: float = 0.0, field=None,
+                        options=None) -> ArmDeviceSession:
+    """Simulate one ``device`` alone, strapped to ``segment`` with its :func:`nominal_mount`, performing ``task``.
+
+    Streaming alone, the device runs at its single-unit rate (:func:`limbkit.sim.sensors.sample_rate_hz`); the
+    session's truth grid is its own samples (the wobble is integrated :data:`WOBBLE_INTEGRATION_FACTOR` times
+    finer). ``lead_s`` (a whole number of samples) of the reference pose come before the task. Adds nothing to
+    the simulated dataset and draws nothing any of its sessions uses but the unit's parameters.
+    """
+    import dataclasses
+
+    from limbkit.sim import experiments as ex
+    from limbkit.sim.site import DEFAULT_SITE, site_field
+
+    base = arm_protocol(task, run)
+    mount = nominal_mount(base, device, segment, tracksys)
+    task_plan = base.plan()
+    protocol = dataclasses.replace(base, mounts=(mount,), plan=lambda: delayed_plan(base.plan(), lead_s))
+    fs = protocol.truth_rate_hz()
+    if abs(lead_s * fs - round(lead_s * fs)) > 1e-9:
+        raise ValueError(f"lead_s={lead_s} is not a whole number of samples at {fs} Hz")
+    field = field if field is not None else site_field(DEFAULT_SITE)
+    options = options or sensors.SimulationOptions(temperature_c=ex.TEMPERATURE_C)
+    state = session_motion(protocol, seed)
+    setup = dataclasses.replace(state.setups[mount.tracksys], start_offset_s=0.0)
+    trajectory = state.sensor_trajectories[mount.tracksys]
+    recording = _device_recording(protocol, setup, trajectory, field, options, seed)
+    return ArmDeviceSession(protocol, setup, task_plan, float(lead_s), recording, trajectory, ArmGeometry())

@@ -8,14 +8,20 @@
 * :class:`limbkit.devices.twins.wiimote.WiimoteTwin` -- a Wii Remote with MotionPlus behind the HID transport
   interface (reporting modes, memory reads and writes, MotionPlus activation, status reports).
 
-Each plays :func:`limbkit.devices.twins.source.twin_recording` of its device and keeps in ``sent`` what it put
-on the wire. No kernel HID emulation is available to the project, so the HID twins are transports, not
+Each plays :func:`limbkit.devices.twins.source.twin_recording` of its device (the six-position session) and keeps
+in ``sent`` what it put on the wire. The MTx and PS Move twins can play an arm task instead (``task=``, strapped
+to the ``segment=`` upper arm or forearm), on a playback clock shared by the twins of one recording; a test (never
+the pipeline) gets the arm's truth at a recording's times from the twin,
+:meth:`~limbkit.devices.twins.source.TaskPlayback.truth` (see :mod:`limbkit.devices.twins.source`).
+
+No kernel HID emulation is available to the project, so the HID twins are transports, not
 ``/dev/hidraw`` nodes; the readers above them are the ones used with real hardware.
 """
 
 from __future__ import annotations
 
-TWIN_OPTIONS = {"seed": int, "corrupt": float, "disconnect": float, "model": str, "mts": int}
+TWIN_OPTIONS = {"seed": int, "corrupt": float, "disconnect": float, "model": str, "mts": int, "task": str,
+                "segment": str, "run": int}
 
 
 def open_twin(kind: str, **options):
@@ -24,6 +30,17 @@ def open_twin(kind: str, **options):
     Options (strings, as typed on the command line): ``seed`` (the simulated unit), ``corrupt`` (MTx: fraction
     of bytes replaced at random), ``disconnect`` (seconds of streaming after which the twin goes away), ``model``
     (PS Move: ``ZCM1`` or ``ZCM2``), ``mts`` (Xbus Master: number of MTx behind it, default 4).
+
+    Arm tasks (sim-mtx and sim-psmove): ``task`` (one of the simulated dataset's arm tasks: ``abductionHealthy``,
+    ``abductionPatient``, ``elbowExtension``, ``ninePeg``, ``beanBag``) plays that task instead of the
+    six-position session; ``segment`` (``upperarm``, default, or ``forearm``) is where the unit is strapped,
+    with the task's nominal mounting for a device of its kind there (:func:`limbkit.sim.arm.nominal_mount`; as
+    a ``--placement``: :func:`nominal_placement`); ``run`` picks the run of ``abductionHealthy`` (1 or 2). The
+    unit is the same as without ``task`` for the same ``seed`` (same drawn sensor errors and factory
+    calibration), so a calibration of its six-position recording applies. All arm-task twins open at once share
+    one playback epoch (:func:`limbkit.devices.twins.source.join_shared_epoch`): they play the same arm at the
+    same host time, after holding the reference pose for about
+    :data:`~limbkit.devices.twins.source.EPOCH_LEAD_S` s from the first one's opening.
 
     Returns
     -------
@@ -42,6 +59,14 @@ def open_twin(kind: str, **options):
             raise ValueError(f"twin option {key}={text!r} is not a {TWIN_OPTIONS[key].__name__}") from None
     seed = values.get("seed", 0)
     disconnect = values.get("disconnect")
+    task_options = {key: values[key] for key in ("task", "segment", "run") if key in values}
+    if task_options:
+        if "task" not in task_options:
+            raise ValueError(f"option(s) {sorted(task_options)} apply with task=<arm task> only")
+        if kind not in ("mtx", "psmove"):
+            raise ValueError("option 'task' applies to sim-mtx and sim-psmove only (the arm tasks strap MTx and "
+                             "PS Move units to the arm)")
+        _check_task(task_options)
     if kind == "mtx":
         from limbkit.devices.transport import SerialTransport
         from limbkit.devices.twins.xsens import MTxTwin
@@ -49,7 +74,7 @@ def open_twin(kind: str, **options):
         if "model" in values:
             raise ValueError("option 'model' applies to sim-psmove only")
         twin = MTxTwin(seed=seed, corrupt_fraction=values.get("corrupt", 0.0), realtime=True,
-                       disconnect_after_s=disconnect)
+                       disconnect_after_s=disconnect, **task_options)
         twin.start()
         return twin, SerialTransport(twin.port), twin.stop
     if kind == "xbus":
@@ -71,7 +96,7 @@ def open_twin(kind: str, **options):
         from limbkit.devices.twins.psmove import PSMoveTwin
 
         twin = PSMoveTwin(seed=seed, model=values.get("model", "ZCM1"), realtime=True,
-                          disconnect_after_s=disconnect)
+                          disconnect_after_s=disconnect, **task_options)
         return twin, twin, twin.close
     if kind == "wiimote":
         from limbkit.devices.twins.wiimote import WiimoteTwin
@@ -83,4 +108,56 @@ def open_twin(kind: str, **options):
     raise ValueError(f"no twin for '{kind}'; twins: sim-mtx, sim-xbus, sim-psmove, sim-wiimote")
 
 
-__all__ = ["open_twin", "TWIN_OPTIONS"]
+def _check_task(options: dict) -> None:
+    """Refuse an unknown arm task, segment or run with the known ones (before any simulation runs)."""
+    from limbkit.sim import arm
+
+    if options["task"] not in arm.ARM_TASKS:
+        raise ValueError(f"task={options['task']!r} is not an arm task; arm tasks: {', '.join(arm.ARM_TASKS)}")
+    segment = options.get("segment", "upperarm")
+    if segment not in arm.SEGMENTS:
+        raise ValueError(f"segment={segment!r}: a twin is strapped to one of {', '.join(arm.SEGMENTS)}")
+    arm.arm_protocol(options["task"], options.get("run"))
+
+
+def nominal_placement(kind: str, task: str, segment: str = "upperarm", run: int | None = None) -> str:
+    """The nominal mounting of a ``sim-<kind>`` twin playing ``task`` on ``segment``, as a ``--placement`` text.
+
+    This is what the person strapping the unit on knows (which way its axes point), not the truth: the unit's
+    attachment and housing misalignments are not in it. E.g. ``nominal_placement("mtx", "elbowExtension",
+    "forearm")`` is ``"forearm,x=proximal,z=anterior,side=right"``.
+    """
+    import numpy as np
+
+    from limbkit import frames
+    from limbkit.placement import DIRECTIONS, Placement, direction_vector
+    from limbkit.sim import arm
+
+    mount = arm.nominal_mount(arm.arm_protocol(task, run), kind, segment)
+    matrix = frames.quat_to_matrix(np.asarray(mount.q_segment_sensor, dtype=float))
+
+    def named(column: np.ndarray) -> str:
+        return next(d for d in DIRECTIONS if np.allclose(direction_vector(d), column, atol=1e-9))
+
+    return Placement(segment, named(matrix[:, 0]), named(matrix[:, 2])).text()
+
+
+def run_truth(run, recording_time_s, recording_start_s: float):
+    """The arm's truth at a recording's ``time`` values, from the twin behind one ``RecordResult.runs`` entry.
+
+    For a test comparing a pipeline's joint angles with the simulated arm (never for the pipeline)::
+
+        result = record(["sim-psmove:task=elbowExtension,segment=forearm",
+                         "sim-mtx:task=elbowExtension,segment=upperarm"], 28.0, out)
+        recording = read_recording(result.runs[0].writer.motion_path)
+        truth = run_truth(result.runs[0], recording.time, result.start_monotonic)
+        truth.elbow_flexion_deg, truth.shoulder_elevation_deg, truth.q_t_forearm, truth.q_global_trunk
+
+    See :meth:`limbkit.devices.twins.source.TaskPlayback.truth` and :class:`limbkit.sim.arm.ArmTruth`.
+    """
+    from limbkit.devices.twins.source import run_truth as truth_of_run
+
+    return truth_of_run(run, recording_time_s, recording_start_s)
+
+
+__all__ = ["open_twin", "nominal_placement", "run_truth", "TWIN_OPTIONS"]

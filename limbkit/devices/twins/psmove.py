@@ -5,7 +5,8 @@ opened through ``hidapi`` (there is no kernel HID emulation here): it answers fe
 calibration blocks in turn and feature report 0x04 with its Bluetooth address, takes LED output reports 0x06,
 and streams input reports 0x01 built by :func:`limbkit.devices.psmove.encode_input` from the samples of
 :func:`limbkit.devices.twins.source.twin_recording` (the simulated six-position session of one unit, 60 Hz,
-labelled synthetic).
+labelled synthetic), or with ``task=`` of :func:`limbkit.devices.twins.source.arm_playback` (the same unit strapped
+to the upper arm or the forearm, performing an arm task; see "Arm tasks" below).
 
 Reports
 -------
@@ -39,6 +40,17 @@ Timing
 ``realtime=True`` paces reports by ``time.monotonic`` at the report rate (for ``limbkit record``);
 ``realtime=False`` returns the next report at once on every read (fast tests). ``disconnect_after_s`` makes reads
 raise :class:`DeviceDisconnected` once that much device time has passed (wall time when realtime).
+
+Arm tasks
+---------
+With ``task=`` the twin plays grid samples of :class:`~limbkit.devices.twins.source.ArmPlayback`, sample ``k``
+measured at host time ``epoch + k / 60`` (:class:`~limbkit.devices.twins.source.PlaybackEpoch`, shared by the
+twins open at the same time unless one is given). ZCM1 report ``r`` carries samples ``2r`` and ``2r + 1`` and is
+due when its newer sample was measured, ``epoch + (2r + 1) / 60`` (ZCM2: sample ``r`` at ``epoch + r / 60``); the
+first report sent is the first one due at or after the first read, so a twin that starts streaming late joins
+the motion where it is. Without pacing (``realtime=False``) the reports follow each other from there at once. The
+sequence counter and the timestamp count the reports sent, as above. The factory calibration describes the same
+unit as in the six-position session (``<device>1`` under ``seed``).
 """
 
 from __future__ import annotations
@@ -48,7 +60,7 @@ import time
 from limbkit.devices import psmove
 from limbkit.devices.errors import DecodeError, DeviceDisconnected, TransportError
 from limbkit.devices.transport import HidDeviceInfo, Transport
-from limbkit.devices.twins.source import sample_at, twin_recording
+from limbkit.devices.twins.source import TaskPlayback, sample_at, twin_recording
 
 TIMESTAMP_TICKS_PER_S = 1000.0
 """Ticks per second of the twin's 16-bit report timestamp [unverified for a real controller]."""
@@ -110,7 +122,7 @@ def calibration_for_recording(recording, model: str = psmove.ZCM1) -> psmove.PSM
                                         gyro_plus=gyro_reading(half), gyro_minus=gyro_reading(-half))
 
 
-class PSMoveTwin(Transport):
+class PSMoveTwin(TaskPlayback, Transport):
     """A simulated PS Move behind the HID transport interface.
 
     Parameters
@@ -120,7 +132,18 @@ class PSMoveTwin(Transport):
     model : {"ZCM1", "ZCM2"}
         Which controller to be.
     seed : int
-        Seed of the default recording.
+        The simulated unit (``psmove1`` under this seed) and seed of the default recording.
+    task : str, optional
+        Play this arm task (``elbowExtension``, ``abductionHealthy``, ...; see the module's "Arm tasks") instead
+        of the six-position session.
+    segment : {"upperarm", "forearm"}
+        With ``task``: the segment the controller is strapped to (default upper arm), with the task's nominal
+        mounting of a PS Move there (x along the segment towards the proximal joint, z out of the lateral side).
+    run : int, optional
+        With ``task``: the run of a task that has several (``abductionHealthy`` 1 or 2; default 1).
+    epoch : PlaybackEpoch or float, optional
+        With ``task``: when the task starts on ``clock``; default the epoch shared by the twins open now
+        (:func:`~limbkit.devices.twins.source.join_shared_epoch`).
     realtime : bool
         Pace reports at the report rate (True) or return one on every read (False).
     disconnect_after_s : float, optional
@@ -139,7 +162,11 @@ class PSMoveTwin(Transport):
     sent : list of PSMoveInput
         The reports put on the wire, decoded, in order (dropped reports excluded).
     sent_sample_indices : list of tuple of int
-        The sim sample indices of each sent report (ZCM1: ``(2n, 2n + 1)``; ZCM2: ``(n,)``).
+        The sim sample indices of each sent report (ZCM1: ``(2n, 2n + 1)``; ZCM2: ``(n,)``); with ``task`` the
+        grid sample indices (negative before the task's start).
+    sent_times_s : list of float
+        With ``task``: the host time (``clock``) at which each sent sample was measured, in the order of
+        ``sent_sample_indices`` flattened.
     leds : PSMoveLeds or None
         The last LED state the host set.
     led_history : list of (float, PSMoveLeds)
@@ -156,13 +183,15 @@ class PSMoveTwin(Transport):
 
     def __init__(self, recording=None, *, model: str = psmove.ZCM1, seed: int = 0, realtime: bool = True,
                  disconnect_after_s: float | None = None, drop_every: int | None = None, bus: str = "any",
-                 clock=time.monotonic, sleep=time.sleep) -> None:
+                 clock=time.monotonic, sleep=time.sleep, task: str | None = None, segment: str | None = None,
+                 run: int | None = None, epoch=None) -> None:
         if model not in psmove.MODELS:
             raise ValueError(f"PS Move model must be one of {psmove.MODELS}, got {model!r}")
         if drop_every is not None and (not isinstance(drop_every, int) or drop_every < 2):
             raise ValueError(f"drop_every must be an integer >= 2 (or None), got {drop_every!r}")
         if bus not in BUSES:
             raise ValueError(f"bus must be one of {BUSES}, got {bus!r}")
+        recording = self._init_task("psmove", task, segment, seed, run, epoch, clock, recording)
         self.recording = recording if recording is not None else twin_recording("psmove", seed=seed)
         self.model = model
         self.realtime = realtime
@@ -193,6 +222,8 @@ class PSMoveTwin(Transport):
         self.written_errors: list[str] = []
         self.dropped = 0
         self._report_index = 0  # next report to produce (dropped ones included)
+        self._grid_offset = 0  # task mode: grid report index = report index + offset
+        self._epoch_seen: float | None = None
         self._start: float | None = None
         self._closed = False
 
@@ -212,10 +243,16 @@ class PSMoveTwin(Transport):
 
     # ---------------------------------------------------------------------------------------------- reports
 
+    def _sample(self, index: int) -> dict:
+        if self.playback is not None:
+            return self.playback.sample(index)
+        return sample_at(self.recording, index)
+
     def _build_report(self, n: int) -> tuple[psmove.PSMoveInput, tuple[int, ...]]:
+        grid = n + self._grid_offset
         if self.model == psmove.ZCM1:
-            indices = (2 * n, 2 * n + 1)
-            older, newer = (sample_at(self.recording, i) for i in indices)
+            indices = (2 * grid, 2 * grid + 1)
+            older, newer = (self._sample(i) for i in indices)
             data = psmove.PSMoveInput(
                 model=psmove.ZCM1, buttons=0, sequence=n % psmove.SEQUENCE_MODULUS, trigger_frames=(0, 0),
                 timestamp=self._timestamp(n), battery=psmove.BATTERY_FULL,
@@ -224,8 +261,8 @@ class PSMoveTwin(Transport):
                 temperature_raw=TWIN_TEMPERATURE_RAW, magnetometer=tuple(newer["mag"]),
                 ext_connected=False, ext_data=bytes(5))
         else:
-            indices = (n,)
-            sample = sample_at(self.recording, n)
+            indices = (grid,)
+            sample = self._sample(grid)
             data = psmove.PSMoveInput(
                 model=psmove.ZCM2, buttons=0, sequence=n % psmove.SEQUENCE_MODULUS, trigger_frames=(0, 0),
                 timestamp=self._timestamp(n), battery=psmove.BATTERY_FULL,
@@ -248,7 +285,25 @@ class PSMoveTwin(Transport):
         self._report_index += 1
         self.sent.append(data)
         self.sent_sample_indices.append(indices)
+        if self.playback is not None:
+            self.sent_times_s.extend(self.epoch.epoch_s + i / self.sample_rate_hz for i in indices)
         return psmove.encode_input(data)
+
+    def _align_to_epoch(self, now: float) -> None:
+        """Task mode: make the next report the first one due at or after ``now`` (at the first read, and again
+        when the epoch has moved)."""
+        if self.playback is None or self._epoch_seen == self.epoch.start(now):
+            return
+        first = self._grid_first(now, self.samples_per_report / self.sample_rate_hz, self.samples_per_report - 1)
+        self._grid_offset = first - self._report_index
+        self._epoch_seen = self.epoch.epoch_s
+
+    def _due(self, index: int) -> float:
+        """Host time at which report ``index`` (counting every report, dropped ones included) is due."""
+        if self.playback is None:
+            return self._start + index / self.report_rate_hz
+        last = self.samples_per_report * (index + self._grid_offset) + self.samples_per_report - 1
+        return self.epoch.epoch_s + last / self.sample_rate_hz
 
     def read(self, timeout_s: float) -> bytes:
         """The next input report 0x01 (``b""`` when none is due within ``timeout_s`` or over USB)."""
@@ -260,15 +315,18 @@ class PSMoveTwin(Transport):
         if not self.realtime:
             if self.disconnect_after_s is not None and self.device_time_s >= self.disconnect_after_s:
                 raise DeviceDisconnected(f"{self.description}: disconnected after {self.disconnect_after_s} s")
+            if self.playback is not None and self._epoch_seen is None:
+                self._align_to_epoch(self._clock())
             return self._emit()
         now = self._clock()
         if self._start is None:
             self._start = now
+        self._align_to_epoch(now)
         # Reports the skipped-over dropped ones included: the next delivered report's index and due time.
         index = self._report_index
         while self._is_dropped(index):
             index += 1
-        due = self._start + index / self.report_rate_hz
+        due = self._due(index)
         end = None if self.disconnect_after_s is None else self._start + self.disconnect_after_s
         event = due if end is None else min(due, end)
         if event - now > timeout_s:
@@ -319,6 +377,7 @@ class PSMoveTwin(Transport):
 
     def close(self) -> None:
         self._closed = True
+        self._release_epoch()
 
 
 __all__ = ["PSMoveTwin", "calibration_for_recording", "TIMESTAMP_TICKS_PER_S", "TWIN_BT_ADDRESS", "BUSES"]

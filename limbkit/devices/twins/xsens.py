@@ -24,7 +24,15 @@ What it does, like an MTx connected directly (BID 0xFF):
 
 Values: message ``i`` carries sample ``i`` of :func:`~limbkit.devices.twins.source.twin_recording` ("mtx";
 :func:`~limbkit.devices.twins.source.sample_at`, so the session repeats after 92 s), one sample per message
-whatever the period. Calibrated acc (m/s^2), gyr (rad/s), mag (normalised) and the orientation quaternion
+whatever the period. With ``task=`` the twin plays an arm task instead
+(:func:`~limbkit.devices.twins.source.arm_playback`: the same unit strapped to the upper arm or the forearm): the
+messages fall due on the grid ``epoch + m * output period`` of its
+:class:`~limbkit.devices.twins.source.PlaybackEpoch` (shared by the twins open at the same time unless one is
+given), the first one the first due after GoToMeasurement, and message ``m`` carries the arm-task sample measured
+at that time (sample ``round(m * period * 100 Hz)`` of the 100 Hz playback), so the motion follows the host clock
+whatever the configured period; the sample counter counts the messages as above.
+
+Calibrated acc (m/s^2), gyr (rad/s), mag (normalised) and the orientation quaternion
 are put on the wire in the configured real format (float32 by default, so the host receives the recording's
 values rounded to float32). Euler angles are derived from the quaternion (Z-Y'-X'', degrees, sent as roll,
 pitch, yaw); the matrix is R_GS sent row by row (a b c = first row) [unverified: the row/column order of real
@@ -58,7 +66,7 @@ import tty
 import numpy as np
 
 from limbkit.devices import xsens
-from limbkit.devices.twins.source import sample_at, twin_recording
+from limbkit.devices.twins.source import TaskPlayback, sample_at, twin_recording
 
 DEFAULT_DEVICE_ID = 0x00300123
 """An MTx-type device id (type nibble 0x3, ``CMT_DID_TYPEH_MT``)."""
@@ -94,7 +102,7 @@ def _termios_speed(baudrate: int) -> int | None:
     return getattr(termios, f"B{baudrate}", None)
 
 
-class MTxTwin:
+class MTxTwin(TaskPlayback):
     """An MTx on a pseudo-terminal; open :attr:`port` with a SerialTransport after :meth:`start`.
 
     Parameters
@@ -102,7 +110,17 @@ class MTxTwin:
     recording : limbkit.recording.Recording, optional
         What to play; default :func:`twin_recording("mtx", seed=seed) <twin_recording>`.
     seed : int
-        Simulation seed of the default recording.
+        The simulated unit (``mtx1`` under this seed) and seed of the default recording.
+    task : str, optional
+        Play this arm task (``elbowExtension``, ``abductionHealthy``, ...) instead of the six-position session.
+    segment : {"upperarm", "forearm"}
+        With ``task``: the segment the MTx is strapped to (default upper arm), with the task's nominal mounting of
+        an MTx there (x along the segment towards the proximal joint; z out of the lateral side on the upper arm,
+        out of the anterior side, the thumb side in the reference pose, on the forearm).
+    run : int, optional
+        With ``task``: the run of a task that has several (``abductionHealthy`` 1 or 2; default 1).
+    epoch : PlaybackEpoch or float, optional
+        With ``task``: when the task starts on ``clock``; default the epoch shared by the twins open now.
     corrupt_fraction : float
         Probability that each byte of the measurement stream (MTData messages) is replaced by a random
         different byte. Replies to the dialogue are never corrupted.
@@ -145,6 +163,9 @@ class MTxTwin:
         The slave device path (``/dev/pts/N``) after :meth:`start`.
     sent : list of (int, MTDataSample)
         Every MTData message put on the wire, in order: its counter and its decoded (uncorrupted) content.
+    sent_times_s : list of float
+        With ``task``: the host time (``clock``) at which each message's sample was measured, in the order of
+        ``sent``.
     corrupted : set of int
         Counters of the messages with at least one corrupted byte.
     dropped : int
@@ -161,13 +182,15 @@ class MTxTwin:
                  firmware: tuple[int, int, int] = DEFAULT_FIRMWARE, baudrate: int | None = None,
                  measuring_at_start: bool = False, config_data_length: int | None = None, silent: bool = False,
                  output_mode: int = 0x0006, output_settings: int = 0x00000001, period: int = xsens.DEFAULT_PERIOD,
-                 skip_factor: int = 0, clock=time.monotonic) -> None:
+                 skip_factor: int = 0, clock=time.monotonic, task: str | None = None, segment: str | None = None,
+                 run: int | None = None, epoch=None) -> None:
         if not 0.0 <= corrupt_fraction <= 1.0:
             raise ValueError(f"corrupt_fraction must be in [0, 1], got {corrupt_fraction}")
         if not 0 <= counter_start < xsens.COUNTER_MODULUS:
             raise ValueError(f"counter_start must be in 0..65535, got {counter_start}")
         if baudrate is not None and _termios_speed(baudrate) is None:
             raise ValueError(f"{baudrate} Bd is not a termios speed")
+        recording = self._init_task("mtx", task, segment, seed, run, epoch, clock, recording)
         self.recording = recording if recording is not None else twin_recording("mtx", seed=seed)
         self.corrupt_fraction = float(corrupt_fraction)
         self._rng = np.random.default_rng(corruption_seed)
@@ -206,6 +229,8 @@ class MTxTwin:
         self._parser = xsens.XbusStreamParser(bids=(xsens.BID_MASTER,))
         self._measuring = False
         self._index = 0  # messages generated so far (sample index and counter offset)
+        self._grid_next = 0  # task mode: grid step of the next message (due at epoch + step * output period)
+        self._epoch_seen: float | None = None
         self._next_due = 0.0
         self._measurement_started = 0.0
         self._commands: queue.SimpleQueue = queue.SimpleQueue()  # work for the device thread from other threads
@@ -236,6 +261,7 @@ class MTxTwin:
         self._stop.set()
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout=5.0)
+        self._release_epoch()
         self._close_master()
         if self._slave is not None:
             try:
@@ -355,13 +381,39 @@ class MTxTwin:
         self._measuring = True
         self._measurement_started = self._clock()
         self._next_due = self._measurement_started + self._output_interval_s()
+        self._epoch_seen = None
+        self._align_to_epoch(self._measurement_started)
+
+    def _align_to_epoch(self, now: float) -> None:
+        """Task mode: the next message is the first grid step due at or after ``now`` (on entering measurement,
+        and again when the epoch has moved)."""
+        if self.playback is None or self._epoch_seen == self.epoch.start(now):
+            return
+        interval = self._output_interval_s()
+        self._grid_next = self._grid_first(now, interval)
+        self._next_due = self.epoch.epoch_s + self._grid_next * interval
+        self._epoch_seen = self.epoch.epoch_s
+
+    def _task_values(self) -> dict:
+        """Task mode: the values of the next message's grid step (and move on to the next step)."""
+        interval = self._output_interval_s()
+        step = self._grid_next
+        self._grid_next += 1
+        self.sent_times_s.append(self.epoch.epoch_s + step * interval)
+        return self.playback.sample(int(round(step * interval * self.playback.fs_hz)))
 
     def _produce(self, now: float) -> None:
         if self.realtime:
+            if self.playback is not None:
+                self._align_to_epoch(now)
             while self._measuring and now >= self._next_due:
-                self._next_due += self._output_interval_s()
+                if self.playback is not None:
+                    self._next_due = self.epoch.epoch_s + (self._grid_next + 1) * self._output_interval_s()
+                else:
+                    self._next_due += self._output_interval_s()
                 if len(self._out) > _REALTIME_BACKLOG_BYTES:
                     self._index += 1  # the device's counter runs on; the sample never reaches the wire
+                    self._grid_next += 1
                     self.dropped += 1
                     continue
                 self._emit()
@@ -371,7 +423,8 @@ class MTxTwin:
 
     def _emit(self) -> None:
         counter = self.counter
-        sample = self._mtdata_sample(sample_at(self.recording, self._index), counter)
+        values = self._task_values() if self.playback is not None else sample_at(self.recording, self._index)
+        sample = self._mtdata_sample(values, counter)
         payload = xsens.encode_mtdata(sample, self.layout)
         self.sent.append((counter, xsens.decode_mtdata(payload, self.layout)))
         self._put_measurement(xsens.encode_frame(xsens.MID.MTDATA, payload), counter)
@@ -597,6 +650,8 @@ class XbusMasterTwin(MTxTwin):
             raise ValueError(f"mts must be in 1..254 (bus ids 1..N), got {mts}")
         if "config_data_length" in options or "recording" in options:
             raise TypeError("XbusMasterTwin takes config_data_lengths and recordings (one per MT)")
+        if any(key in options for key in ("task", "segment", "run", "epoch")):
+            raise TypeError("XbusMasterTwin plays the six-position session only (an arm task: MTxTwin(task=...))")
         if recordings is None:
             # MT 1 is asked for exactly as MTxTwin asks (tracksys defaults to "mtx1"): the cache serves both
             recordings = [twin_recording("mtx", seed=seed)] + [
