@@ -1,7 +1,96 @@
 """limbkit: low-cost inertial sensors turned into validated upper-limb measurements.
 
-Importing the package is cheap on purpose: heavy modules (pandas, scipy, matplotlib) load only when the
-submodule that needs them is imported.
+The verbs of the pipeline, from a recording to a report (each is a plain function of arrays or Recordings; the
+module it lives in says more)::
+
+    import limbkit
+
+    session = limbkit.read_session("data/recorded", "01", "elbowExtension")
+    upper, fore = session.recordings["mtx1"], session.recordings["psmove1"]
+    fore = limbkit.apply_calibration(limbkit.Calibration.load("data/calibrated/calibration/x.json"), fore)
+    q = limbkit.estimate_orientation(fore)          # R_GS, scalar-first quaternions
+    ...
+
+=========================  ==========================================================================
+recordings and sessions    Recording, Session, read_recording, write_recording, read_session,
+                           write_session, list_sessions, validate_dataset
+calibration                calibrate_dataset, calibrate_device, apply_calibration, Calibration
+orientation                ESTIMATORS, estimate_orientation
+sensors on segments        Placement, parse_placement, placement_of, reference_pose_alignment,
+                           TwoSegmentArm, segment_orientations
+joint angles (ISB)         shoulder_angles, elbow_angles
+repetitions and tasks      segment_repetitions, range_of_motion, segment_transfers, baseline_wander
+smoothness                 sparc, log_dimensionless_jerk
+test-retest                dtw_pearson, icc, bland_altman
+the whole pipeline         process (``limbkit process``), the HTML session report included
+=========================  ==========================================================================
+
+Importing the package is cheap on purpose: a name loads its module (pandas, scipy, matplotlib ...) only when
+it is first used.
 """
 
+from __future__ import annotations
+
+import importlib
+
 __version__ = "0.1.0"
+
+_EXPORTS = {
+    # Recordings and sessions (the one data model, BIDS-motion on disk).
+    "Recording": "limbkit.recording",
+    "Session": "limbkit.recording",
+    "read_recording": "limbkit.recording",
+    "write_recording": "limbkit.recording",
+    "read_session": "limbkit.recording",
+    "write_session": "limbkit.recording",
+    "list_sessions": "limbkit.recording",
+    "validate_dataset": "limbkit.recording",
+    # Calibration: compute one per device, apply it to its raw recordings.
+    "calibrate_dataset": "limbkit.calibration.dataset",
+    "calibrate_device": ("limbkit.calibration.dataset", "calibrate_unit"),
+    "apply_calibration": "limbkit.calibration.dataset",
+    "Calibration": "limbkit.calibration.model",
+    # Orientation.
+    "ESTIMATORS": "limbkit.orientation",
+    "estimate_orientation": "limbkit.pipeline",
+    # Sensors on segments.
+    "Placement": "limbkit.placement",
+    "parse_placement": "limbkit.placement",
+    "placement_of": "limbkit.placement",
+    "reference_pose_alignment": "limbkit.kinematics",
+    "TwoSegmentArm": "limbkit.kinematics",
+    "segment_orientations": "limbkit.kinematics",
+    # Joint angles.
+    "shoulder_angles": "limbkit.kinematics",
+    "elbow_angles": "limbkit.kinematics",
+    # Repetitions, range of motion, task measures.
+    "segment_repetitions": "limbkit.tasks",
+    "range_of_motion": "limbkit.kinematics",
+    "segment_transfers": "limbkit.tasks",
+    "baseline_wander": "limbkit.tasks",
+    # Smoothness and test-retest.
+    "sparc": "limbkit.smoothness",
+    "log_dimensionless_jerk": "limbkit.smoothness",
+    "dtw_pearson": "limbkit.reliability",
+    "icc": "limbkit.reliability",
+    "bland_altman": "limbkit.reliability",
+    # The whole pipeline, with its report.
+    "process": "limbkit.pipeline",
+}
+"""Public name -> module (or (module, name in it)); loaded on first use."""
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    target = _EXPORTS.get(name)
+    if target is None:
+        raise AttributeError(f"module 'limbkit' has no attribute {name!r}")
+    module_name, attribute = target if isinstance(target, tuple) else (target, name)
+    value = getattr(importlib.import_module(module_name), attribute)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -16,5 +16,22 @@ def test_cli_help_lists_every_subcommand():
     out = subprocess.run(
         [sys.executable, "-m", "limbkit.cli", "--help"], capture_output=True, text=True, check=True
     ).stdout
-    for command in ("simulate", "validate", "reproduce", "fetch-data"):
+    for command in ("simulate", "validate", "reproduce", "fetch-data", "record", "calibrate", "process"):
         assert command in out
+
+
+def test_every_public_name_resolves_and_is_documented():
+    import limbkit
+
+    missing = [name for name in limbkit.__all__ if getattr(limbkit, name, None) is None]
+    assert not missing, f"limbkit exports names that do not resolve: {missing}"
+    undocumented = [name for name in limbkit.__all__ if name not in limbkit.__doc__]
+    assert not undocumented, f"limbkit's docstring does not list {undocumented}"
+
+
+def test_an_unknown_name_is_an_attribute_error():
+    import limbkit
+    import pytest
+
+    with pytest.raises(AttributeError, match="no attribute 'calibrat'"):
+        limbkit.calibrat

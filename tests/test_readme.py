@@ -1,0 +1,35 @@
+"""The README's Python example runs as printed, on the twin's calibrated dataset, and finds the twin's arm."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _python_example() -> str:
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(encoding="utf-8"), flags=re.S)
+    assert blocks, "README.md has no ```python example"
+    return blocks[0]
+
+
+def test_the_example_is_about_fifteen_lines():
+    lines = [line for line in _python_example().splitlines() if line.strip()]
+    assert len(lines) <= 20, f"the README example has {len(lines)} lines"
+
+
+@pytest.mark.slow
+def test_the_readme_example_runs_and_measures_the_abduction():
+    if not (ROOT / "data" / "calibrated" / "dataset_description.json").is_file():
+        pytest.skip("data/calibrated is missing: run `make data`")
+    run = subprocess.run([sys.executable, "-c", _python_example()], cwd=ROOT, capture_output=True, text=True,
+                         env={**__import__("os").environ, "MPLBACKEND": "Agg"}, timeout=600)
+    assert run.returncode == 0, run.stderr
+    peaks = [float(v) for v in re.search(r"\(deg\): \[([^\]]*)\]", run.stdout).group(1).split()]
+    # The twin's healthy abduction lifts the arm to 140 deg twice (limbkit.sim.arm); the PS Move pair through
+    # limbkit's filter and the hanging-arm alignment must find both within 3 deg (the issue's bound).
+    assert len(peaks) == 2
+    assert all(abs(p - 140.0) <= 3.0 for p in peaks), peaks
