@@ -129,6 +129,41 @@ def _calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _process(args: argparse.Namespace) -> int:
+    from limbkit.pipeline import PipelineError, process
+    from limbkit.placement import PlacementError, parse_assignment
+
+    placements = {}
+    try:
+        for text in args.placement or []:
+            tracksys, placement = parse_assignment(text)
+            if tracksys in placements:
+                print(f"error: --placement {text!r}: {tracksys} is placed twice", file=sys.stderr)
+                return 2
+            placements[tracksys] = placement
+    except PlacementError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if args.jobs is not None and args.jobs < 1:
+        print(f"error: --jobs must be at least 1, got {args.jobs}", file=sys.stderr)
+        return 2
+    try:
+        report = process(Path(args.dir), Path(args.out), estimator=args.estimator, placements=placements,
+                         jobs=args.jobs, scheduler=args.scheduler, progress=not args.quiet, force=args.force)
+    except PipelineError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # e.g. a Dask scheduler that cannot be reached
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    print(report.format())
+    if report.failed:
+        print(f"error: {len(report.failed)} session(s) failed (listed above)", file=sys.stderr)
+        return 1
+    print(f"reports: {Path(args.out) / 'reports' / 'index.html'}")
+    return 0
+
+
 def _validate(args: argparse.Namespace) -> int:
     from limbkit.recording import validate_dataset
 
@@ -183,9 +218,18 @@ def _record(args: argparse.Namespace) -> int:
     stop = threading.Event()
     previous = signal.signal(signal.SIGINT, lambda *_: stop.set())
     try:
+        protocol = None
+        if args.protocol:
+            from limbkit.devices.guide import ProtocolError, ProtocolGuide, TerminalDisplay
+
+            try:
+                protocol = ProtocolGuide(args.protocol, hold_s=args.hold, display=TerminalDisplay())
+            except ProtocolError as error:
+                raise RecordError(str(error)) from None
         result = record(args.device, args.duration, args.out, subject=args.subject, task=args.task,
                         session=args.session, run=args.run_number, stop=stop,
-                        progress=None if args.quiet else print_progress)
+                        progress=None if args.quiet else print_progress, protocol=protocol,
+                        placements=args.placement)
     except RecordError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
@@ -210,6 +254,13 @@ def _record(args: argparse.Namespace) -> int:
         if not samples:
             print(f"error: {run.tracksys} delivered no samples", file=sys.stderr)
             status = 1
+    if protocol is not None:
+        for tracksys, device in protocol.devices.items():
+            if not device.complete:
+                print(f"error: {tracksys}: the {protocol.protocol.name} protocol is incomplete"
+                      + (f" (missing {', '.join(device.missing())})" if protocol.protocol.name == "six-position"
+                         else ""), file=sys.stderr)
+                status = 1
     return status
 
 
@@ -270,6 +321,20 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.add_argument("--quiet", action="store_true", help="no progress bars")
     calibrate.set_defaults(run=_calibrate)
 
+    proc = sub.add_parser("process", help="every session of a dataset to joint angles, repetitions and HTML reports")
+    proc.add_argument("dir", help="BIDS-motion dataset, raw (calibrated first) or calibrated")
+    proc.add_argument("--out", required=True, help="derivative folder to write, e.g. data/processed")
+    proc.add_argument("--estimator", default="limbkit",
+                      help="orientation estimator (a limbkit.orientation.ESTIMATORS key, or 'onboard'; default limbkit)")
+    proc.add_argument("--placement", action="append", metavar="TRACKSYS=PLACEMENT",
+                      help="where a sensor sits, e.g. psmove2=forearm,x=proximal,z=lateral (repeat; overrides the "
+                           "recordings)")
+    proc.add_argument("--jobs", type=int, default=None, help="local worker processes (default: all cores)")
+    proc.add_argument("--scheduler", metavar="ADDR", help="run on a Dask cluster, e.g. tcp://host:8786")
+    proc.add_argument("--force", action="store_true", help="recompute everything, ignoring the state file")
+    proc.add_argument("--quiet", action="store_true", help="no progress bars")
+    proc.set_defaults(run=_process)
+
     val = sub.add_parser("validate", help="official BIDS validator plus limbkit's own checks")
     val.add_argument("dir", help="BIDS dataset folder")
     val.set_defaults(run=_validate)
@@ -295,7 +360,14 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--duration", type=float, metavar="SECONDS", help="how long to record (Ctrl-C stops early)")
     rec.add_argument("--out", help="dataset folder (created if needed), e.g. data/recorded")
     rec.add_argument("--subject", default="01", help="BIDS subject label (default 01)")
-    rec.add_argument("--task", default="recording", help="BIDS task label (default recording)")
+    rec.add_argument("--task", help="BIDS task label (default: the protocol's, e.g. sixpos; else recording)")
+    rec.add_argument("--protocol", help="guide a calibration: six-position (task sixpos) or turn360 (task turn360); "
+                                        "says which pose comes next, writes the pose events, ends when done")
+    rec.add_argument("--hold", type=float, default=3.0, metavar="SECONDS",
+                     help="with --protocol: how long the device must rest on a face (default 3)")
+    rec.add_argument("--placement", action="append", metavar="TRACKSYS=PLACEMENT",
+                     help="where a device sits, e.g. psmove1=forearm,x=proximal,z=lateral (repeatable); written to "
+                          "channels.tsv (placement) and motion.json (limbkit.placement)")
     rec.add_argument("--session", help="BIDS session label (optional)")
     rec.add_argument("--run", type=int, dest="run_number", help="BIDS run number (default: the next free one)")
     rec.add_argument("--list-devices", action="store_true", help="list connected PS Moves, Wii Remotes and serial "

@@ -243,10 +243,25 @@ def test_a_unit_without_a_six_position_recording_is_named(tmp_path):
 
 
 @needs_raw
-def test_a_magnetometer_without_its_calibration_recording_is_refused(tmp_path):
+def test_a_magnetometer_without_its_calibration_recording_is_left_raw_and_said_so(tmp_path):
+    """The rest of the device is calibrated; the magnetometer stays in counts, marked in every place a reader looks."""
     raw = make_raw(tmp_path / "raw", stems=("task-sixpos_tracksys-psmove1",))
-    with pytest.raises(CalibrationError, match="has a magnetometer but no magnetometer calibration recording"):
-        ds.calibrate_dataset(raw, tmp_path / "out", jobs=1, progress=False)
+    out = tmp_path / "out"
+    report = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
+    calibration = Calibration.load(out / report.calibrations["simulated-psmove1"])
+    assert set(calibration.sensors) == {"acc", "gyr"}
+    assert any(w.startswith("mag: NOT calibrated") for w in calibration.warnings)
+    assert "warning: psmove1: mag: NOT calibrated" in report.format()
+    recording = read_recording(motion(out, "task-sixpos_tracksys-psmove1"))
+    assert list(recording.meta["limbkit"]["uncalibrated_sensors"]) == ["mag"]
+    mag = recording.channels[recording.channels["type"] == "MAGN"]
+    assert set(mag["raw_units"]) == {"count"} and set(mag["units"]) == {"n/a"}
+    assert all(d.startswith("NOT calibrated") for d in mag["description"])
+    raw_mag = read_recording(motion(raw, "task-sixpos_tracksys-psmove1")).vectors("psmove1", "mag")
+    assert np.array_equal(recording.vectors("psmove1", "mag"), raw_mag)  # nothing lost or changed
+    acc = recording.vectors("psmove1", "acc")
+    assert abs(np.linalg.norm(acc[:100].mean(axis=0)) - GRAVITY_MPS2) < 0.05  # the first rest
+    assert "Magnetometer not calibrated" in (out / "README.md").read_text()
 
 
 @needs_raw

@@ -22,6 +22,17 @@ This is what ``limbkit calibrate RAW --out OUT`` runs (:func:`calibrate_dataset`
     paper's diagonal model (eq. 21-24) leaves the soft-iron coupling; the residual of the diagonal model fitted
     to the same samples is stored beside the ellipsoid's.
 
+  A unit without a recording whose events name the faces takes the first whose task label says six-position
+  (:data:`SIXPOS_TASKS`; its faces are then detected at rest from gravity, and a missing face is an error naming
+  it and the file), else the first recording that rests on all six faces (:func:`find_six_position`). A unit
+  with none falls back to the device's factory calibration kept in its sidecar by ``limbkit record``
+  (:mod:`limbkit.calibration.factory`; ``method`` ``factory``, said in the channel descriptions, in
+  ``limbkit.calibration_source`` and in the report). Without a magnetometer recording, a magnetometer in raw units
+  is left uncalibrated: no ``mag`` sensor in the calibration file, a warning in its ``warnings`` and in the report,
+  the channels kept in raw counts (described as NOT calibrated) and ``limbkit.uncalibrated_sensors`` in the
+  calibrated recording's sidecar. *360 deg turns* on a table (events ``turn360_<axis>``, :func:`measure_turn360`)
+  give the gyro scale of the vertical axis like a turntable run.
+
   The calibration file goes to ``OUT/calibration/<device>.json`` and is applied to every recording of the unit.
 * **Factory-calibrated devices** (Xsens MTx: its outputs are SI already, :data:`FACTORY_CALIBRATED`): passed
   through, files copied unchanged. Only a check is computed, the static gyro offset over the six faces of its
@@ -96,6 +107,10 @@ SPEED_ROUNDING = 0.005
 
 _FILE_SUFFIXES = ("_motion.tsv", "_motion.json", "_channels.tsv", "_channels.json", "_events.tsv", "_events.json")
 _TURNTABLE_RE = re.compile(r"^turntable_(\d+(?:\.\d+)?)rpm$")
+_TURN360_RE = re.compile(r"^turn360_([xyz])$")
+SIXPOS_TASKS = ("sixpos", "sixposition", "6pos", "sixpose", "calibsixpos")
+"""Task labels (lower case, BIDS labels have no hyphen) that make a recording a six-position candidate even
+without events: ``limbkit record --protocol six-position`` writes ``sixpos``."""
 _MAG_POSE_RE = re.compile(r"^mag_([xyz])_(north|south)$")
 
 
@@ -163,6 +178,28 @@ class DeviceUnit:
         """The six-position recording: events naming all six faces."""
         found = self.with_events(lambda types: all(f"pose_{pose}" in types for pose in POSES))
         return found[0] if found else None
+
+    @property
+    def sixpos_by_task(self) -> list[RecordingEntry]:
+        """Recordings whose task label says six-position (:data:`SIXPOS_TASKS`), whatever their events."""
+        return sorted((r for r in self.recordings if r.task.lower() in SIXPOS_TASKS), key=lambda r: r.relative)
+
+    @property
+    def turn360(self) -> list[RecordingEntry]:
+        """360 deg turns about the vertical on a table: an event ``turn360_<axis>`` (``--protocol turn360``)."""
+        return self.with_events(lambda types: any(_TURN360_RE.match(t) for t in types))
+
+    def calibration_entries(self) -> list[RecordingEntry]:
+        """The recordings a calibration of this unit is computed from (their digests decide a rerun).
+
+        With a six-position recording found by its events: it, the magnetometer recording, the turntable runs
+        and the 360 deg turns. Otherwise any recording may hold the six faces or the factory calibration, so all.
+        """
+        if self.sixpos is None:
+            return sorted(self.recordings, key=lambda r: r.relative)
+        entries = [self.sixpos, self.magcal, *self.turntable]
+        entries += [e for e in self.turn360 if e not in entries]
+        return [e for e in entries if e is not None]
 
     @property
     def magcal(self) -> RecordingEntry | None:
@@ -374,6 +411,76 @@ class TurntableMeasurement:
     rest_mean: np.ndarray
     sensitivity: float
     n_samples: int
+    kind: str = "turntable"
+    """``turntable`` (eq. 25, constant speed) or ``turn360`` (one hand turn on a table, :func:`measure_turn360`)."""
+
+
+TURN360_MIN_ALIGNMENT = 0.95
+"""Share of the integrated rotation a 360 deg turn must have about one sensor axis (within 18 deg of it)."""
+
+
+def measure_turn360(recording, *, label: str | None = None,
+                    min_alignment: float = TURN360_MIN_ALIGNMENT) -> list[TurntableMeasurement]:
+    """The gyro sensitivity of the vertical axis from 360 deg turns on a table (``limbkit record --protocol turn360``).
+
+    The device rests on a table with one face up (events ``rest``), is turned by hand one full turn about the
+    vertical (event ``turn360_<axis>``, the sensor axis that points up or down) and rests again on the same face,
+    back at its starting mark. Whatever the speed profile, the rate integrated over the turn, less the mean of the
+    rests (this power-up's offset), is the sensitivity times the angle: ``sum((w - w_rest) dt) = s * 2 pi``, so
+    ``s = |integral| / (2 pi)`` (input units per rad/s; positive, as eq. 25 takes the turn's sense from the data).
+
+    Precision: a turn that ends ``e`` degrees off its mark gives a relative error ``e / 360`` (1 deg: 0.3 %); an
+    axis tilted ``b`` from the vertical gives ``1 - cos b`` (5 deg: 0.4 %); a turn whose integrated rotation is
+    less than :data:`TURN360_MIN_ALIGNMENT` about one axis (tilted more than 18 deg) is refused. The other two gyro axes are not excited and keep the six-position or
+    factory scale. A horizontal magnetometer calibration (a circle in the horizontal plane) would also need the
+    vertical axis, so the magnetometer is calibrated from the tumble (``magcal``) only.
+
+    Returns
+    -------
+    list of TurntableMeasurement
+        One per ``turn360_<axis>`` event, ``kind="turn360"``; ``rpm`` and ``rate_radps`` are the turn's mean
+        speed.
+    """
+    recording = prepare_recording(recording)
+    point = _only_point(recording)
+    gyr = recording.vectors(point, "gyr").astype(np.float64)
+    name = label or f"360 deg turn of '{recording.tracksys}'"
+    rest = event_mask(recording, lambda t: t == "rest")
+    if rest.sum() < 2:
+        raise CalibrationError(f"{name}: no 'rest' events; the turn's offset comes from the rests before and after it")
+    bias = gyr[rest].mean(axis=0)
+    events = [(float(o), float(d), str(t)) for o, d, t in zip(recording.events["onset"], recording.events["duration"],
+                                                           recording.events["trial_type"])
+              if isinstance(t, str) and _TURN360_RE.match(t)]
+    if not events:
+        raise CalibrationError(f"{name}: no event 'turn360_<axis>'")
+    fs = recording.fs_hz
+    out = []
+    for number, (onset, duration, trial_type) in enumerate(events, start=1):
+        start = int(np.searchsorted(recording.time, onset, side="left"))
+        stop = int(np.searchsorted(recording.time, onset + duration, side="left"))
+        if stop - start < 2:
+            raise CalibrationError(f"{name}: event {trial_type} at {onset:.2f} s covers no sample")
+        block = gyr[start:stop]
+        if not np.all(np.isfinite(block)):
+            raise CalibrationError(f"{name}: event {trial_type} at {onset:.2f} s holds missing gyro samples; a lost "
+                                   f"sample is a lost angle")
+        integral = (block - bias).sum(axis=0) / fs
+        axis = int(np.argmax(np.abs(integral)))
+        norm = float(np.linalg.norm(integral))
+        if norm == 0 or abs(integral[axis]) < min_alignment * norm:
+            raise CalibrationError(f"{name}: the turn {trial_type} at {onset:.2f} s is not about one sensor axis "
+                                   f"(integrated {integral.tolist()}); turn the device flat on the table")
+        labelled = "xyz".index(_TURN360_RE.match(trial_type).group(1))
+        if axis != labelled:
+            raise CalibrationError(f"{name}: event {trial_type} at {onset:.2f} s names axis {AXES[labelled]} but the "
+                                   f"device turned about {AXES[axis]}")
+        seconds = (stop - start) / fs
+        out.append(TurntableMeasurement(
+            label=f"{name} turn {number}", rpm=60.0 / seconds, rate_radps=2.0 * np.pi / seconds, axis=axis,
+            direction=1 if integral[axis] > 0 else -1, spin_mean=block.mean(axis=0), rest_mean=bias,
+            sensitivity=abs(float(integral[axis])) / (2.0 * np.pi), n_samples=stop - start, kind="turn360"))
+    return out
 
 
 def measure_turntable_run(recording, *, label: str | None = None, min_alignment: float = 0.99,
@@ -566,9 +673,15 @@ def gyro_calibration(sixpos, turntable_runs: Sequence[TurntableMeasurement], fou
         method = "offset paper eq. 20"
     for axis, sensitivity in fixed.items():
         scale[axis] = 1.0 / sensitivity
-    if fixed:
-        method += (f"; scale of axis {', '.join(AXES[a] for a in sorted(fixed))} from turntable runs, paper eq. 25 "
+    turned = sorted({r.axis for r in turntable_runs if r.kind == "turntable"})
+    by_hand = sorted({r.axis for r in turntable_runs if r.kind == "turn360"})
+    if turned:
+        method += (f"; scale of axis {', '.join(AXES[a] for a in turned)} from turntable runs, paper eq. 25 "
                    f"(each run's offset from its own rests)")
+    if by_hand:
+        method += (f"; scale of axis {', '.join(AXES[a] for a in by_hand)} from 360 deg turns on a table (rate "
+                   f"integrated over the turn = 2 pi, offset from the rests around it)")
+    if fixed:
         residuals["turntable_sensitivity_per_radps"] = {r.label: r.sensitivity for runs in by_axis.values()
                                                         for r in runs}
     if found.method == "misalignment" and len(fixed) < 3:
@@ -644,6 +757,7 @@ def calibrate_unit(
     device_id: str | None = None,
     date: str | None = None,
     source_recording: str | None = None,
+    turn360: Iterable = (),
 ) -> Calibration:
     """The calibration of one device from its six-position, turntable and magnetometer recordings.
 
@@ -654,7 +768,9 @@ def calibrate_unit(
     turntable : iterable of Recording or (label, Recording)
         Raw turntable runs of the same unit (eq. 25 on the axis along the spin).
     magcal : Recording, optional
-        Raw magnetometer calibration recording; required when the device has a magnetometer in raw units.
+        Raw magnetometer calibration recording. Without it a magnetometer in raw units is left uncalibrated
+        (no ``mag`` sensor in the calibration) and the calibration's warnings say so
+        (:data:`~limbkit.calibration.factory.MAG_UNCALIBRATED_WARNING`).
     method : {"paper", "misalignment"}
         Accelerometer model: eq. 17-19 (diagonal) or Ferraris (3 x 3). The gyro is diagonal either way (the
         six-position moves cannot determine its cross-axis terms); the magnetometer is an ellipsoid either way.
@@ -664,6 +780,8 @@ def calibrate_unit(
         ISO date of the calibration; default today.
     source_recording : str, optional
         File name of the six-position recording, for the file's provenance.
+    turn360 : iterable of Recording or (label, Recording)
+        Raw recordings of 360 deg turns on a table (:func:`measure_turn360`): the gyro scale of the vertical axis.
 
     Returns
     -------
@@ -678,6 +796,12 @@ def calibrate_unit(
             raise CalibrationError(f"turntable run '{label or recording.tracksys}' is from device "
                                    f"{device_id_of(recording.meta, recording.tracksys)!r}, not {device_id!r}")
         runs.append(measure_turntable_run(recording, label=label))
+    for item in turn360:
+        label, recording = item if isinstance(item, tuple) else (None, item)
+        if device_id_of(recording.meta, recording.tracksys) != device_id:
+            raise CalibrationError(f"360 deg turn '{label or recording.tracksys}' is from device "
+                                   f"{device_id_of(recording.meta, recording.tracksys)!r}, not {device_id!r}")
+        runs.extend(measure_turn360(recording, label=label))
     sensors = {"acc": found.acc, "gyr": gyro_calibration(sixpos, runs, found)}
     point = _only_point(sixpos)
     has_raw_mag = f"{point}_mag_x" in sixpos.samples.columns and raw_units_of(sixpos, point, "mag") not in ("a.u.",)
@@ -686,14 +810,16 @@ def calibrate_unit(
             raise CalibrationError(f"magnetometer recording '{magcal.tracksys}' is from device "
                                    f"{device_id_of(magcal.meta, magcal.tracksys)!r}, not {device_id!r}")
         sensors["mag"] = magnetometer_calibration(magcal)
-    elif has_raw_mag:
-        raise CalibrationError(f"device {device_id!r} has a magnetometer but no magnetometer calibration recording "
-                               f"(events mag_<axis>_north/south, a tumble); record one, or calibrate without it")
     model = str(sixpos.meta.get("ManufacturersModelName") or (sixpos.meta.get("limbkit") or {}).get("device", ""))
     segments = {label: (s.start, s.stop) for label, s in found.poses.items()}
+    warnings = tuple(sensors["mag"].residuals.get("notes", ())) if "mag" in sensors else ()
+    if "mag" not in sensors and has_raw_mag:
+        from limbkit.calibration.factory import MAG_UNCALIBRATED_WARNING
+
+        warnings += (MAG_UNCALIBRATED_WARNING,)
     return Calibration(device_id=device_id, device_model=model, date=date or _today(), method=method,
                        sensors=sensors, source_recording=source_recording, g_mps2=GRAVITY_MPS2, segments=segments,
-                       warnings=tuple(sensors["mag"].residuals.get("notes", ())) if "mag" in sensors else ())
+                       warnings=warnings)
 
 
 def _today() -> str:
@@ -710,10 +836,15 @@ def apply_calibration(calibration: Calibration, recording):
     """
     import copy
 
+    from limbkit.calibration.factory import FACTORY_METHOD
+
     meta = copy.deepcopy(recording.meta)
     meta.setdefault("limbkit", {}).setdefault("device_id", device_id_of(recording.meta, recording.tracksys))
     prepared = prepare_recording(replace(recording, meta=meta))
-    calibrated = calibration.apply(prepared)
+    uncalibrated = uncalibrated_kinds(calibration, prepared)
+    # Only a magnetometer may stay raw (no magnetometer recording); any other raw sensor is refused by apply().
+    calibrated = calibration.apply(prepared, allow_partial=uncalibrated == ["mag"])
+    factory = calibration.method == FACTORY_METHOD
     channels = calibrated.channels.copy()
     if "description" in channels.columns:
         table = recording.channels
@@ -725,12 +856,37 @@ def apply_calibration(calibration: Calibration, recording):
             kind = str(name).split("_")[1] if str(name).count("_") >= 2 else ""
             if kind in calibration.sensors and kind_type in ("ACCEL", "GYRO", "MAGN"):
                 units = channels.iloc[row, channels.columns.get_loc("units")]
-                channels.iloc[row, column] = (f"calibrated to {units} by limbkit (calibration "
+                source = (f"the device's factory calibration, {calibration.sensors[kind].method[len('factory calibration: '):]}; "
+                          if factory else "")
+                channels.iloc[row, column] = (f"calibrated to {units} by limbkit ({source}calibration "
                                               f"{calibration.calibration_id}) from: {channels.iloc[row, column]} "
                                               f"[{raw_units.get(name, 'n/a')}]")
+            elif kind in uncalibrated and kind_type == "MAGN":
+                channels.iloc[row, column] = (f"NOT calibrated (no magnetometer calibration recording; raw "
+                                              f"{raw_units.get(name, 'n/a')}): {channels.iloc[row, column]}")
     calibrated = replace(calibrated, channels=channels)
+    if factory:
+        calibrated.meta["limbkit"]["calibration_source"] = "factory"
+    if uncalibrated:
+        calibrated.meta["limbkit"]["uncalibrated_sensors"] = {
+            kind: "no magnetometer calibration recording: channels left in raw device units" for kind in uncalibrated}
     calibrated.meta["limbkit"]["calibration_file"] = f"{CALIBRATION_FOLDER}/{calibration_file_name(calibration)}"
     return calibrated
+
+
+def uncalibrated_kinds(calibration: Calibration, recording) -> list[str]:
+    """Sensor kinds (``acc``, ``gyr``, ``mag``) with raw-unit channels in ``recording`` that ``calibration`` lacks."""
+    channels = recording.channels
+    if "raw_units" not in channels.columns:
+        return []
+    kinds = []
+    for name, kind_type, units, raw in zip(channels["name"], channels["type"], channels["units"],
+                                           channels["raw_units"]):
+        kind = str(name).split("_")[1] if str(name).count("_") >= 2 else ""
+        if kind_type in ("ACCEL", "GYRO", "MAGN") and units == "n/a" and raw != "n/a" and \
+                kind not in calibration.sensors and kind not in kinds:
+            kinds.append(kind)
+    return kinds
 
 
 def calibration_file_name(calibration: Calibration | str) -> str:
@@ -807,12 +963,20 @@ class CalibrateReport:
     skipped: list = field(default_factory=list)
     removed: list = field(default_factory=list)
     actions: dict = field(default_factory=dict)
+    sources: dict = field(default_factory=dict)
+    """``device_id -> what its calibration is from`` (a calibration session, or the factory calibration)."""
+    warnings: list = field(default_factory=list)
+    """``<tracksys>: <warning>`` of every calibration (an uncalibrated magnetometer, a factory fallback ...)."""
 
     def format(self) -> str:
-        """One line per kind of work."""
-        return (f"{self.out}: {len(self.calibrations)} calibration(s) ({len(self.computed)} computed, "
-                f"{len(self.reused)} unchanged); {len(self.written)} recording(s) written, {len(self.skipped)} "
-                f"unchanged" + (f", {len(self.removed)} removed" if self.removed else ""))
+        """One line per kind of work, then one per factory calibration and per warning."""
+        lines = [f"{self.out}: {len(self.calibrations)} calibration(s) ({len(self.computed)} computed, "
+                 f"{len(self.reused)} unchanged); {len(self.written)} recording(s) written, {len(self.skipped)} "
+                 f"unchanged" + (f", {len(self.removed)} removed" if self.removed else "")]
+        lines += [f"{device}: calibrated from {source}" for device, source in sorted(self.sources.items())
+                  if source.startswith("the device's factory")]
+        lines += [f"warning: {warning}" for warning in self.warnings]
+        return "\n".join(lines)
 
 
 def _calibrate_unit_job(raw_root: str, unit: DeviceUnit, method: str) -> tuple[str, str, dict]:
@@ -830,21 +994,85 @@ def _calibrate_unit_job(raw_root: str, unit: DeviceUnit, method: str) -> tuple[s
                 check = {"error": str(exc)}
             check["source_recording"] = sixpos_entry.path.name
         return unit.device_id, "", check
-    if sixpos_entry is None:
-        raise CalibrationError(f"device {unit.device_id!r} (tracksys '{unit.tracksys}'): no six-position recording "
-                               f"(events naming the faces pose_x_up ... pose_z_down) among "
-                               f"{sorted(r.path.name for r in unit.recordings)}")
+    name = f"device {unit.device_id!r} (tracksys '{unit.tracksys}')"
     try:
-        sixpos = read_recording(sixpos_entry.path)
+        found = find_six_position(unit)
+        if found is None:
+            calibration = _factory_fallback(root, unit)
+            if calibration is None:
+                raise CalibrationError(
+                    f"no six-position recording (events naming the faces pose_x_up ... pose_z_down, a task label "
+                    f"{'/'.join(SIXPOS_TASKS[:2])}, or a recording that rests on all six faces) among "
+                    f"{sorted(r.path.name for r in unit.recordings)}, and no factory calibration in their sidecars "
+                    f"(limbkit.device_info of a PS Move or Wii Remote recorded by 'limbkit record')")
+            return unit.device_id, calibration.to_json(), {}
+        sixpos_entry, sixpos = found
         turntable = [(f"{e.task} run {e.run}" if e.run is not None else e.task, read_recording(e.path))
                      for e in unit.turntable]
+        turn360 = [(e.path.name, read_recording(e.path)) for e in unit.turn360 if e is not sixpos_entry]
         magcal = read_recording(unit.magcal.path) if unit.magcal is not None else None
         calibration = calibrate_unit(sixpos, turntable=turntable, magcal=magcal, method=method,
                                      device_id=unit.device_id, date=acquisition_date(root, sixpos_entry),
-                                     source_recording=sixpos_entry.path.name)
+                                     source_recording=sixpos_entry.path.name, turn360=turn360)
     except CalibrationError as exc:
-        raise CalibrationError(f"device {unit.device_id!r} (tracksys '{unit.tracksys}'): {exc}") from None
+        raise CalibrationError(f"{name}: {exc}") from None
     return unit.device_id, calibration.to_json(), {}
+
+
+def find_six_position(unit: DeviceUnit):
+    """``(entry, Recording)`` of the unit's six-position recording, or None when it has none.
+
+    In this order: the recording whose events name the six faces; else the first whose task label says
+    six-position (:data:`SIXPOS_TASKS`), whose faces are then detected from the data -- a face missing there is an
+    error naming the face(s) and the file; else the first other recording (not a magnetometer, turntable or
+    360 deg turn recording) that rests on all six faces.
+    """
+    from limbkit.recording import read_recording
+
+    if unit.sixpos is not None:
+        return unit.sixpos, read_recording(unit.sixpos.path)
+    special = {e.relative for e in ([unit.magcal] if unit.magcal else []) + unit.turntable + unit.turn360}
+    by_task = [e for e in unit.sixpos_by_task if e.relative not in special]
+    if by_task:
+        entry = by_task[0]
+        recording = read_recording(entry.path)
+        try:
+            six_position(recording)
+        except CalibrationError as exc:
+            raise CalibrationError(f"{entry.relative}: six-position recording (task '{entry.task}'): {exc}") from None
+        return entry, recording
+    for entry in sorted(unit.recordings, key=lambda r: r.relative):
+        if entry.relative in special or entry.action != "calibrate":
+            continue
+        recording = read_recording(entry.path)
+        try:
+            six_position(recording)
+        except CalibrationError:
+            continue
+        return entry, recording
+    return None
+
+
+def _factory_fallback(root: Path, unit: DeviceUnit) -> Calibration | None:
+    """The unit's factory calibration from the first of its recordings whose sidecar holds it, or None."""
+    from limbkit.calibration.factory import factory_calibration, has_factory_calibration
+    from limbkit.recording import read_recording
+
+    for entry in sorted(unit.recordings, key=lambda r: r.relative):
+        json_path = entry.path.with_name(_stem_of(entry.path) + "_motion.json")
+        meta = json.loads(json_path.read_text(encoding="utf-8"))
+        if not has_factory_calibration(meta, unit.device):
+            continue
+        recording = read_recording(entry.path)
+        point = _only_point(recording)
+        names = set(recording.samples.columns)
+        has_gyro = f"{point}_gyr_x" in names
+        has_raw_mag = f"{point}_mag_x" in names and raw_units_of(recording, point, "mag") not in ("a.u.", "uT")
+        relative = json_path.relative_to(root).as_posix()
+        return factory_calibration(meta, unit.device, device_id=unit.device_id,
+                                   date=acquisition_date(root, entry) or _today(), where=relative,
+                                   has_gyro=has_gyro, has_raw_mag=has_raw_mag, source_recording=entry.path.name)
+    return None
 
 
 def _write_recording_job(raw_root: str, out_root: str, relative: str, action: str,
@@ -950,6 +1178,23 @@ Regenerate with `limbkit calibrate <source dataset> --out <this folder>`; only w
 """
 
 
+def _readme_notes(notes: Mapping) -> str:
+    """README paragraphs for factory calibrations and uncalibrated magnetometers (none for a full session)."""
+    text = ""
+    if notes.get("factory"):
+        text += (f"\n**Factory calibration.** {', '.join(notes['factory'])} had no calibration session: their "
+                 f"calibration (method `factory`) is the device's own factory calibration that `limbkit record` kept "
+                 f"in the raw sidecar (`limbkit.device_info`: the PS Move calibration blob, the Wii Remote EEPROM "
+                 f"and MotionPlus block). Their calibrated recordings say so in `limbkit.calibration_source` and in "
+                 f"the channel descriptions.\n")
+    if notes.get("mag"):
+        text += (f"\n**Magnetometer not calibrated.** {', '.join(notes['mag'])} had no magnetometer calibration "
+                 f"recording: their magnetometer channels stay in raw device units (`units` n/a, `raw_units` count, "
+                 f"described as NOT calibrated), their calibration file has no `mag` sensor and says so in "
+                 f"`warnings`, and `limbkit.uncalibrated_sensors` of each recording lists `mag`.\n")
+    return text
+
+
 def calibrate_dataset(
     raw_root: Path | str,
     out_root: Path | str,
@@ -1014,8 +1259,7 @@ def calibrate_dataset(
     for key, unit in sorted(units.items(), key=lambda item: item[1].tracksys):
         if unit.action == "copy":
             continue
-        entries = [e for e in (unit.sixpos, unit.magcal, *unit.turntable) if e is not None]
-        inputs = _input_digests(raw, entries)
+        inputs = _input_digests(raw, unit.calibration_entries())
         old = (previous.get("calibrations") or {}).get(unit.device_id)
         file_name = calibration_file_name(unit.device_id) if unit.action == "calibrate" else None
         if old and old.get("inputs") == inputs and (file_name is None or (
@@ -1039,9 +1283,23 @@ def calibrate_dataset(
             checks[device_id] = check
         state["calibrations"][device_id] = entry
         report.computed.append(device_id)
-    for unit in units.values():
+    from limbkit.calibration.factory import FACTORY_METHOD
+
+    notes = {"factory": [], "mag": []}
+    for unit in sorted(units.values(), key=lambda u: u.tracksys):
         if unit.action == "calibrate":
             report.calibrations[unit.device_id] = f"{CALIBRATION_FOLDER}/{calibration_file_name(unit.device_id)}"
+            calibration = Calibration.load(folder / calibration_file_name(unit.device_id))
+            if calibration.method == FACTORY_METHOD:
+                report.sources[unit.device_id] = ("the device's factory calibration (" + "; ".join(
+                    sensor.method[len("factory calibration: "):] for sensor in calibration.sensors.values()) + ")")
+                notes["factory"].append(unit.tracksys)
+            else:
+                report.sources[unit.device_id] = f"the calibration session {calibration.source_recording}"
+            if any(w.startswith("mag: NOT calibrated") for w in calibration.warnings):
+                notes["mag"].append(unit.tracksys)
+            report.warnings += [f"{unit.tracksys}: {w}" for w in calibration.warnings
+                                if w.startswith(("mag: NOT", "no calibration session"))]
     known_files = {calibration_file_name(u.device_id) for u in units.values() if u.action == "calibrate"}
     for stale in folder.glob("*.json"):
         if stale.name not in known_files and stale.name != "checks.json":
@@ -1078,13 +1336,13 @@ def calibrate_dataset(
             report.removed.append(relative)
 
     # 3. Dataset-level files.
-    _write_dataset_files(raw, out, units, checks, method, __version__, write_dataset_description)
+    _write_dataset_files(raw, out, units, checks, method, __version__, write_dataset_description, notes)
     _write_json(out / STATE_FILE, state)
     return report
 
 
 def _write_dataset_files(raw: Path, out: Path, units: Mapping[str, DeviceUnit], checks: Mapping, method: str,
-                         version: str, write_dataset_description) -> None:
+                         version: str, write_dataset_description, notes: Mapping | None = None) -> None:
     raw_description = json.loads((raw / "dataset_description.json").read_text(encoding="utf-8"))
     # A relative URL: the derivative sits beside its source (data/raw -> data/calibrated), and no machine path
     # ends up in committed files.
@@ -1106,7 +1364,8 @@ def _write_dataset_files(raw: Path, out: Path, units: Mapping[str, DeviceUnit], 
         "Ferraris 3 x 3 model with cross-axis misalignment"
     (out / "README.md").write_text(_README.format(
         name=DERIVATIVE_NAME, source=os.path.relpath(raw, out).replace(os.sep, "/"), version=version, method=method,
-        folder=CALIBRATION_FOLDER, acc_method=acc_method, state=STATE_FILE), encoding="utf-8")
+        folder=CALIBRATION_FOLDER, acc_method=acc_method, state=STATE_FILE) + _readme_notes(notes or {}),
+        encoding="utf-8")
     rows = ["tracksys\tdevice_id\tdevice_model\taction\tcalibration_file"]
     for unit in sorted(units.values(), key=lambda u: (u.tracksys, u.device_id)):
         if unit.action == "copy" and unit.tracksys == "truth":

@@ -22,6 +22,14 @@ Samples the device counter says were lost (PS Move mod 16, MTx mod 65536) are co
 ``samples_missed`` events; a device that disconnects is reported, the others keep recording, and the gap to
 the end of the recording is a ``device_disconnected`` event.
 
+Guided calibration and placement
+--------------------------------
+``--protocol six-position`` / ``turn360`` (:mod:`limbkit.devices.guide`) tells the user which pose comes next,
+finds the poses at rest in each device's samples as they are written, writes them as events (their levels in
+``events.json``), names the protocol's task (``sixpos``, ``turn360``) and ends the recording once every device has
+completed it. ``--placement TRACKSYS=PLACEMENT`` (:mod:`limbkit.placement`) fills the BIDS ``placement`` column of
+that device's ``channels.tsv`` and ``limbkit.placement`` in its ``motion.json``.
+
 Time base
 ---------
 ``time`` is the host's receive time in seconds from the common start of the recording (the same origin for
@@ -263,8 +271,12 @@ def _reader_for(kind: str, transport):
 # One device's files, written as the samples arrive
 # ----------------------------------------------------------------------------------------------------------------
 
-def _channel_table(reader, tracksys: str):
-    """Recording.channels (and the integer flag per column) for a reader's channel list."""
+def _channel_table(reader, tracksys: str, placement: str | None = None):
+    """Recording.channels (and the integer flag per column) for a reader's channel list.
+
+    With ``placement`` (:meth:`limbkit.placement.Placement.text`), the BIDS ``placement`` column holds it on every
+    channel of the device.
+    """
     import pandas as pd
 
     from limbkit.recording import CHANNEL_TYPES
@@ -282,6 +294,10 @@ def _channel_table(reader, tracksys: str):
             integer.append(spec.integer)
     columns = ["name", "component", "type", "tracked_point", "units", "reference_frame", "raw_units",
                "description"]
+    if placement is not None:
+        columns.insert(5, "placement")
+        for row in rows:
+            row["placement"] = placement
     return pd.DataFrame({c: pd.Series([r[c] for r in rows], dtype="str") for c in columns}), integer
 
 
@@ -303,14 +319,20 @@ class IncrementalRecording:
         ``*_motion.json`` content (TaskName, Manufacturer, ... and ``limbkit``).
     """
 
-    def __init__(self, folder: Path, stem: str, reader, tracksys: str, meta: dict) -> None:
+    def __init__(self, folder: Path, stem: str, reader, tracksys: str, meta: dict, *,
+                 placement: str | None = None, event_levels: dict | None = None) -> None:
+        import copy
+
         import numpy as np
         import pandas as pd
 
         self._np, self._pd = np, pd
         self.folder, self.stem, self.reader, self.tracksys = Path(folder), stem, reader, tracksys
         self.motion_path = self.folder / f"{stem}_motion.tsv"
-        self.channels, self._integer = _channel_table(reader, tracksys)
+        self.channels, self._integer = _channel_table(reader, tracksys, placement)
+        self.events_sidecar = copy.deepcopy(_EVENTS_SIDECAR)
+        """The ``*_events.json`` content: the acquisition levels, and a protocol's (``event_levels``)."""
+        self.events_sidecar["trial_type"]["Levels"].update(event_levels or {})
         self.names = self.channels["name"].tolist()
         self.meta = dict(meta)
         self._times: list[float] = []
@@ -360,8 +382,10 @@ class IncrementalRecording:
         events = self._pd.DataFrame(self.events, columns=["onset", "duration", "trial_type", "missed"])
         if len(events):
             events["missed"] = events["missed"].astype("object")
+            # a protocol's pose is written when its rest ends, after later events such as a counter gap
+            events = events.sort_values("onset", kind="stable").reset_index(drop=True)
         return Recording(samples=samples, channels=self.channels, meta=self.meta, events=events,
-                         tracksys=self.tracksys, events_sidecar=dict(_EVENTS_SIDECAR) if len(events) else {})
+                         tracksys=self.tracksys, events_sidecar=self.events_sidecar if len(events) else {})
 
     def flush(self, *, acquisition: dict) -> None:
         """Append the queued rows in one write, sync them, and refresh the sidecars."""
@@ -399,7 +423,7 @@ class IncrementalRecording:
             header, cells = _events_columns(shell.events, events_path)
             atomic_write_text(events_path, _join_tsv(cells, header))
             events_json = self.folder / f"{self.stem}_events.json"
-            atomic_write_text(events_json, _dump_json(_EVENTS_SIDECAR, events_json))
+            atomic_write_text(events_json, _dump_json(self.events_sidecar, events_json))
             self._events_dirty = False
 
     def close(self) -> None:
@@ -427,6 +451,8 @@ class DeviceRun:
     samples_before_start: int = 0
     missed_events: int = 0
     thread: threading.Thread | None = None
+    placement: object = None
+    """The :class:`limbkit.placement.Placement` given with ``--placement``, or None."""
 
     @property
     def stats(self):
@@ -503,6 +529,7 @@ def _device_meta(run: DeviceRun, task: str, acq_time: str) -> dict:
             "transport": run.device.transport_description,
             "time_base": "host monotonic receive time, s from the recording's common start, made non-decreasing",
             "acq_time": acq_time,
+            **({"placement": run.placement.as_meta()} if run.placement is not None else {}),
         },
     }
 
@@ -521,7 +548,7 @@ def _acquisition(run: DeviceRun, complete: bool) -> dict:
 
 
 def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str, task: str,
-                   start: threading.Event, stop: threading.Event, clock: dict) -> None:
+                   start: threading.Event, stop: threading.Event, clock: dict, guide=None) -> None:
     from limbkit.devices.errors import DeviceDisconnected
     from limbkit.devices.transport import CaptureWriter, TappedTransport
 
@@ -551,12 +578,18 @@ def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str
                 run.disconnected = str(error)
                 if run.writer is not None:
                     onset = (run.writer._last_time if run.writer._times or run.writer._pending
-                             else max(time.monotonic() - clock["t0"], 0.0))
+                             else max(clock["now"]() - clock["t0"], 0.0))
                     run.writer.add_event(onset, 0.0, "device_disconnected")
                 break
             if start.is_set() and run.writer is None:
-                run.writer = IncrementalRecording(folder, stem, reader, run.tracksys,
-                                                  _device_meta(run, task, clock["acq_time"]))
+                run.writer = IncrementalRecording(
+                    folder, stem, reader, run.tracksys, _device_meta(run, task, clock["acq_time"]),
+                    placement=run.placement.text() if run.placement is not None else None,
+                    event_levels=guide.levels() if guide is not None else None)
+                if guide is not None:
+                    guide.attach(run.tracksys, run.writer.names, run.writer.channels, run.device.kind, reader.info,
+                                 reader.rate_hz)
+            batch = []
             for sample in samples:
                 if not start.is_set() or sample.host_time_s < clock["t0"]:
                     run.samples_before_start += 1
@@ -564,17 +597,21 @@ def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str
                 if sample.host_time_s >= clock["t_end"]:
                     continue
                 t = run.writer.add(sample.host_time_s - clock["t0"], sample.values)
+                batch.append(run.writer.recent[-1])
                 if sample.missed:
                     run.missed_events += 1
                     run.writer.add_event(max(t - sample.missed * missed_span_s, 0.0), sample.missed * missed_span_s,
                                          "samples_missed", sample.missed)
+            if guide is not None and batch:
+                for event in guide.feed(run.tracksys, batch):
+                    run.writer.add_event(event["onset"], event["duration"], event["trial_type"])
             now = time.monotonic()
             if now - last_flush >= FLUSH_INTERVAL_S:
                 if run.writer is not None:
                     run.writer.flush(acquisition=_acquisition(run, complete=False))
                 capture.flush()
                 last_flush = now
-            if start.is_set() and now >= clock["t_end"] + 0.2:
+            if start.is_set() and clock["now"]() >= clock["t_end"] + 0.2:
                 break
     finally:
         try:
@@ -597,10 +634,37 @@ def _progress_line(runs: list[DeviceRun], elapsed: float, duration: float) -> st
     return f"[{min(elapsed, duration):5.1f}/{duration:.0f} s] " + " | ".join(parts)
 
 
+def parse_placements(assignments, labels: list[str], kinds: list[str]) -> dict:
+    """``--placement TRACKSYS=PLACEMENT`` texts as ``tracksys -> Placement``; RecordError naming a bad one.
+
+    ``labels`` and ``kinds`` are the recording's tracksys labels and their device kinds (the default axes of a
+    placement depend on the device, :data:`limbkit.placement.DEFAULT_AXES`).
+    """
+    from limbkit.placement import PlacementError, parse_assignment, parse_placement
+
+    found = {}
+    for text in assignments or ():
+        try:
+            tracksys, placement = parse_assignment(text)
+        except PlacementError as error:
+            raise RecordError(str(error)) from None
+        if tracksys not in labels:
+            raise RecordError(f"--placement {text!r}: unknown tracksys '{tracksys}'; this recording's devices are "
+                              f"{', '.join(labels)}")
+        if tracksys in found:
+            raise RecordError(f"--placement {text!r}: tracksys '{tracksys}' is placed twice")
+        try:
+            found[tracksys] = parse_placement(placement, kinds[labels.index(tracksys)])
+        except PlacementError as error:
+            raise RecordError(f"--placement {text!r}: {error}") from None
+    return found
+
+
 def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject: str = DEFAULT_SUBJECT,
-           task: str = DEFAULT_TASK, session: str | None = None, run: int | None = None,
+           task: str | None = None, session: str | None = None, run: int | None = None,
            progress: Callable[[str], None] | None = None, stop: threading.Event | None = None,
-           on_update: Callable[[list[DeviceRun]], None] | None = None) -> RecordResult:
+           on_update: Callable[[list[DeviceRun]], None] | None = None, protocol=None, placements=None,
+           clock: Callable[[], float] | None = None) -> RecordResult:
     """Record ``devices`` (``--device`` specifications) for ``duration_s`` seconds into the dataset ``out``.
 
     Parameters
@@ -614,6 +678,18 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
         Set it to end the recording early (``limbkit record`` sets it on Ctrl-C).
     on_update : callable, optional
         Called about twice a second with the :class:`DeviceRun` list, e.g. a :class:`LivePlot` in Jupyter.
+    task : str, optional
+        BIDS task label; default the protocol's (``sixpos``, ``turn360``), else ``recording``.
+    protocol : str or ProtocolGuide, optional
+        A guided calibration protocol (:mod:`limbkit.devices.guide`: ``six-position``, ``turn360``): the user is
+        told which pose comes next (printed lines, or an updating display in Jupyter), the poses found at rest
+        become events, and the recording ends once every device has completed it (or after ``duration_s``).
+    placements : list of str, optional
+        ``TRACKSYS=PLACEMENT`` (``--placement``, :mod:`limbkit.placement`): written to that device's
+        ``channels.tsv`` (BIDS ``placement``) and ``motion.json`` (``limbkit.placement``).
+    clock : callable, optional
+        The host clock the readers stamp samples with (default ``time.monotonic``); a test whose reader stamps
+        samples on its own schedule passes that schedule's clock.
 
     Returns
     -------
@@ -624,15 +700,28 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
     from limbkit.recording import (_check_label, _scans_path, _update_scans, bids_stem, write_dataset_description,
                                    write_readme)
 
+    from limbkit.devices.guide import ProtocolError, ProtocolGuide
+
     if not duration_s > 0:
         raise RecordError(f"--duration must be positive, got {duration_s}")
     if not devices:
         raise RecordError("name at least one --device")
+    guide = None
+    if protocol is not None:
+        try:
+            guide = protocol if isinstance(protocol, ProtocolGuide) else ProtocolGuide(protocol)
+        except ProtocolError as error:
+            raise RecordError(str(error)) from None
+    task = task or (guide.task if guide is not None else DEFAULT_TASK)
+    now_fn = clock or time.monotonic
     for label, entity in ((subject, "subject"), (task, "task")) + (((session, "session"),) if session else ()):
         try:
             _check_label(label, entity)
         except ValueError as error:
             raise RecordError(str(error)) from None
+    labels = _tracksys_labels(devices)
+    kinds = [re.sub(r"\d+$", "", tracksys) for tracksys, _ in labels]
+    placed = parse_placements(placements, [tracksys for tracksys, _ in labels], kinds)
     root = Path(out)
     root.mkdir(parents=True, exist_ok=True)
     if not (root / "dataset_description.json").exists():
@@ -644,8 +733,7 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
     folder.mkdir(parents=True, exist_ok=True)
     capture_folder.mkdir(parents=True, exist_ok=True)
     run_number = run if run is not None else _next_run(folder, subject, task, session)
-    labels = _tracksys_labels(devices)
-    runs = [DeviceRun(spec, tracksys) for spec, (tracksys, _) in zip(devices, labels)]
+    runs = [DeviceRun(spec, tracksys, placement=placed.get(tracksys)) for spec, (tracksys, _) in zip(devices, labels)]
     for device_run in runs:
         stem = bids_stem(subject, task, device_run.tracksys, session, run_number)
         if (folder / f"{stem}_motion.tsv").exists():
@@ -653,7 +741,7 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
 
     stop = stop or threading.Event()
     start = threading.Event()
-    clock = {"t0": float("inf"), "t_end": float("inf"), "acq_time": ""}
+    clock = {"t0": float("inf"), "t_end": float("inf"), "acq_time": "", "now": now_fn}
     opened: list[DeviceRun] = []
     try:
         for device_run, (_, index) in zip(runs, labels):
@@ -664,7 +752,7 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
             stem = bids_stem(subject, task, device_run.tracksys, session, run_number)
             device_run.thread = threading.Thread(
                 target=_device_thread, name=f"limbkit-record-{device_run.tracksys}",
-                args=(device_run, folder, capture_folder, stem, task, start, stop, clock), daemon=True)
+                args=(device_run, folder, capture_folder, stem, task, start, stop, clock, guide), daemon=True)
             device_run.thread.start()
         deadline = time.monotonic() + CONFIGURE_TIMEOUT_S
         for device_run in runs:
@@ -678,18 +766,22 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
                 raise RecordError(f"{device_run.spec} ({device_run.tracksys}): {device_run.error}{hint}") \
                     from device_run.error
         clock["acq_time"] = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
-        clock["t_end"] = (t0 := time.monotonic()) + duration_s
+        clock["t_end"] = (t0 := now_fn()) + duration_s
         clock["t0"] = t0
         start.set()
         while any(r.thread.is_alive() for r in runs):
             for device_run in runs:
                 device_run.thread.join(timeout=0.5 / len(runs))
             if progress is not None:
-                progress(_progress_line(runs, time.monotonic() - t0, duration_s))
+                progress(_progress_line(runs, now_fn() - t0, duration_s))
             if on_update is not None:
                 on_update(runs)
+            if guide is not None:
+                guide.show()
+                if guide.stop_when_done and len(guide.devices) == len(runs) and guide.complete:
+                    stop.set()
             if stop.is_set():
-                clock["t_end"] = min(clock["t_end"], time.monotonic())
+                clock["t_end"] = min(clock["t_end"], now_fn())
     finally:
         stop.set()
         for device_run in runs:
@@ -698,12 +790,15 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
         for device_run in opened:
             device_run.device.cleanup()
 
-    end = min(time.monotonic(), clock["t_end"]) - clock["t0"]
+    end = min(now_fn(), clock["t_end"]) - clock["t0"]
     scans = {}
     for device_run in runs:
         writer = device_run.writer
         if writer is None:
             continue
+        if guide is not None:
+            for event in guide.finish(device_run.tracksys):
+                writer.add_event(event["onset"], event["duration"], event["trial_type"])
         for event in writer.events:
             if event["trial_type"] == "device_disconnected":
                 event["duration"] = max(end - event["onset"], 0.0)
@@ -714,6 +809,8 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
             scans[f"motion/{writer.stem}_motion.tsv"] = clock["acq_time"][:19]
     if scans:
         _update_scans(_scans_path(root, subject, session), scans)
+    if guide is not None:
+        guide.show()
     return RecordResult(root, runs, clock["t0"], duration_s, clock["acq_time"])
 
 
@@ -779,7 +876,9 @@ def repair(root: str | os.PathLike) -> list[RepairAction]:
             events = events.assign(missed=None)
         recording.events = pd.concat([events, event], ignore_index=True) if len(events) else event
         recording.events["missed"] = recording.events["missed"].astype("object")
-        recording.events_sidecar = dict(_EVENTS_SIDECAR)
+        levels = dict(((recording.events_sidecar or {}).get("trial_type") or {}).get("Levels") or {})
+        recording.events_sidecar = json.loads(json.dumps(_EVENTS_SIDECAR))
+        recording.events_sidecar["trial_type"]["Levels"] = {**levels, **_EVENTS_SIDECAR["trial_type"]["Levels"]}
         recording.meta = {k: v for k, v in recording.meta.items()
                           if k not in ("RecordingDuration", "SamplingFrequencyEffective")}
         acquisition = dict(acquisition, complete=True, samples=recording.n_samples,
@@ -870,5 +969,5 @@ def print_progress(line: str, stream=None) -> None:
         stream.flush()
 
 
-__all__ = ["record", "repair", "open_device", "LivePlot", "RecordResult", "RecordError", "DeviceRun", "IncrementalRecording",
+__all__ = ["record", "repair", "parse_placements", "open_device", "LivePlot", "RecordResult", "RecordError", "DeviceRun", "IncrementalRecording",
            "DEVICE_HELP", "FLUSH_INTERVAL_S"]
