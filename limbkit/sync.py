@@ -255,6 +255,71 @@ def motion_segments(bounds: MotionBounds, *, fs_hz: float, min_gap_s: float = 0.
 # Resampling
 # ----------------------------------------------------------------------------------------------------------------
 
+def regular_time_base(time_s, *, breaks_s=()) -> np.ndarray:
+    """Sample times of a device that samples at a fixed rate, from the host's receive times.
+
+    A recorder stamps each sample when it arrives, so the times carry the transport's latency jitter, and a
+    report that holds several samples gives them the same or crowded stamps (``limbkit record`` makes them
+    non-decreasing, not strictly increasing). The device itself samples on its own steady clock: the times here
+    are the least-squares line ``t_k = a + k T`` through the receive times over the sample index ``k``, which
+    keeps the mean latency and removes the jitter. Where samples were lost (``breaks_s``: the onsets of
+    ``samples_missed`` or other gap events, or any step of more than 10 periods in the receive times) the index
+    restarts: every stretch gets its own offset ``a``, all share one period ``T``.
+
+    Parameters
+    ----------
+    time_s : (N,) array_like
+        Receive times (s), non-decreasing.
+    breaks_s : sequence of float
+        Times at which samples are known to be missing (the first sample at or after each starts a stretch).
+
+    Returns
+    -------
+    numpy.ndarray
+        (N,) strictly increasing times (s); ``time_s`` itself when it has fewer than 3 samples.
+
+    Raises
+    ------
+    ValueError
+        When ``time_s`` is not finite or decreases.
+    """
+    t = np.asarray(time_s, dtype=float)
+    if t.ndim != 1:
+        raise ValueError(f"time_s must be 1-D, got shape {t.shape}")
+    if len(t) < 3:
+        return t.copy()
+    if not np.all(np.isfinite(t)):
+        raise ValueError("time_s must be finite")
+    steps = np.diff(t)
+    if np.any(steps < 0):
+        raise ValueError(f"time_s decreases at sample {int(np.argmax(steps < 0)) + 1}")
+    nominal = (t[-1] - t[0]) / (len(t) - 1)
+    starts = {0}
+    starts.update(int(i) + 1 for i in np.flatnonzero(steps > 10 * nominal))
+    starts.update(int(np.searchsorted(t, b)) for b in breaks_s if t[0] < b <= t[-1])
+    bounds = sorted(i for i in starts if i < len(t)) + [len(t)]
+    stretches = [(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+    # One period for all stretches (pooled within-stretch regression), one offset per stretch.
+    sxy = sxx = 0.0
+    for a, b in stretches:
+        k = np.arange(b - a, dtype=float)
+        k -= k.mean()
+        sxy += float(k @ (t[a:b] - t[a:b].mean()))
+        sxx += float(k @ k)
+    if sxx == 0.0 or sxy <= 0.0:
+        return t.copy()
+    period = sxy / sxx
+    out = np.empty_like(t)
+    for a, b in stretches:
+        k = np.arange(b - a, dtype=float)
+        out[a:b] = t[a:b].mean() + (k - k.mean()) * period
+    # A stretch fitted after a gap cannot start before the previous one ended.
+    for a, _b in stretches[1:]:
+        if out[a] <= out[a - 1]:
+            out[a:] += out[a - 1] + period - out[a]
+    return out
+
+
 def common_time_base(time_a, time_b, fs_hz: float) -> np.ndarray:
     """A uniform time grid ``k / fs_hz`` covering the overlap of two time bases (same clock)."""
     fs_hz = _positive(fs_hz, "fs_hz")

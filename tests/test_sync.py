@@ -147,3 +147,38 @@ def test_cross_correlation_finds_a_sub_sample_shift():
     bump = lambda c: np.exp(-((t - c) / 0.3) ** 2)  # noqa: E731
     lag, peak = sync.cross_correlation_lag(bump(2.0), bump(2.0237), fs, max_lag_s=0.5)
     assert abs(lag - 0.0237) < 0.0005 and peak > 0.999
+
+
+def test_regular_time_base_recovers_a_steady_clock_from_jittered_crowded_stamps():
+    # A device sampling at 60 Hz, two samples per report; the host stamps each report on arrival with 0-40 ms of
+    # latency and dates the older sample one nominal period earlier, clipped to keep the stamps non-decreasing
+    # (what limbkit record writes). The device's own clock must come back to well below the jitter.
+    rng = np.random.default_rng(3)
+    period = 1 / 60
+    true = 0.25 + np.arange(1200) * period
+    arrival = true[1::2] + rng.uniform(0.0, 0.040, 600)
+    stamps = np.empty(1200)
+    stamps[1::2] = arrival
+    stamps[0::2] = arrival - period
+    stamps = np.maximum.accumulate(stamps)
+    assert np.any(np.diff(stamps) == 0) or np.any(np.diff(stamps) < 0.2 * period)
+    fitted = sync.regular_time_base(stamps)
+    assert np.all(np.diff(fitted) > 0)
+    assert abs(np.median(np.diff(fitted)) - period) < 1e-5
+    # Mean latency (20 ms) is kept; the residual against the true clock is far below the 40 ms jitter.
+    assert np.max(np.abs(fitted - true - 0.020)) < 0.004
+
+
+def test_regular_time_base_restarts_after_missing_samples():
+    period = 0.01
+    true = np.concatenate([np.arange(500), np.arange(520, 1000)]) * period  # 20 samples lost at 5.0 s
+    stamps = true + 0.003
+    fitted = sync.regular_time_base(stamps, breaks_s=[5.2])
+    assert np.allclose(fitted, stamps, atol=1e-9)
+    # Without the break the step of 21 periods is found as a gap (more than 10 periods) all the same.
+    assert np.allclose(sync.regular_time_base(stamps), stamps, atol=1e-9)
+
+
+def test_regular_time_base_refuses_decreasing_times():
+    with pytest.raises(ValueError, match="decreases at sample 2"):
+        sync.regular_time_base([0.0, 0.1, 0.05, 0.2])

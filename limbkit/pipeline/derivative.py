@@ -73,7 +73,8 @@ def _sensor_info(result: SessionResult, tracksys: str, calibrations: dict) -> di
     return {"tracksys": tracksys, "device": sensor.device,
             "placement": sensor.placement.text() if sensor.placement else None,
             "placement_source": sensor.placement_source, "magnetometer": sensor.magnetometer,
-            "rest": sensor.rest_note, "gyro_offset_removed_radps": sensor.gyro_offset_radps,
+            "rest": sensor.rest_note, "time_base": sensor.time_note,
+            "gyro_offset_removed_radps": sensor.gyro_offset_radps,
             **calibrations.get(tracksys, {})}
 
 

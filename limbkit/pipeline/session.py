@@ -31,6 +31,7 @@ from __future__ import annotations
 import re
 import warnings
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -94,6 +95,7 @@ class Sensor:
     placement_source: str | None = None
     onset_s: float | None = None
     rest_note: str = ""
+    time_note: str = "as recorded"
     gyro_offset_radps: list | None = None
     calibration: dict = field(default_factory=dict)
     flags: list = field(default_factory=list)
@@ -201,9 +203,40 @@ def _magnetometer(recording, point: str) -> tuple[np.ndarray | None, str]:
 def _rest(gyr, fs_hz, time_s):
     try:
         bounds = sync.motion_bounds(gyr, fs_hz, time_s=time_s, rest_s=REST_S)
-    except (sync.NoRestPhaseError, ValueError) as error:
+    except sync.NoRestPhaseError as error:
+        if not str(error).startswith("no motion after the rest phase"):
+            return None, f"no rest of {REST_S} s at the start ({error})"
+        # Still throughout (the upper arm while only the elbow works): all of it is the reference pose.
+        still = SimpleNamespace(onset_s=float(time_s[-1]), bias=np.mean(np.asarray(gyr, dtype=float), axis=0))
+        return still, "still throughout the recording (no motion onset): every sample is rest"
+    except ValueError as error:
         return None, f"no rest of {REST_S} s at the start ({error})"
     return bounds, f"rest from the start to the motion onset at {bounds.onset_s:.2f} s"
+
+
+GAP_EVENTS = ("samples_missed", "device_disconnected", "recording_interrupted")
+"""Event types after which a recording's sample index restarts (:func:`limbkit.sync.regular_time_base`)."""
+
+
+def sample_times(recording) -> tuple[np.ndarray, str]:
+    """The times to analyse a recording on, and how they were made.
+
+    Host receive times (``limbkit record``: ``limbkit.acquisition`` in the sidecar), or any time column that is
+    not strictly increasing, become the device's steady clock (:func:`limbkit.sync.regular_time_base`, restarting
+    after each gap event); other times are used as they are.
+    """
+    time_s = recording.time
+    received = "acquisition" in (recording.meta.get("limbkit") or {})
+    if not received and (len(time_s) < 2 or np.all(np.diff(time_s) > 0)):
+        return time_s, "as recorded"
+    events = recording.events
+    breaks = []
+    if events is not None and len(events) and "trial_type" in events.columns:
+        breaks = [float(v) for v in events.loc[events["trial_type"].isin(GAP_EVENTS), "onset"]]
+    fitted = sync.regular_time_base(time_s, breaks_s=breaks)
+    jitter_ms = 1e3 * float(np.max(np.abs(fitted - time_s)))
+    return fitted, (f"host receive times regularised to the device's steady clock (least-squares line over the "
+                    f"sample index, {len(breaks)} gap event(s); largest correction {jitter_ms:.1f} ms)")
 
 
 def orient_sensor(recording, path: str, estimator: str) -> list[Sensor]:
@@ -215,7 +248,7 @@ def orient_sensor(recording, path: str, estimator: str) -> list[Sensor]:
         raise SessionError(f"{path}: no tracked point with accelerometer and gyroscope channels "
                            f"(<point>_acc_x.. and <point>_gyr_x..)")
     out = []
-    time_s = recording.time
+    time_s, time_note = sample_times(recording)
     fs = recording.fs_hz
     for point in points:
         gyr = _vectors_si(recording, point, "gyr", path)
@@ -239,7 +272,7 @@ def orient_sensor(recording, path: str, estimator: str) -> list[Sensor]:
                 warnings.simplefilter("ignore")  # bridged samples are reported by the gap flag instead
                 q = np.asarray(function(rates, acc, mag, fs_hz=fs), dtype=np.float64)
         out.append(Sensor(recording.tracksys, point, device_kind(recording), fs, time_s, q, gyr, acc, mag, mag_note,
-                          onset_s=None if bounds is None else float(bounds.onset_s), rest_note=rest_note,
+                          onset_s=None if bounds is None else float(bounds.onset_s), rest_note=rest_note, time_note=time_note,
                           gyro_offset_radps=None if offset is None else [float(v) for v in offset]))
     return out
 
