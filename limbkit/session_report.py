@@ -82,7 +82,8 @@ def angle_figure(chain) -> str:
 
     groups = [[k for k in chain.angles_rad if k.startswith(joint)] for joint in ("shoulder", "elbow")]
     groups = [g for g in groups if g]
-    fig, axes = plt.subplots(len(groups), 1, figsize=(9, 2.6 * len(groups)), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(len(groups), 1, figsize=(9, 2.6 * len(groups)), sharex=True, squeeze=False,
+                             layout="constrained")
     for ax, names in zip(axes[:, 0], groups):
         for name in names:
             values = np.degrees(chain.angles_rad[name])
@@ -101,7 +102,6 @@ def angle_figure(chain) -> str:
         ax.grid(True, lw=0.3)
     axes[-1, 0].set_xlabel("time (s); green: reference pose, grey: repetitions")
     axes[0, 0].set_title(f"{chain.label}: " + ", ".join(f"{s} ({seg})" for seg, s in chain.sensors.items()))
-    fig.tight_layout()
     return figure_png(fig)
 
 
