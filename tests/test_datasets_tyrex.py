@@ -72,11 +72,14 @@ def test_the_benchmark_refuses_a_recording_it_cannot_load_and_says_why(copy):
         benchmark.run_tyrex_benchmark(copy, copy / "out", broad_tuned={}, log=lambda text: None)
 
 
-def test_the_registered_recordings_are_those_of_the_registry():
-    registered = {f.path.split("/")[1] for f in datasets.DATASETS["tyrex"].files if f.path.startswith("android/")}
-    assert datasets.TYREX_REGISTERED_RECORDINGS == tuple(sorted(registered))
-    assert all(f"qualisys/{name}.mat" in {f.path for f in datasets.DATASETS["tyrex"].files}
-               for name in registered)
+def test_the_default_recordings_are_registered_whole():
+    # The stored results' recordings must be fetchable and checked: every file the loader needs is registered.
+    paths = {f.path for f in datasets.DATASETS["tyrex"].files}
+    for name in datasets.TYREX_REGISTERED_RECORDINGS:
+        assert {f"android/{name}/{file}" for file in datasets.TYREX_RECORDING_FILES} <= paths, name
+        assert f"qualisys/{name}.mat" in paths, name
+    ios = {p.split("/")[1] for p in paths if p.startswith("ios/")}
+    assert ios and all({f"ios/{n}/{file}" for file in datasets.TYREX_IOS_RECORDING_FILES} <= paths for n in ios)
 
 
 def test_every_listed_recording_of_the_real_copy_loads():
