@@ -385,7 +385,7 @@ class IncrementalRecording:
             # a protocol's pose is written when its rest ends, after later events such as a counter gap
             events = events.sort_values("onset", kind="stable").reset_index(drop=True)
         return Recording(samples=samples, channels=self.channels, meta=self.meta, events=events,
-                         tracksys=self.tracksys, events_sidecar=self.events_sidecar if len(events) else {})
+                         tracksys=self.tracksys, events_sidecar=self.events_sidecar)
 
     def flush(self, *, acquisition: dict) -> None:
         """Append the queued rows in one write, sync them, and refresh the sidecars."""
