@@ -148,8 +148,15 @@ def _process(args: argparse.Namespace) -> int:
         print(f"error: --jobs must be at least 1, got {args.jobs}", file=sys.stderr)
         return 2
     try:
+        lengths = None
+        if args.upper_arm_m is not None or args.forearm_m is not None:
+            if args.upper_arm_m is None or args.forearm_m is None:
+                print("error: --upper-arm-m and --forearm-m go together (the wrist path needs both)", file=sys.stderr)
+                return 2
+            lengths = {"upperarm": args.upper_arm_m, "forearm": args.forearm_m}
         report = process(Path(args.dir), Path(args.out), estimator=args.estimator, placements=placements,
-                         jobs=args.jobs, scheduler=args.scheduler, progress=not args.quiet, force=args.force)
+                         jobs=args.jobs, scheduler=args.scheduler, progress=not args.quiet, force=args.force,
+                         alignment=args.alignment, segment_lengths=lengths)
     except PipelineError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -329,6 +336,13 @@ def build_parser() -> argparse.ArgumentParser:
     proc.add_argument("--placement", action="append", metavar="TRACKSYS=PLACEMENT",
                       help="where a sensor sits, e.g. psmove2=forearm,x=proximal,z=lateral (repeat; overrides the "
                            "recordings)")
+    proc.add_argument("--alignment", choices=("pose", "functional", "auto"), default="pose",
+                      help="sensor-to-segment alignment: the static pose (default), the elbow flexion axis fitted "
+                           "over the movements (functional), or functional where the movement excites it (auto)")
+    proc.add_argument("--upper-arm-m", type=float, default=None, metavar="M",
+                      help="upper-arm length (shoulder to elbow), m: with --forearm-m, the wrist path and transfers "
+                           "of peg and bag tasks")
+    proc.add_argument("--forearm-m", type=float, default=None, metavar="M", help="forearm length (elbow to wrist), m")
     proc.add_argument("--jobs", type=int, default=None, help="local worker processes (default: all cores)")
     proc.add_argument("--scheduler", metavar="ADDR", help="run on a Dask cluster, e.g. tcp://host:8786")
     proc.add_argument("--force", action="store_true", help="recompute everything, ignoring the state file")

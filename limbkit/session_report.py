@@ -137,11 +137,37 @@ def _repetition_table(chain) -> str:
 def _alignment_table(chain) -> str:
     a = chain.alignment
     rows = [[_e(seg), _e(s), _number(np.degrees(a.tilt_correction_rad[seg]), 2)] for seg, s in chain.sensors.items()]
+    method = getattr(chain, "alignment_method", "pose")
+    requested = getattr(chain, "alignment_requested", "pose")
+    if method == "functional":
+        how = (f"Functional alignment: segment long axes from gravity in the static pose, rotation about them from "
+               f"the elbow flexion axis fitted over the movements ({_e(chain.alignment_note)}).")
+    elif requested == "pose":
+        how = "Alignment from the static pose (thumb forward); functional alignment not requested (--alignment)."
+    else:
+        how = f"Alignment from the static pose (thumb forward): {_e(chain.alignment_note)}."
     return (f"<p>Static reference pose {chain.reference_s[0]:.2f}-{chain.reference_s[1]:.2f} s (arm hanging); the "
-            f"segments disagree on the trunk heading by {np.degrees(a.heading_spread_rad):.2f} deg. Functional-"
-            f"movement alignment is not implemented.</p>"
+            f"segments disagree on the trunk heading by {np.degrees(a.heading_spread_rad):.2f} deg. {how}</p>"
             + _table(["segment", "sensor", "segment-axis correction from the nominal mounting (deg)"], rows,
                      numeric_from=2))
+
+
+def _transfer_table(chain) -> str:
+    """The per-task measures of a peg or bag session: one row per transfer, or why they were left out."""
+    measures = getattr(chain, "task_measures", None) or {}
+    if not measures:
+        return ""
+    if measures.get("status") != "computed":
+        return f"<h3>Task measures</h3><p class=\"note\">Transfers left out: {_e(measures.get('reason', ''))}.</p>"
+    lengths = measures["segment_lengths_m"]
+    rows = [[str(t["transfer"]), _number(t["start_s"], 2), _number(t["movement_time_s"], 2),
+             _number(100 * t["path_length_m"], 1), _number(t["peak_speed_m_s"], 2), _number(t["sparc"], 3),
+             _number(t["log_dimensionless_jerk"], 2)] for t in chain.transfers]
+    return (f"<h3>Task measures</h3><p>{len(chain.transfers)} transfers of the wrist path (two-segment model, upper "
+            f"arm {lengths['upperarm']:.3f} m, forearm {lengths['forearm']:.3f} m, from "
+            f"{_e(measures.get('segment_lengths_source', 'given'))}).</p>"
+            + _table(["transfer", "start (s)", "movement time (s)", "path (cm)", "peak speed (m/s)", "SPARC", "LDLJ"],
+                     rows))
 
 
 def session_html(result, flags: dict, files: list[str]) -> str:
@@ -166,6 +192,7 @@ def session_html(result, flags: dict, files: list[str]) -> str:
         parts.append(angle_figure(chain))
         parts.append(_repetition_table(chain))
         parts.append(_alignment_table(chain))
+        parts.append(_transfer_table(chain))
         if chain.notes:
             parts.append("<p class=\"note\">" + "<br>".join(_e(n) for n in chain.notes) + "</p>")
     if not result.chains:

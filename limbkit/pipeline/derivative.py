@@ -8,7 +8,8 @@ of several kinds form the arm):
   :mod:`limbkit.kinematics`), ``n/a`` where a sensor had a gap;
 * ORNT channels ``<segment>_ori_w..z``: ``R_T,segment``, each segment's orientation in the trunk frame T;
 * events: the reference pose and one ``repetition`` row per repetition of the main angle, with its peak, arc
-  and SPARC;
+  and SPARC; in a peg or bag task with segment lengths, one ``transfer`` row per transfer of the wrist path, with
+  its movement time, path length, peak speed, SPARC and log dimensionless jerk;
 * ``motion.json``: ``SamplingFrequency`` of the common time base, and under ``limbkit`` the estimator, each
   sensor's placement and calibration id, the alignment (mode, window, ``R_S,segment``, ``R_GT``), the
   repetitions summary and the source files.
@@ -51,6 +52,68 @@ EVENT_COLUMNS = {
                    "Levels": {"reference_pose": "static reference pose used for the alignment",
                               "repetition": "one repetition of the main angle"}},
 }
+
+TRANSFER_COLUMNS = {
+    "transfer": {"Description": "Transfer number within the recording (n/a for other events)."},
+    "movement_time_s": {"Description": "Movement time of the transfer (its duration).", "Units": "s"},
+    "path_length_m": {"Description": "Length of the wrist path within the transfer (two-segment model).",
+                      "Units": "m"},
+    "peak_speed_m_s": {"Description": "Largest wrist speed within the transfer.", "Units": "m/s"},
+    "ldlj": {"Description": "Log dimensionless jerk of the wrist velocity within the transfer (limbkit.smoothness); "
+                            "more negative is less smooth.", "Units": "n/a"},
+}
+"""Event columns added when a chain has transfers (peg and bag tasks with segment lengths)."""
+
+
+def _event_sidecar(chain: Chain) -> dict:
+    if not chain.transfers:
+        return EVENT_COLUMNS
+    sidecar = {k: dict(v) for k, v in EVENT_COLUMNS.items()}
+    sidecar["sparc"] = {"Description": "Spectral arc length (SPARC, Balasubramanian et al. 2015) of the angular speed "
+                                       "of the angle within a repetition, or of the wrist speed within a transfer; "
+                                       "more negative is less smooth.", "Units": "n/a"}
+    sidecar["trial_type"] = {
+        "Description": sidecar["trial_type"]["Description"] + " transfer: one movement of the wrist between pauses "
+                                                               "(limbkit.tasks.segment_transfers).",
+        "Levels": dict(sidecar["trial_type"]["Levels"], transfer="one transfer of the wrist between pauses")}
+    sidecar.update(TRANSFER_COLUMNS)
+    return sidecar
+
+
+def alignment_meta(chain: Chain) -> dict:
+    """The ``alignment`` block of a joint-angle recording's ``motion.json``."""
+    a = chain.alignment
+    block = {
+        "method": ("static reference pose (limbkit.kinematics.reference_pose_alignment, mode 'pose')"
+                   if chain.alignment_method == "pose" else
+                   "functional: segment long axes from gravity in the static pose, rotation about them from the "
+                   "elbow flexion axis fitted over the session's movements (limbkit.kinematics."
+                   "flexion_axis_in_sensors, functional_hinge_alignment)"),
+        "reference_pose": "arm hanging, elbow extended, thumb forward" if chain.alignment_method == "pose" else
+                          "arm hanging, elbow extended (forearm rotation in the pose is the zero of pronation)",
+        "window_s": [round(v, 6) for v in chain.reference_s],
+        "window_rule": f"the rest of at least {REST_S} s at the start, up to {REFERENCE_MARGIN_S} s before the "
+                       f"earliest motion onset (limbkit.sync.motion_bounds)",
+        "q_global_trunk_wxyz": [round(float(v), 12) for v in a.q_gt],
+        "q_sensor_segment_wxyz": {seg: [round(float(v), 12) for v in q] for seg, q in a.q_sensor_segment.items()},
+        "tilt_correction_deg": {seg: round(float(np.degrees(v)), 6) for seg, v in a.tilt_correction_rad.items()},
+        "heading_spread_deg": round(float(np.degrees(a.heading_spread_rad)), 6),
+    }
+    if chain.alignment_requested == "pose":
+        block["functional_alignment"] = "not requested (alignment 'pose'; limbkit process --alignment functional|auto)"
+        return block
+    block["requested"] = chain.alignment_requested
+    fit = chain.hinge_fit
+    info = {"used": chain.alignment_method == "functional", "note": chain.alignment_note}
+    if fit is not None:
+        info.update({
+            "axis_upperarm_sensor": [round(float(v), 9) for v in fit.axis_upper],
+            "axis_forearm_sensor_reference": [round(float(v), 9) for v in fit.axis_fore_reference],
+            "hinge_fraction": round(fit.hinge_fraction, 6), "flexion_share": round(fit.flexion_share, 6),
+            "flexion_range_deg": round(float(np.degrees(fit.flexion_range_rad)), 4), "samples": fit.samples,
+            "excited": fit.excited})
+    block["functional_alignment"] = info
+    return block
 
 
 def _meta_base(result: SessionResult, tracksys_name: str, fs_hz: float, description: str) -> dict:
@@ -96,9 +159,9 @@ def chain_recording(result: SessionResult, chain: Chain, calibrations: dict, sou
                          "tracked_point": segment, "units": "n/a", "reference_frame": "trunk",
                          "description": f"R_T,{segment}: {segment} orientation in the trunk frame, from sensor "
                                         f"{chain.sensors[segment]} ({result.estimator} estimator) and the "
-                                        f"reference-pose alignment"})
+                                        + ("reference-pose alignment" if chain.alignment_method == "pose" else
+                                           "functional alignment")})
     samples = pd.DataFrame(columns, index=pd.Index(chain.time_s, name="time", dtype="float64"))
-    a = chain.alignment
     summary = {}
     if chain.repetitions:
         main = chain.main_angle
@@ -119,23 +182,18 @@ def chain_recording(result: SessionResult, chain: Chain, calibrations: dict, sou
         "calibration_ids": {s: (calibrations.get(s) or {}).get("calibration_id") for s in chain.sensors.values()},
         "time_base": f"common grid at {chain.fs_hz:g} Hz over the overlap of the sensors' times (orientations "
                      f"slerped; n/a inside a sensor's time gap)",
-        "alignment": {
-            "method": "static reference pose (limbkit.kinematics.reference_pose_alignment, mode 'pose')",
-            "reference_pose": "arm hanging, elbow extended, thumb forward",
-            "window_s": [round(v, 6) for v in chain.reference_s],
-            "window_rule": f"the rest of at least {REST_S} s at the start, up to {REFERENCE_MARGIN_S} s before the "
-                           f"earliest motion onset (limbkit.sync.motion_bounds)",
-            "q_global_trunk_wxyz": [round(float(v), 12) for v in a.q_gt],
-            "q_sensor_segment_wxyz": {seg: [round(float(v), 12) for v in q] for seg, q in a.q_sensor_segment.items()},
-            "tilt_correction_deg": {seg: round(float(np.degrees(v)), 6) for seg, v in a.tilt_correction_rad.items()},
-            "heading_spread_deg": round(float(np.degrees(a.heading_spread_rad)), 6),
-            "functional_alignment": "not implemented",
-        },
+        "alignment": alignment_meta(chain),
         "main_angle": None if chain.main_angle is None else "{}_jntang_{}".format(*ANGLES[chain.main_angle][:2]),
         "repetitions": summary,
         "notes": list(chain.notes),
         "sources": sources,
     })
+    if chain.task_measures:
+        measures = dict(chain.task_measures)
+        if chain.transfers:
+            times = np.array([t["movement_time_s"] for t in chain.transfers])
+            measures["mean_movement_time_s"] = round(float(times.mean()), 6)
+        meta["limbkit"]["task_measures"] = measures
     events = [{"onset": chain.reference_s[0], "duration": chain.reference_s[1] - chain.reference_s[0],
                "trial_type": "reference_pose", "repetition": None, "angle": "n/a", "peak_deg": np.nan,
                "arc_deg": np.nan, "sparc": np.nan}]
@@ -145,11 +203,22 @@ def chain_recording(result: SessionResult, chain: Chain, calibrations: dict, sou
                        "repetition": int(r["repetition"]), "angle": name, "peak_deg": r[f"{r['angle']}_peak_deg"],
                        "arc_deg": r[f"{r['angle']}_arc_deg"],
                        "sparc": np.nan if r["sparc"] is None else r["sparc"]})
+    for t in chain.transfers:
+        events.append({"onset": t["start_s"], "duration": t["end_s"] - t["start_s"], "trial_type": "transfer",
+                       "repetition": None, "angle": "n/a", "peak_deg": np.nan, "arc_deg": np.nan,
+                       "sparc": t["sparc"], "transfer": int(t["transfer"]), "movement_time_s": t["movement_time_s"],
+                       "path_length_m": t["path_length_m"], "peak_speed_m_s": t["peak_speed_m_s"],
+                       "ldlj": t["log_dimensionless_jerk"]})
     events = pd.DataFrame(events)
-    events["repetition"] = pd.Series([None] + [int(r["repetition"]) for r in chain.repetitions], dtype=object)
+    events["repetition"] = pd.Series([None] + [int(r["repetition"]) for r in chain.repetitions]
+                                     + [None] * len(chain.transfers), dtype=object)
+    if chain.transfers:
+        events["transfer"] = pd.Series([None] * (1 + len(chain.repetitions))
+                                       + [int(t["transfer"]) for t in chain.transfers], dtype=object)
+        events = events.sort_values("onset", kind="stable").reset_index(drop=True)
     return Recording(samples, _channels(rows), meta, events, chain.label,
                      channels_sidecar={"reference_frame": {"Levels": {"trunk": TRUNK_FRAME}}},
-                     events_sidecar=EVENT_COLUMNS)
+                     events_sidecar=_event_sidecar(chain))
 
 
 def sensor_recording(result: SessionResult, tracksys: str, calibrations: dict, source: str):

@@ -218,8 +218,41 @@ def _summary(result, flags: dict, stem: str, report: str) -> dict:
             "note": "; ".join(f"{w}: {r}" for w, r in result.skipped)}
 
 
+def participant_lengths(source: Path, subject: str) -> dict | None:
+    """``{"upperarm": m, "forearm": m}`` from the columns ``upper_arm_m`` and ``forearm_m`` of the dataset's
+    ``participants.tsv`` for ``sub-<subject>``; None when the file or the columns are absent or the values ``n/a``."""
+    path = source / "participants.tsv"
+    if not path.is_file():
+        return None
+    lines = [line.split("\t") for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+    if not lines or "upper_arm_m" not in lines[0] or "forearm_m" not in lines[0] or "participant_id" not in lines[0]:
+        return None
+    header = lines[0]
+    for row in lines[1:]:
+        values = dict(zip(header, row))
+        if values.get("participant_id") == f"sub-{subject}":
+            if values.get("upper_arm_m", "n/a") == "n/a" or values.get("forearm_m", "n/a") == "n/a":
+                return None
+            try:
+                return {"upperarm": float(values["upper_arm_m"]), "forearm": float(values["forearm_m"])}
+            except ValueError:
+                raise PipelineError(f"{path}: sub-{subject}: upper_arm_m {values['upper_arm_m']!r} / forearm_m "
+                                    f"{values['forearm_m']!r} are not lengths in metres") from None
+    return None
+
+
+def check_segment_lengths(segment_lengths) -> dict | None:
+    from limbkit.pipeline.session import SessionError, check_segment_lengths as check
+
+    try:
+        return check(None if segment_lengths is None else dict(segment_lengths))
+    except (SessionError, TypeError, ValueError) as error:
+        raise PipelineError(str(error)) from None
+
+
 def session_job(source_root: str, raw_root: str | None, key: tuple, estimator: str,
-                placement_texts: Mapping[str, str]) -> dict:
+                placement_texts: Mapping[str, str], alignment: str = "pose",
+                segment_lengths: Mapping | None = None) -> dict:
     """Worker: process one session; returns ``{"status", "files": {relative path: text}, "summary"}`` or
     ``{"status": "failed", "error"}`` / ``{"status": "skipped", "reason"}``."""
     from limbkit.pipeline import quality
@@ -253,7 +286,10 @@ def session_job(source_root: str, raw_root: str | None, key: tuple, estimator: s
                     raise SessionError(f"placement for {tracksys}: {error}") from None
         from limbkit.orientation.limbkit_filter import LIMBKIT_DEFAULTS
 
-        result = process_session(session, estimator=estimator, placements=placements, paths=paths)
+        lengths, lengths_source = (dict(segment_lengths), "given") if segment_lengths else (
+            participant_lengths(source, subject), "participants.tsv (upper_arm_m, forearm_m)")
+        result = process_session(session, estimator=estimator, placements=placements, paths=paths,
+                                 alignment=alignment, segment_lengths=lengths, segment_lengths_source=lengths_source)
         calibrations, flags = {}, {}
         for tracksys in devices:
             recording = session.recordings[tracksys]
@@ -382,14 +418,24 @@ A BIDS derivative of `{source}` written by `limbkit process` (limbkit {version},
 - `reports/`: an HTML report per session (angle traces, range of motion per repetition, quality flags) and
   `reports/index.html`.
 {calibrated}
-Sensor-to-segment alignment is from the static pose at the start of each recording (arm hanging, elbow extended,
-thumb forward); functional-movement alignment is not implemented. Regenerate with
+Sensor-to-segment alignment: {alignment}. Regenerate with
 `limbkit process <source dataset> --out <this folder>`; only sessions whose inputs or options changed are
 recomputed (`{state}`).
 """
 
 
-def _write_dataset_files(dataset: Path, out: Path, estimator: str, calibrated: bool, state: dict) -> None:
+_ALIGNMENT_TEXT = {
+    "pose": "from the static pose at the start of each recording (arm hanging, elbow extended,\nthumb forward)",
+    "functional": "functional (`--alignment functional`): segment long axes from gravity in the static\npose at the "
+                  "start, rotation about them from the elbow flexion axis fitted over each session's movements; an arm "
+                  "whose\nmovement does not excite the axis is left out, with the reason",
+    "auto": "functional where a session's movements excite the elbow flexion axis, else from\nthe static pose at "
+            "the start (`--alignment auto`; each recording's motion.json says which)",
+}
+
+
+def _write_dataset_files(dataset: Path, out: Path, estimator: str, calibrated: bool, state: dict,
+                         alignment: str = "pose") -> None:
     from limbkit import __version__
     from limbkit.recording import write_dataset_description
     from limbkit.session_report import index_html
@@ -406,7 +452,8 @@ def _write_dataset_files(dataset: Path, out: Path, estimator: str, calibrated: b
     calibrated_text = (f"- `{CALIBRATED_FOLDER}/`: the source's raw recordings calibrated by `limbkit calibrate` "
                        f"(its own README says how).\n" if calibrated else "")
     (out / "README.md").write_text(_README.format(name=name, source=relative, version=__version__, estimator=estimator,
-                                                  calibrated=calibrated_text, state=STATE_FILE), encoding="utf-8")
+                                                  calibrated=calibrated_text, state=STATE_FILE,
+                                                  alignment=_ALIGNMENT_TEXT[alignment]), encoding="utf-8")
     (out / ".bidsignore").write_text(f"{REPORTS_FOLDER}\n", encoding="utf-8")
     for extra in ("participants.tsv", "participants.json"):
         if (dataset / extra).is_file():
@@ -434,7 +481,8 @@ def _write_dataset_files(dataset: Path, out: Path, estimator: str, calibrated: b
 
 
 def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | None = None, jobs: int | None = None,
-            scheduler=None, progress: bool = True, force: bool = False) -> ProcessReport:
+            scheduler=None, progress: bool = True, force: bool = False, alignment: str = "pose",
+            segment_lengths: Mapping | None = None) -> ProcessReport:
     """Process every recording session of a BIDS-motion dataset into joint angles, measures and reports.
 
     Parameters
@@ -458,6 +506,14 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
         tqdm progress bar on stderr.
     force : bool
         Recompute everything, whatever the state file says.
+    alignment : {"pose", "functional", "auto"}
+        Sensor-to-segment alignment: the static pose (default), the functional flexion-extension fit (an arm whose
+        movement does not excite the elbow's flexion axis is left out, with the reason), or functional where
+        excited, else the pose (:mod:`limbkit.pipeline.session`).
+    segment_lengths : dict, optional
+        ``{"upperarm": m, "forearm": m}``: the wrist path and its transfers in peg and bag tasks. Default: the
+        ``upper_arm_m``, ``forearm_m`` columns of ``participants.tsv`` when present; else those measures are left
+        out, with the reason.
 
     Returns
     -------
@@ -482,6 +538,11 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
         raise PipelineError(f"{dataset}: not a BIDS dataset (no dataset_description.json)")
     estimator = check_estimator(estimator)
     placement_texts = check_placements(placements)
+    from limbkit.pipeline.session import ALIGNMENTS
+
+    if alignment not in ALIGNMENTS:
+        raise PipelineError(f"unknown alignment {alignment!r}; known: {', '.join(ALIGNMENTS)}")
+    lengths = check_segment_lengths(segment_lengths)
     if jobs is not None and int(jobs) < 1:
         raise PipelineError(f"jobs must be at least 1, got {jobs}")
     jobs = int(jobs) if jobs is not None else (os.cpu_count() or 1)
@@ -521,7 +582,8 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
     if not keys:
         raise PipelineError(f"{source}: no recording session with BIDS sub/task/tracksys entities")
     previous = {} if force else _read_state(out_resolved)
-    options = {"estimator": estimator, "limbkit_version": __version__}
+    options = {"estimator": estimator, "limbkit_version": __version__, "alignment": alignment,
+               "segment_lengths_m": lengths}
     if previous.get("options") != options:
         previous = {}
     state = {"state_version": STATE_VERSION, "options": options, "sessions": {}, "skipped": {}}
@@ -539,6 +601,8 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
                            for p in _session_files(raw_root, key)})
         session_placements = {t: text for t, text in sorted(placement_texts.items())
                               if any(f"_tracksys-{t}_" in p.name for p in files)}
+        if lengths is None and (source / "participants.tsv").is_file():
+            inputs["participants.tsv"] = _sha256(source / "participants.tsv")
         digest = {"inputs": inputs, "placements": session_placements}
         old = (previous.get("sessions") or {}).get(stem)
         if old and all(old.get(k) == v for k, v in digest.items()) and _intact(out_resolved, old.get("files", {})):
@@ -548,7 +612,7 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
                 report.left_out[stem] = old["summary"]["left_out"]
             continue
         work.append((stem, key, digest, (str(source), None if raw_root is None else str(raw_root), key, estimator,
-                                         session_placements)))
+                                         session_placements, alignment, lengths)))
     report.executor = _describe_executor(jobs, scheduler, len(work))
     results = {}
     for index, result in _run_jobs([w[3] for w in work], jobs=jobs, scheduler=scheduler, progress=progress):
@@ -577,6 +641,6 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
             for rel in old.get("files", {}):
                 if (out_resolved / rel).is_file():
                     (out_resolved / rel).unlink()
-    _write_dataset_files(raw, out_resolved, estimator, bool(raw_needed), state)
+    _write_dataset_files(raw, out_resolved, estimator, bool(raw_needed), state, alignment)
     _write_text(out_resolved / STATE_FILE, json.dumps(state, indent=1, sort_keys=True) + "\n")
     return report

@@ -16,12 +16,20 @@ The steps, each one a call into the module that owns the algorithm:
    time gap are left NaN (``n/a`` in the files).
 5. **Alignment** from the static pose at the start (arm hanging, elbow extended, thumb forward):
    :func:`limbkit.kinematics.reference_pose_alignment` in mode ``"pose"`` with each placement's nominal mounting,
-   over the rest from the start of the grid to :data:`REFERENCE_MARGIN_S` before the earliest motion onset.
-   Functional-movement alignment is not implemented.
+   over the rest from the start of the grid to :data:`REFERENCE_MARGIN_S` before the earliest motion onset
+   (``alignment="pose"``, the default). ``alignment="functional"``: the segment long axes from gravity in that
+   pose and the elbow's flexion axis from the session's flexion-extension movements
+   (:func:`limbkit.kinematics.flexion_axis_in_sensors`, :func:`~limbkit.kinematics.functional_hinge_alignment`),
+   so the sensors' strap rotation about their segments is measured, not taken from the placement; it needs an
+   upper-arm and a forearm sensor and a movement that excites the axis, and refuses the arm otherwise.
+   ``"auto"``: functional where the movement excites the axis, else the pose.
 6. **ISB joint angles** (:func:`limbkit.kinematics.shoulder_angles`, :func:`~limbkit.kinematics.elbow_angles`).
 7. **Repetitions** of the main angle (:func:`limbkit.tasks.segment_repetitions`), range of motion per repetition
    (:func:`limbkit.kinematics.range_of_motion`) and SPARC of the angular speed of each repetition
    (:func:`limbkit.smoothness.sparc`).
+8. **Task measures** of the nine-hole peg and bean-bag tasks (task label containing ``peg`` or ``bag``), given the
+   segment lengths: the wrist path by the two-segment model (:func:`limbkit.kinematics.two_segment_positions`),
+   its transfers (:func:`limbkit.tasks.segment_transfers`) with movement time, SPARC and log dimensionless jerk.
 
 Nothing here reads a truth recording (tracksys ``truth``): it is dropped before anything else.
 """
@@ -68,6 +76,16 @@ ANGLES = {
     "elbow_pronation": ("elbow", "pronation", "forearm rotation (ISB Z-X-Y third angle; positive pronation)"),
 }
 """The joint angles written, in file order."""
+
+ALIGNMENTS = ("pose", "functional", "auto")
+"""The sensor-to-segment alignment methods (see the module docstring)."""
+
+TRANSFER_TASKS = re.compile(r"peg|bag", re.IGNORECASE)
+"""Tasks whose wrist path is split into transfers (nine-hole peg, bean bag)."""
+TRANSFER_MIN_RATE_HZ = 100.0
+"""The wrist path is segmented on a time base of at least this rate (segment orientations slerped onto an integer
+multiple of the chain's rate): at 30 Hz a sample is 33 ms, and the segmentation's boundary rules move each end of a
+transfer by a sample."""
 
 CALIBRATION_TASKS = re.compile(r"^(sixpos|sixposition|magcal|calibration|turntable\w*)$", re.IGNORECASE)
 _CALIBRATION_EVENTS = re.compile(r"^(pose_[xyz]_(up|down)|mag_[xyz]_(north|south)|turntable_.*)$")
@@ -118,6 +136,12 @@ class Chain:
     main_angle: str | None = None
     repetitions: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    alignment_method: str = "pose"
+    alignment_requested: str = "pose"
+    hinge_fit: kinematics.HingeAxisFit | None = None
+    alignment_note: str = ""
+    transfers: list = field(default_factory=list)
+    task_measures: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -341,8 +365,56 @@ def _finite_apply(function, n: int, *arrays):
     return out
 
 
-def build_chain(label: str, device: str, members: dict, notes: list) -> Chain:
-    """Alignment and joint angles of one arm; ``members`` maps segment -> Sensor (with placements)."""
+def _rates_on_grid(sensor: Sensor, grid: np.ndarray, q_grid: np.ndarray) -> np.ndarray:
+    """The sensor's angular rates (offset of this power-up removed) interpolated onto the grid; NaN where the
+    orientation on the grid is (a time gap)."""
+    rates = sensor.gyr - (np.asarray(sensor.gyro_offset_radps) if sensor.gyro_offset_radps is not None else 0.0)
+    out = np.column_stack([np.interp(grid, sensor.time_s, rates[:, j]) for j in range(3)])
+    out[~np.all(np.isfinite(q_grid), axis=1)] = np.nan
+    return out
+
+
+def _functional(members: dict, grid, q_grid, window, name: str, alignment: str, notes: list):
+    """The functional alignment of a chain, or ``(None, fit, note)`` when it is not used."""
+    if not {"upperarm", "forearm"} <= set(members):
+        reason = (f"{name}: functional alignment needs an upper-arm and a forearm sensor (the elbow's flexion axis); "
+                  f"this arm has only {', '.join(f'{s.tracksys} ({seg})' for seg, s in members.items())}")
+        if alignment == "functional":
+            raise SessionError(reason)
+        return None, None, reason + "; static reference pose used"
+    up, fore = members["upperarm"], members["forearm"]
+    q_ref_fore = kinematics.mean_orientation(q_grid["forearm"][window])
+    long_fore = frames.rotate_to_global(frames.quat_conjugate(q_ref_fore), np.array([0.0, 0.0, 1.0]))
+    fit = kinematics.flexion_axis_in_sensors(
+        _rates_on_grid(up, grid, q_grid["upperarm"]), _rates_on_grid(fore, grid, q_grid["forearm"]),
+        q_grid["upperarm"], q_grid["forearm"], forearm_axis_fore=long_fore,
+        reference_index=int(np.flatnonzero(window)[-1]), require=False,
+        name=f"{name} ({up.tracksys} upper arm, {fore.tracksys} forearm)")
+    if not fit.excited:
+        reason = (f"{name} ({up.tracksys} upper arm, {fore.tracksys} forearm): the movement does not excite the elbow "
+                  f"flexion axis enough for the functional alignment: {fit.reason}")
+        if alignment == "functional":
+            raise SessionError(reason)
+        return None, fit, reason + "; static reference pose used"
+    try:
+        result = kinematics.functional_hinge_alignment(
+            {segment: q_grid[segment][window] for segment in ("upperarm", "forearm")}, fit,
+            {segment: members[segment].placement.q_segment_sensor for segment in ("upperarm", "forearm")})
+    except kinematics.HingeAxisError as error:
+        if alignment == "functional":
+            raise SessionError(f"{name}: {error}") from None
+        return None, fit, f"{name}: {error}; static reference pose used"
+    return result, fit, f"flexion axis fitted: {fit.reason}"
+
+
+def build_chain(label: str, device: str, members: dict, notes: list, *, alignment: str = "pose",
+                name: str | None = None) -> Chain:
+    """Alignment and joint angles of one arm; ``members`` maps segment -> Sensor (with placements).
+
+    ``alignment`` is one of :data:`ALIGNMENTS`; ``name`` (the session) prefixes the messages."""
+    if alignment not in ALIGNMENTS:
+        raise SessionError(f"alignment must be one of {', '.join(ALIGNMENTS)}, got {alignment!r}")
+    name = f"{name} {label}" if name else label
     sensors = list(members.values())
     sides = {s.placement.side for s in sensors}
     if len(sides) > 1:
@@ -361,9 +433,18 @@ def build_chain(label: str, device: str, members: dict, notes: list) -> Chain:
         raise SessionError(f"reference pose of {duration:.2f} s before the first motion onset ({stop + REFERENCE_MARGIN_S:.2f} s) "
                            f"is shorter than {MIN_REFERENCE_S} s")
     reference = (float(grid[window][0]), float(grid[window][-1]))
-    alignment = kinematics.reference_pose_alignment(
-        {segment: q[window] for segment, q in q_grid.items()},
-        {segment: members[segment].placement.q_segment_sensor for segment in members}, mode="pose")
+    requested, method, fit, alignment_note = alignment, "pose", None, ""
+    functional = None
+    if requested in ("functional", "auto"):
+        functional, fit, alignment_note = _functional(members, grid, q_grid, window, name, requested, notes)
+    if functional is not None:
+        alignment, method = functional, "functional"
+    else:
+        alignment = kinematics.reference_pose_alignment(
+            {segment: q[window] for segment, q in q_grid.items()},
+            {segment: members[segment].placement.q_segment_sensor for segment in members}, mode="pose")
+        if alignment_note:
+            notes.append(alignment_note)
     n = len(grid)
     q_t = {}
     for segment, q in q_grid.items():
@@ -384,7 +465,86 @@ def build_chain(label: str, device: str, members: dict, notes: list) -> Chain:
         else:
             notes.append("no forearm sensor: elbow angles left out")
     return Chain(label, device, {seg: s.tracksys for seg, s in members.items()}, side, grid, fs, q_t, angles,
-                 alignment, reference, notes=notes)
+                 alignment, reference, notes=notes, alignment_method=method, alignment_requested=requested,
+                 hinge_fit=fit, alignment_note=alignment_note)
+
+
+def check_segment_lengths(segment_lengths, where: str = "segment_lengths") -> dict | None:
+    """``{"upperarm": m, "forearm": m}`` checked (positive, finite, both given), or None."""
+    if segment_lengths is None:
+        return None
+    if not isinstance(segment_lengths, dict):
+        raise SessionError(f"{where} must be a mapping {{'upperarm': m, 'forearm': m}}, got {segment_lengths!r}")
+    unknown = sorted(set(segment_lengths) - {"upperarm", "forearm"})
+    if unknown:
+        raise SessionError(f"{where}: unknown segment(s) {unknown}; give 'upperarm' and 'forearm' in metres")
+    out = {}
+    for segment in ("upperarm", "forearm"):
+        if segment not in segment_lengths:
+            raise SessionError(f"{where}: no length for the {segment} (the wrist path needs both, in metres)")
+        try:
+            value = float(segment_lengths[segment])
+        except (TypeError, ValueError):
+            raise SessionError(f"{where}[{segment!r}]: {segment_lengths[segment]!r} is not a length in metres") from None
+        if not (np.isfinite(value) and 0.05 <= value <= 1.0):
+            raise SessionError(f"{where}[{segment!r}]: {value!r} m is not a plausible segment length (0.05-1 m)")
+        out[segment] = value
+    return out
+
+
+def transfers_of(chain: Chain, task: str, segment_lengths: dict | None, source: str = "given") -> None:
+    """Transfers of the wrist path of a nine-hole peg or bean-bag session (:data:`TRANSFER_TASKS`).
+
+    The wrist by the two-segment model (:func:`limbkit.kinematics.two_segment_positions`, the shoulder fixed) on
+    the chain's samples where both segments are finite, its transfers by :func:`limbkit.tasks.segment_transfers`
+    (defaults: 5 Hz low-pass, threshold 10 % of the 99th-percentile speed), on a time base of at least
+    :data:`TRANSFER_MIN_RATE_HZ`. Sets ``chain.transfers`` (one dict
+    per transfer) and ``chain.task_measures`` (what was done, or what was left out and why).
+    """
+    if not TRANSFER_TASKS.search(task):
+        return
+    if not {"upperarm", "forearm"} <= set(chain.q_t):
+        chain.task_measures = {"status": "left out", "reason": "the wrist path needs an upper-arm and a forearm "
+                                                               "sensor"}
+        return
+    if segment_lengths is None:
+        chain.task_measures = {"status": "left out", "reason": "no segment lengths given (process(..., "
+                               "segment_lengths={'upperarm': m, 'forearm': m}), --upper-arm-m/--forearm-m, or "
+                               "participants.tsv columns upper_arm_m, forearm_m): the wrist path needs them"}
+        return
+    q_up, q_fore = chain.q_t["upperarm"], chain.q_t["forearm"]
+    ok = np.all(np.isfinite(q_up), axis=1) & np.all(np.isfinite(q_fore), axis=1)
+    if ok.sum() < 5 * chain.fs_hz:
+        chain.task_measures = {"status": "left out", "reason": f"only {int(ok.sum())} samples with both segments"}
+        return
+    factor = int(np.ceil(TRANSFER_MIN_RATE_HZ / chain.fs_hz - 1e-9))
+    fs = chain.fs_hz * factor
+    known = chain.time_s[ok]
+    grid = np.arange(int(np.ceil(known[0] * fs - 1e-9)), int(np.floor(known[-1] * fs + 1e-9)) + 1) / fs
+    inside = np.ones(len(grid), dtype=bool)
+    for k in np.flatnonzero(np.diff(known) > 1.5 / chain.fs_hz):  # no path across a sensor's gap
+        inside &= ~((grid > known[k]) & (grid < known[k + 1]))
+    grid = grid[inside]
+    q_up, q_fore = (sync.resample_quaternions(known, q[ok], grid) for q in (q_up, q_fore))
+    wrist = kinematics.two_segment_positions(q_up, q_fore, upper_arm_m=segment_lengths["upperarm"],
+                                             forearm_m=segment_lengths["forearm"]).wrist_m
+    found = tasks.segment_transfers(wrist, fs)
+    time_s = grid
+    for k in range(len(found)):
+        chain.transfers.append({
+            "transfer": k + 1, "start_s": float(time_s[found.start_index[k]]),
+            "end_s": float(time_s[found.end_index[k]]), "movement_time_s": float(found.movement_time_s[k]),
+            "distance_m": float(found.distance_m[k]), "path_length_m": float(found.path_length_m[k]),
+            "peak_speed_m_s": float(found.peak_speed_m_s[k]), "sparc": float(found.sparc[k]),
+            "log_dimensionless_jerk": float(found.log_dimensionless_jerk[k])})
+    chain.task_measures = {
+        "status": "computed", "transfers": len(found),
+        "segment_lengths_m": dict(segment_lengths), "segment_lengths_source": source,
+        "method": "wrist path by the two-segment model (limbkit.kinematics.two_segment_positions, shoulder fixed), "
+                  "transfers by limbkit.tasks.segment_transfers (5 Hz low-pass, threshold 10 % of the 99th-percentile "
+                  f"speed, {found.threshold_m_s:.4f} m/s) on a {fs:g} Hz time base"
+                  + (f" (segment orientations slerped from {chain.fs_hz:g} Hz)" if factor > 1 else ""),
+        "samples_left_out": int((~ok).sum())}
 
 
 def main_angle_of(task: str, angles: dict) -> str | None:
@@ -495,7 +655,8 @@ def _chains(sensors: list[Sensor], skipped: list) -> list[tuple[str, str, dict, 
 
 
 def process_session(session, *, estimator: str = "limbkit", placements: dict | None = None,
-                    paths: dict | None = None) -> SessionResult:
+                    paths: dict | None = None, alignment: str = "pose", segment_lengths: dict | None = None,
+                    segment_lengths_source: str = "given") -> SessionResult:
     """Orientation, alignment, joint angles and repetitions of one :class:`~limbkit.recording.Session`.
 
     Parameters
@@ -508,11 +669,21 @@ def process_session(session, *, estimator: str = "limbkit", placements: dict | N
         ``tracksys -> Placement`` overriding what the recordings say.
     paths : dict, optional
         ``tracksys -> file name`` used in messages.
+    alignment : {"pose", "functional", "auto"}
+        Sensor-to-segment alignment (see the module docstring); ``"functional"`` leaves out (with the reason) an
+        arm whose movement does not excite the elbow's flexion axis.
+    segment_lengths : dict, optional
+        ``{"upperarm": m, "forearm": m}``: with them, the transfers of peg and bag tasks (:func:`transfers_of`).
+    segment_lengths_source : str
+        Where the lengths came from (written in the derivative).
 
     Returns
     -------
     SessionResult
     """
+    if alignment not in ALIGNMENTS:
+        raise SessionError(f"alignment must be one of {', '.join(ALIGNMENTS)}, got {alignment!r}")
+    segment_lengths = check_segment_lengths(segment_lengths)
     placements = dict(placements or {})
     paths = dict(paths or {})
     sensors: dict[str, Sensor] = {}
@@ -547,11 +718,13 @@ def process_session(session, *, estimator: str = "limbkit", placements: dict | N
     chains = []
     for label, kind, members, notes in _chains(list(sensors.values()), skipped):
         try:
-            chain = build_chain(label, kind, members, notes)
+            chain = build_chain(label, kind, members, notes, alignment=alignment,
+                                name=session_stem(session.subject, session.task, session.session, session.run))
         except SessionError as error:
             skipped.append((label, str(error)))
             continue
         repetitions_of(chain, session.task)
+        transfers_of(chain, session.task, segment_lengths, segment_lengths_source)
         chains.append(chain)
     return SessionResult(session.subject, session.session, session.task, session.run, session.acq_time, estimator,
                          sensors, chains, skipped, synthetic)
