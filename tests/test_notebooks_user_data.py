@@ -85,28 +85,26 @@ def test_notebook_runs_to_the_end_on_a_recorded_folder(name, recorded, tmp_path,
     results = tmp_path / "scratch"
     monkeypatch.setenv("LIMBKIT_SCRATCH", str(results))
     out = papermill.execute_notebook(str(NOTEBOOKS / f"{name}.ipynb"), str(tmp_path / f"{name}.ipynb"),
-                                     parameters={"data_dir": str(recorded), **PARAMETERS.get(name, {})}, cwd=str(NOTEBOOKS),
-                                     kernel_name="limbkit", progress_bar=False)
+                                     parameters={"data_dir": str(recorded), **PARAMETERS.get(name, {})},
+                                     cwd=str(NOTEBOOKS), kernel_name="limbkit", progress_bar=False)
     text = _text(out)
     for line in EXPECTED[name]:
         assert line in text, f"{name}: {line!r} not in its output"
+    if name == "05_range_of_motion":
+        _check_the_elbow(text)
     # Nothing of the twin's is recorded from the user's folder: no results row says it came from the twin.
     for path in results.rglob(f"{name}.json"):
         rows = json.loads(path.read_text())["results"]
         assert not any("twin" in row["data_source"] for row in rows), path
 
 
-def test_range_of_motion_on_a_recorded_folder_measures_the_elbow(recorded, tmp_path, monkeypatch):
+
+def _check_the_elbow(text: str) -> None:
     # The twin's elbow extension flexes to 150 deg twice (limbkit.sim.arm); notebook 05's table of the user's
     # repetitions must show two repetitions of elbow flexion near it. The PS Move rocks on the forearm's soft
-    # tissue, and its peaks read about 3 deg high (the RMS error over the whole task, 2.1 deg, is checked against
-    # the twin's truth in test_end_to_end.py); 5 deg here tells a measured peak from a broken pipeline.
-    papermill = pytest.importorskip("papermill")
-    monkeypatch.setenv("LIMBKIT_SCRATCH", str(tmp_path / "scratch"))
-    out = papermill.execute_notebook(str(NOTEBOOKS / "05_range_of_motion.ipynb"), str(tmp_path / "05.ipynb"),
-                                     parameters={"data_dir": str(recorded)}, cwd=str(NOTEBOOKS),
-                                     kernel_name="limbkit", progress_bar=False)
-    rows = [line.split() for line in _text(out).splitlines() if "tracksys-joints" in line and "flexion" in line]
+    # tissue, and its peaks read about 3 deg high (the RMS error over the whole task, about 2 deg, is checked
+    # against the twin's truth in test_end_to_end.py); 5 deg here tells a measured peak from a broken pipeline.
+    rows = [line.split() for line in text.splitlines() if "tracksys-joints" in line and "flexion" in line]
     peaks = [float(row[3]) for row in rows]
     assert len(peaks) == 2, rows
     assert all(abs(p - 150.0) <= 5.0 for p in peaks), peaks
