@@ -106,9 +106,12 @@ def test_resolution_order(toy, tmp_path, monkeypatch):
     assert resolve("toy", explicit, repo=repo) == explicit
     assert resolve("toy", repo=repo) == env
     shutil.rmtree(env)
-    assert resolve("toy", repo=repo) == external
+    # $LIMBKIT_DATA names a folder without the dataset: another copy is used, never silently.
+    with pytest.warns(datasets.DatasetFallbackWarning, match="does not exist: toy is taken from"):
+        assert resolve("toy", repo=repo) == external
     (external / "a.txt").unlink()  # an incomplete copy does not count
-    assert resolve("toy", repo=repo) == beside
+    with pytest.warns(datasets.DatasetFallbackWarning, match="shared data beside the repository"):
+        assert resolve("toy", repo=repo) == beside
     shutil.rmtree(beside)
     with pytest.raises(DatasetNotFound):
         resolve("toy", repo=repo)
