@@ -126,9 +126,14 @@ class SegmentAlignment:
         Segment name -> angle between the segment axis the nominal mounting predicts and the reference pose's:
         how far off the nominal mounting was, in the part gravity reveals.
     heading_spread_rad : float
-        Largest difference between the headings the segments give for the trunk (0 for one segment).
+        Largest difference between the headings the segments give for the trunk (0 for one segment; NaN when the
+        sensors share no heading reference, where the difference means nothing).
     mode : str
         ``"pose"`` or ``"tilt"`` (see :func:`reference_pose_alignment`).
+    q_gt_segment : dict or None
+        Segment name -> the trunk orientation in *that sensor's* global frame, when the sensors share no heading
+        reference (6D estimates: each heading starts wherever its filter put it); None when they share one (a
+        magnetometer, or one trunk given). Use :meth:`trunk_of`.
     """
 
     q_gt: np.ndarray
@@ -136,11 +141,18 @@ class SegmentAlignment:
     tilt_correction_rad: dict
     heading_spread_rad: float
     mode: str
+    q_gt_segment: dict | None = None
+
+    def trunk_of(self, segment: str) -> np.ndarray:
+        """``R_GT`` to take ``segment``'s sensor orientation into the trunk frame (eq. 15)."""
+        if self.q_gt_segment is not None:
+            return self.q_gt_segment[segment]
+        return self.q_gt
 
 
 def reference_pose_alignment(q_gs_reference: Mapping[str, np.ndarray], q_segment_sensor_nominal: Mapping[str, np.ndarray],
                              *, q_t_segment_reference: Mapping[str, np.ndarray] | None = None, q_gt=None,
-                             mode: str = "pose") -> SegmentAlignment:
+                             mode: str = "pose", shared_heading: bool = True) -> SegmentAlignment:
     """Sensor-to-segment alignment from a static reference pose (arm hanging by default).
 
     Parameters
@@ -164,6 +176,13 @@ def reference_pose_alignment(q_gs_reference: Mapping[str, np.ndarray], q_segment
         well-defined, like the hanging arm with the thumb forward). ``"tilt"``: only the direction of the segment
         axis is corrected (the smallest rotation taking the nominal segment axis onto the reference pose's);
         rotations about the segment axis stay as nominal.
+    shared_heading : bool
+        True when the sensors' orientations share one heading reference (magnetic north: 9D estimates, the MTx's
+        own). False for 6D estimates, whose headings each start wherever the filter put them: then every segment
+        gets its own trunk frame (``q_gt_segment``), upright and facing that segment's own heading in the pose,
+        so that each sensor's arbitrary heading cancels. With one common trunk a heading offset ``H`` between two
+        sensors would turn the axes of every later rotation of one segment by ``H`` about the vertical (an
+        abduction read as elbow flexion). Ignored when ``q_gt`` is given.
 
     Returns
     -------
@@ -193,6 +212,7 @@ def reference_pose_alignment(q_gs_reference: Mapping[str, np.ndarray], q_segment
         mean_gs[name] = mean_orientation(q) if q.ndim == 2 else frames.quat_normalize(q)
         q_s_seg = frames.quat_conjugate(_quats(q_segment_sensor_nominal[name], f"q_segment_sensor_nominal[{name!r}]"))
         nominal_g[name] = frames.quat_multiply(mean_gs[name], q_s_seg)  # R_G,segment if mounted as intended
+    own_gt = None
     if q_gt is None:
         headings = []
         for name in names:
@@ -203,12 +223,16 @@ def reference_pose_alignment(q_gs_reference: Mapping[str, np.ndarray], q_segment
         deviation = frames.wrap_angle(np.array(headings) - mean_heading)
         spread = float(np.max(deviation) - np.min(deviation))
         q_gt_used = frames.quat_from_axis_angle([0.0, 0.0, 1.0], mean_heading)
+        if not shared_heading:
+            own_gt = {name: frames.quat_from_axis_angle([0.0, 0.0, 1.0], h) for name, h in zip(names, headings)}
+            spread = float("nan")
     else:
         q_gt_used = frames.quat_normalize(_quats(q_gt, "q_gt"))
         spread = 0.0
     alignment, tilt = {}, {}
     for name in names:
-        target_g = frames.quat_multiply(q_gt_used, reference[name])  # R_G,segment in the reference pose
+        trunk = own_gt[name] if own_gt is not None else q_gt_used
+        target_g = frames.quat_multiply(trunk, reference[name])  # R_G,segment in the reference pose
         measured_axis = frames.rotate_to_global(nominal_g[name], SEGMENT_AXIS)
         target_axis = frames.rotate_to_global(target_g, SEGMENT_AXIS)
         tilt[name] = float(np.arccos(np.clip(measured_axis @ target_axis, -1.0, 1.0)))
@@ -217,7 +241,7 @@ def reference_pose_alignment(q_gs_reference: Mapping[str, np.ndarray], q_segment
         else:
             corrected_g = frames.quat_multiply(_smallest_rotation(measured_axis, target_axis, name), nominal_g[name])
         alignment[name] = frames.quat_canonical(frames.quat_multiply(frames.quat_conjugate(mean_gs[name]), corrected_g))
-    return SegmentAlignment(q_gt_used, alignment, tilt, spread, mode)
+    return SegmentAlignment(q_gt_used, alignment, tilt, spread, mode, own_gt)
 
 
 def _smallest_rotation(a: np.ndarray, b: np.ndarray, name: str) -> np.ndarray:
@@ -345,8 +369,8 @@ class TwoSegmentArm:
     def segment_orientations(self, q_gs_upperarm, q_gs_forearm) -> tuple[np.ndarray, np.ndarray]:
         """Eq. 15: ``(R_T,upperarm, R_T,forearm)`` from the two sensors' ``R_GS``."""
         a = self.alignment
-        return (segment_orientations(q_gs_upperarm, a.q_sensor_segment["upperarm"], a.q_gt),
-                segment_orientations(q_gs_forearm, a.q_sensor_segment["forearm"], a.q_gt))
+        return (segment_orientations(q_gs_upperarm, a.q_sensor_segment["upperarm"], a.trunk_of("upperarm")),
+                segment_orientations(q_gs_forearm, a.q_sensor_segment["forearm"], a.trunk_of("forearm")))
 
     def positions(self, q_gs_upperarm, q_gs_forearm) -> ArmPositions:
         """Eq. 16: shoulder (origin), elbow and wrist in the trunk frame."""
@@ -713,7 +737,8 @@ def _frame_from_axes(z_sensor: np.ndarray, flexion_sensor: np.ndarray, name: str
 
 
 def functional_hinge_alignment(q_gs_reference: Mapping[str, np.ndarray], fit: HingeAxisFit,
-                               q_segment_sensor_nominal: Mapping[str, np.ndarray] | None = None) -> SegmentAlignment:
+                               q_segment_sensor_nominal: Mapping[str, np.ndarray] | None = None, *,
+                               shared_heading: bool = True) -> SegmentAlignment:
     """Sensor-to-segment alignment from a static pose (the segment long axes, by gravity) and a functional
     flexion-extension movement (the flexion axis, :func:`flexion_axis_in_sensors`).
 
@@ -733,6 +758,9 @@ def functional_hinge_alignment(q_gs_reference: Mapping[str, np.ndarray], fit: Hi
     q_segment_sensor_nominal : dict, optional
         Nominal mountings ``R_segment,S``; used only to report how far the nominal segment axis was off
         (``tilt_correction_rad``).
+    shared_heading : bool
+        False for 6D sensor orientations: each segment's trunk then faces that segment's own heading in the pose
+        (see :func:`reference_pose_alignment`).
 
     Returns
     -------
@@ -761,4 +789,8 @@ def functional_hinge_alignment(q_gs_reference: Mapping[str, np.ndarray], fit: Hi
     mean_heading = float(np.arctan2(np.mean(np.sin(headings)), np.mean(np.cos(headings))))
     deviation = frames.wrap_angle(np.array(headings) - mean_heading)
     q_gt = frames.quat_from_axis_angle([0.0, 0.0, 1.0], mean_heading)
+    if not shared_heading:
+        own = {name: frames.quat_from_axis_angle([0.0, 0.0, 1.0], h) for name, h in zip(("upperarm", "forearm"),
+                                                                                       headings)}
+        return SegmentAlignment(q_gt, alignment, tilt, float("nan"), "functional", own)
     return SegmentAlignment(q_gt, alignment, tilt, float(np.max(deviation) - np.min(deviation)), "functional")

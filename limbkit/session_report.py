@@ -146,8 +146,13 @@ def _alignment_table(chain) -> str:
         how = "Alignment from the static pose (thumb forward); functional alignment not requested (--alignment)."
     else:
         how = f"Alignment from the static pose (thumb forward): {_e(chain.alignment_note)}."
-    return (f"<p>Static reference pose {chain.reference_s[0]:.2f}-{chain.reference_s[1]:.2f} s (arm hanging); the "
-            f"segments disagree on the trunk heading by {np.degrees(a.heading_spread_rad):.2f} deg. {how}</p>"
+    if a.q_gt_segment is not None:
+        heading = ("the sensors share no heading reference (a 6D estimate's heading is arbitrary), so each segment's "
+                   "trunk frame faces that segment's own heading in the pose")
+    else:
+        heading = f"the segments disagree on the trunk heading by {np.degrees(a.heading_spread_rad):.2f} deg"
+    return (f"<p>Static reference pose {chain.reference_s[0]:.2f}-{chain.reference_s[1]:.2f} s (arm hanging); "
+            f"{heading}. {how}</p>"
             + _table(["segment", "sensor", "segment-axis correction from the nominal mounting (deg)"], rows,
                      numeric_from=2))
 

@@ -217,3 +217,34 @@ def test_arm_animation_plays_as_html(moving_arm):
     movie = plots.arm_animation(motion.joints.time_s, motion.elbow_t_m, motion.wrist_t_m, max_frames=4)
     html = plots.animation_html(movie)
     assert "<script" in html and html.count("data:image/png;base64") == 4
+
+
+def test_6d_sensors_with_arbitrary_headings_give_the_true_elbow_in_an_abduction():
+    # Arm hanging, then abducted 120 deg in the frontal plane with the elbow straight: the elbow angles stay 0.
+    # Each sensor's 6D estimate carries its own arbitrary heading offset (60 and -45 deg about the vertical).
+    # With one trunk frame for both, the forearm's abduction is turned by the heading difference about the
+    # vertical and read as flexion; with a trunk frame per segment (shared_heading=False) each offset cancels.
+    from limbkit import frames, kinematics
+
+    angles = np.radians(np.linspace(0.0, 120.0, 50))
+    q_gt = frames.quat_from_axis_angle([0, 0, 1], np.radians(20.0))
+    nominal = {"upperarm": frames.quat_from_matrix(np.column_stack([[0, 0, 1], [-1, 0, 0], [0, -1, 0]])),
+               "forearm": frames.quat_from_matrix(np.column_stack([[0, 0, 1], [-1, 0, 0], [0, -1, 0]]))}
+    abduction = np.array([frames.quat_from_axis_angle([1, 0, 0], -a) for a in angles])  # about anterior x
+    offsets = {"upperarm": np.radians(60.0), "forearm": np.radians(-45.0)}
+    q_gs = {}
+    for segment in ("upperarm", "forearm"):
+        q_g_segment = frames.quat_multiply(q_gt, abduction)
+        true_gs = frames.quat_multiply(q_g_segment, frames.quat_conjugate(nominal[segment]))
+        q_gs[segment] = frames.quat_multiply(frames.quat_from_axis_angle([0, 0, 1], offsets[segment]), true_gs)
+    reference = {segment: q[:1] for segment, q in q_gs.items()}
+    for shared, expect_ok in ((False, True), (True, False)):
+        alignment = kinematics.reference_pose_alignment(reference, nominal, shared_heading=shared)
+        q_t = {s: kinematics.segment_orientations(q_gs[s], alignment.q_sensor_segment[s], alignment.trunk_of(s))
+               for s in q_gs}
+        elbow = kinematics.elbow_angles(q_t["upperarm"], q_t["forearm"])
+        elevation = kinematics.shoulder_angles(q_t["upperarm"]).elevation_rad
+        largest = np.degrees(np.max(np.abs(elbow.flexion_rad)))
+        assert np.allclose(np.degrees(elevation), np.degrees(angles), atol=1e-6)  # one segment: always right
+        assert (largest < 1e-6) == expect_ok, (shared, largest)
+    assert np.isnan(kinematics.reference_pose_alignment(reference, nominal, shared_heading=False).heading_spread_rad)

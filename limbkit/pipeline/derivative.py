@@ -95,9 +95,15 @@ def alignment_meta(chain: Chain) -> dict:
         "window_rule": f"the rest of at least {REST_S} s at the start, up to {REFERENCE_MARGIN_S} s before the "
                        f"earliest motion onset (limbkit.sync.motion_bounds)",
         "q_global_trunk_wxyz": [round(float(v), 12) for v in a.q_gt],
+        "heading_reference": ("shared: every sensor's heading refers to magnetic north" if a.q_gt_segment is None
+                              else "per sensor: a 6D estimate's heading is arbitrary, so each segment's trunk frame "
+                                   "faces that segment's own heading in the reference pose"),
         "q_sensor_segment_wxyz": {seg: [round(float(v), 12) for v in q] for seg, q in a.q_sensor_segment.items()},
         "tilt_correction_deg": {seg: round(float(np.degrees(v)), 6) for seg, v in a.tilt_correction_rad.items()},
-        "heading_spread_deg": round(float(np.degrees(a.heading_spread_rad)), 6),
+        "heading_spread_deg": (None if not np.isfinite(a.heading_spread_rad)
+                               else round(float(np.degrees(a.heading_spread_rad)), 6)),
+        **({} if a.q_gt_segment is None else {"q_global_trunk_per_segment_wxyz": {
+            seg: [round(float(v), 12) for v in q] for seg, q in a.q_gt_segment.items()}}),
     }
     if chain.alignment_requested == "pose":
         block["functional_alignment"] = "not requested (alignment 'pose'; limbkit process --alignment functional|auto)"

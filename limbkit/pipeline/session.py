@@ -399,12 +399,19 @@ def _functional(members: dict, grid, q_grid, window, name: str, alignment: str, 
     try:
         result = kinematics.functional_hinge_alignment(
             {segment: q_grid[segment][window] for segment in ("upperarm", "forearm")}, fit,
-            {segment: members[segment].placement.q_segment_sensor for segment in ("upperarm", "forearm")})
+            {segment: members[segment].placement.q_segment_sensor for segment in ("upperarm", "forearm")},
+            shared_heading=shares_heading([up, fore]))
     except kinematics.HingeAxisError as error:
         if alignment == "functional":
             raise SessionError(f"{name}: {error}") from None
         return None, fit, f"{name}: {error}; static reference pose used"
     return result, fit, f"flexion axis fitted: {fit.reason}"
+
+
+def shares_heading(sensors) -> bool:
+    """True when every sensor's heading refers to magnetic north (a calibrated magnetometer, or the device's own
+    9D orientation); False when any is a 6D estimate, whose heading starts wherever its filter put it."""
+    return all(s.magnetometer.startswith(("calibrated", "not used")) for s in sensors)
 
 
 def build_chain(label: str, device: str, members: dict, notes: list, *, alignment: str = "pose",
@@ -442,14 +449,15 @@ def build_chain(label: str, device: str, members: dict, notes: list, *, alignmen
     else:
         alignment = kinematics.reference_pose_alignment(
             {segment: q[window] for segment, q in q_grid.items()},
-            {segment: members[segment].placement.q_segment_sensor for segment in members}, mode="pose")
+            {segment: members[segment].placement.q_segment_sensor for segment in members}, mode="pose",
+            shared_heading=shares_heading(sensors))
         if alignment_note:
             notes.append(alignment_note)
     n = len(grid)
     q_t = {}
     for segment, q in q_grid.items():
         q_t[segment] = _finite_apply(lambda rows, s=segment: kinematics.segment_orientations(
-            rows, alignment.q_sensor_segment[s], alignment.q_gt), n, q)["q"]
+            rows, alignment.q_sensor_segment[s], alignment.trunk_of(s)), n, q)["q"]
     angles = {}
     if "upperarm" in q_t:
         q_up = q_t["upperarm"]
