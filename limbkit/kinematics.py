@@ -355,15 +355,17 @@ class TwoSegmentArm:
 
     @classmethod
     def from_reference_pose(cls, q_gs_upperarm, q_gs_forearm, *, upper_arm_m: float, forearm_m: float,
-                            nominal_upperarm, nominal_forearm, q_gt=None, mode: str = "pose") -> "TwoSegmentArm":
+                            nominal_upperarm, nominal_forearm, q_gt=None, mode: str = "pose",
+                            shared_heading: bool = True) -> "TwoSegmentArm":
         """Align both sensors in a static reference pose (see :func:`reference_pose_alignment`).
 
         ``q_gs_*`` are the sensor orientations during the pose ((M, 4) or their mean); ``nominal_*`` the nominal
-        mountings ``R_segment,S``.
+        mountings ``R_segment,S``; ``shared_heading=False`` for 6D orientations (no magnetometer), whose headings
+        are each arbitrary.
         """
         alignment = reference_pose_alignment({"upperarm": q_gs_upperarm, "forearm": q_gs_forearm},
                                              {"upperarm": nominal_upperarm, "forearm": nominal_forearm},
-                                             q_gt=q_gt, mode=mode)
+                                             q_gt=q_gt, mode=mode, shared_heading=shared_heading)
         return cls(_check_length(upper_arm_m, "upper_arm_m"), _check_length(forearm_m, "forearm_m"), alignment)
 
     def segment_orientations(self, q_gs_upperarm, q_gs_forearm) -> tuple[np.ndarray, np.ndarray]:

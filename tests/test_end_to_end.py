@@ -107,6 +107,11 @@ def test_shoulder_elevation_within_three_degrees_of_the_truth(user_study):
     print(f"shoulder elevation RMS error against the twin's truth: {at_zero:.2f} deg at the recorded times, "
           f"{rms:.2f} deg with the samples {1e3 * lag:+.0f} ms later (MTx on the upper arm)")
     assert rms <= RMS_BOUND_DEG and abs(lag) < MAX_LAG_S
+    # The elbow stays nearly straight while the whole arm abducts: a 6D PS Move (no magnetometer calibration)
+    # whose heading is arbitrary must not turn the forearm's abduction into flexion.
+    rms_elbow = _rms(joints.samples["elbow_jntang_flexion"].to_numpy(), truth.elbow_flexion_deg)
+    print(f"elbow flexion during the abduction: RMS error {rms_elbow:.2f} deg")
+    assert rms_elbow <= RMS_BOUND_DEG
     # Two abductions to the twin's 140 deg: both repetitions found, each peak near the truth's.
     reps = joints.events[joints.events["trial_type"] == "repetition"]
     assert len(reps) == 2, reps

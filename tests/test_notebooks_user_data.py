@@ -101,9 +101,9 @@ def test_notebook_runs_to_the_end_on_a_recorded_folder(name, recorded, tmp_path,
 
 def _check_the_elbow(text: str) -> None:
     # The twin's elbow extension flexes to 150 deg twice (limbkit.sim.arm); notebook 05's table of the user's
-    # repetitions must show two repetitions of elbow flexion near it. The PS Move rocks on the forearm's soft
-    # tissue, and its peaks read about 3 deg high (the RMS error over the whole task, about 2 deg, is checked
-    # against the twin's truth in test_end_to_end.py); 5 deg here tells a measured peak from a broken pipeline.
+    # repetitions must show two repetitions of elbow flexion near it (the RMS error over the whole task is
+    # checked against the twin's truth in test_end_to_end.py, within 3 deg); the PS Move rocks on the forearm's
+    # soft tissue, so a peak may read a few degrees off: 5 deg here tells a measured peak from a broken pipeline.
     rows = [line.split() for line in text.splitlines() if "tracksys-joints" in line and "flexion" in line]
     peaks = [float(row[3]) for row in rows]
     assert len(peaks) == 2, rows
