@@ -255,7 +255,7 @@ def motion_segments(bounds: MotionBounds, *, fs_hz: float, min_gap_s: float = 0.
 # Resampling
 # ----------------------------------------------------------------------------------------------------------------
 
-def regular_time_base(time_s, *, breaks_s=()) -> np.ndarray:
+def regular_time_base(time_s, *, breaks_s=(), max_step_periods: float | None = 10.0) -> np.ndarray:
     """Sample times of a device that samples at a fixed rate, from the host's receive times.
 
     A recorder stamps each sample when it arrives, so the times carry the transport's latency jitter, and a
@@ -263,8 +263,8 @@ def regular_time_base(time_s, *, breaks_s=()) -> np.ndarray:
     non-decreasing, not strictly increasing). The device itself samples on its own steady clock: the times here
     are the least-squares line ``t_k = a + k T`` through the receive times over the sample index ``k``, which
     keeps the mean latency and removes the jitter. Where samples were lost (``breaks_s``: the onsets of
-    ``samples_missed`` or other gap events, or any step of more than 10 periods in the receive times) the index
-    restarts: every stretch gets its own offset ``a``, all share one period ``T``.
+    ``samples_missed`` or other gap events, or any step of more than ``max_step_periods`` periods in the receive
+    times) the index restarts: every stretch gets its own offset ``a``, all share one period ``T``.
 
     Parameters
     ----------
@@ -272,6 +272,11 @@ def regular_time_base(time_s, *, breaks_s=()) -> np.ndarray:
         Receive times (s), non-decreasing.
     breaks_s : sequence of float
         Times at which samples are known to be missing (the first sample at or after each starts a stretch).
+    max_step_periods : float or None
+        A step in the receive times longer than this many mean periods is taken as lost samples too. None when
+        the breaks are known to be complete (a recorder that counts the device's sequence numbers, like
+        ``limbkit record``): a long step is then a latency spike, after which the samples arrive in a burst,
+        and the line runs through it.
 
     Returns
     -------
@@ -295,7 +300,8 @@ def regular_time_base(time_s, *, breaks_s=()) -> np.ndarray:
         raise ValueError(f"time_s decreases at sample {int(np.argmax(steps < 0)) + 1}")
     nominal = (t[-1] - t[0]) / (len(t) - 1)
     starts = {0}
-    starts.update(int(i) + 1 for i in np.flatnonzero(steps > 10 * nominal))
+    if max_step_periods is not None:
+        starts.update(int(i) + 1 for i in np.flatnonzero(steps > max_step_periods * nominal))
     starts.update(int(np.searchsorted(t, b)) for b in breaks_s if t[0] < b <= t[-1])
     bounds = sorted(i for i in starts if i < len(t)) + [len(t)]
     stretches = [(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]

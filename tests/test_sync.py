@@ -182,3 +182,19 @@ def test_regular_time_base_restarts_after_missing_samples():
 def test_regular_time_base_refuses_decreasing_times():
     with pytest.raises(ValueError, match="decreases at sample 2"):
         sync.regular_time_base([0.0, 0.1, 0.05, 0.2])
+
+
+def test_regular_time_base_runs_through_a_latency_spike_when_the_gaps_are_known():
+    # 100 Hz, nothing lost; the transport stalls for 150 ms at 4 s and then delivers the queued samples at once.
+    period = 0.01
+    true = np.arange(1000) * period
+    stamps = true + 0.002
+    stalled = (true >= 4.0) & (true < 4.15)
+    stamps[stalled] = 4.152
+    stamps = np.maximum.accumulate(stamps)
+    # With the recorder's complete list of gaps (none), the spike is latency: the clock comes back.
+    fitted = sync.regular_time_base(stamps, max_step_periods=None)
+    assert np.max(np.abs(fitted - true - 0.002)) < 0.003
+    # Without it, the 16-period step is taken for lost samples: the clock jumps there by almost a period.
+    guessed = sync.regular_time_base(stamps)
+    assert np.max(np.diff(guessed)) > 1.5 * period

@@ -257,7 +257,9 @@ def sample_times(recording) -> tuple[np.ndarray, str]:
     breaks = []
     if events is not None and len(events) and "trial_type" in events.columns:
         breaks = [float(v) for v in events.loc[events["trial_type"].isin(GAP_EVENTS), "onset"]]
-    fitted = sync.regular_time_base(time_s, breaks_s=breaks)
+    # limbkit record counts the device's sequence numbers: every lost sample is an event, so a long step in the
+    # receive times is a latency spike, not a gap. Times from elsewhere: a step of 10 periods is taken as a gap.
+    fitted = sync.regular_time_base(time_s, breaks_s=breaks, max_step_periods=None if received else 10.0)
     jitter_ms = 1e3 * float(np.max(np.abs(fitted - time_s)))
     return fitted, (f"host receive times regularised to the device's steady clock (least-squares line over the "
                     f"sample index, {len(breaks)} gap event(s); largest correction {jitter_ms:.1f} ms)")
