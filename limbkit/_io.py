@@ -41,3 +41,29 @@ def atomic_write_text(path: Path, text: str) -> Path:
             os.unlink(name)
         raise
     return path
+
+
+def write_text_digest(path: Path, text: str) -> str:
+    """:func:`atomic_write_text`, returning the SHA-256 of what was written (for a rerun's state file)."""
+    import hashlib
+
+    atomic_write_text(path, text)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def read_state(path: Path, version: int) -> dict:
+    """A rerun state file (JSON with ``state_version``): its contents, or {} when absent, unreadable or older."""
+    import json
+
+    try:
+        state = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return state if isinstance(state, dict) and state.get("state_version") == version else {}
+
+
+def outputs_intact(root: Path, files) -> bool:
+    """True when every ``relative path -> SHA-256`` of ``files`` is there under ``root`` with that digest."""
+    from limbkit.manifest import sha256_file
+
+    return bool(files) and all((root / rel).is_file() and sha256_file(root / rel) == sha for rel, sha in files.items())

@@ -67,6 +67,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from limbkit._io import outputs_intact, read_state
 from limbkit.calibration._common import AXES, CalibrationError, unit_factor
 from limbkit.calibration.extended import (
     ferraris_accel,
@@ -1100,26 +1101,11 @@ def _write_recording_job(raw_root: str, out_root: str, relative: str, action: st
     return {p.relative_to(out_root).as_posix(): _sha256(p) for p in written}
 
 
-def _read_state(out: Path) -> dict:
-    path = out / STATE_FILE
-    if not path.exists():
-        return {}
-    try:
-        state = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError):
-        return {}
-    return state if isinstance(state, dict) and state.get("state_version") == STATE_VERSION else {}
-
-
 def _write_json(path: Path, document) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(document, indent=2, sort_keys=False) + "\n", encoding="utf-8")
     os.replace(tmp, path)
-
-
-def _outputs_intact(out: Path, files: Mapping[str, str]) -> bool:
-    return bool(files) and all((out / rel).is_file() and _sha256(out / rel) == sha for rel, sha in files.items())
 
 
 def _run(jobs: int, function, argument_lists: Sequence[tuple], progress: bool, description: str) -> list:
@@ -1244,7 +1230,7 @@ def calibrate_dataset(
     jobs = max(1, int(jobs if jobs is not None else (os.cpu_count() or 1)))
     units = scan_dataset(raw)
     out.mkdir(parents=True, exist_ok=True)
-    previous = {} if force else _read_state(out)
+    previous = {} if force else read_state(out / STATE_FILE, STATE_VERSION)
     if previous and (previous.get("method") != method or previous.get("limbkit_version") != __version__):
         previous = {}
     report = CalibrateReport(out=Path(out_root))
@@ -1315,7 +1301,7 @@ def calibrate_dataset(
                    if entry.action == "calibrate" else None}
             old = (previous.get("outputs") or {}).get(entry.relative)
             report.actions[entry.tracksys] = entry.action
-            if old and all(old.get(k) == v for k, v in key.items()) and _outputs_intact(out, old.get("files", {})):
+            if old and all(old.get(k) == v for k, v in key.items()) and outputs_intact(out, old.get("files", {})):
                 state["outputs"][entry.relative] = old
                 report.skipped.append(entry.relative)
                 continue
@@ -1399,7 +1385,7 @@ def install_derivative(staging: Path | str, out_root: Path | str) -> list[str]:
 
     out = Path(out_root)
     changed = install_tree(Path(staging), out, exclude=frozenset({STATE_FILE}))
-    state = _read_state(out)
+    state = read_state(out / STATE_FILE, STATE_VERSION)
     if state:
         renamed = {}
         for entry in state.get("calibrations", {}).values():

@@ -18,12 +18,14 @@ the sessions ran (workers need the input dataset at the same path, e.g. a shared
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
+
+from limbkit._io import outputs_intact, read_state, write_text_digest
+from limbkit.manifest import sha256_file
 
 STATE_FILE = ".limbkit-process.json"
 STATE_VERSION = 1
@@ -153,18 +155,6 @@ def _session_files(root: Path, key) -> list[Path]:
         if (f"_{rest}".startswith(suffix + "_") if suffix else not rest.startswith("run-")):
             files.append(path)
     return files
-
-
-def _sha256_bytes(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
-
-
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def _calibration_files(source: Path, files: list[Path]) -> list[Path]:
@@ -383,27 +373,6 @@ def _describe_executor(jobs: int, scheduler, n: int) -> str:
 # The dataset
 # ----------------------------------------------------------------------------------------------------------------
 
-def _write_text(path: Path, text: str) -> str:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    data = text.encode("utf-8")
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-    return _sha256_bytes(data)
-
-
-def _read_state(out: Path) -> dict:
-    try:
-        state = json.loads((out / STATE_FILE).read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError):
-        return {}
-    return state if isinstance(state, dict) and state.get("state_version") == STATE_VERSION else {}
-
-
-def _intact(out: Path, files: Mapping[str, str]) -> bool:
-    return bool(files) and all((out / rel).is_file() and _sha256(out / rel) == sha for rel, sha in files.items())
-
-
 _README = """# {name}
 
 A BIDS derivative of `{source}` written by `limbkit process` (limbkit {version}, orientation estimator
@@ -473,11 +442,11 @@ def _write_dataset_files(dataset: Path, out: Path, estimator: str, calibrated: b
             path.unlink()
     for path, rows in scans.items():
         lines = ["filename\tacq_time"] + [f"{name}\t{rows[name]}" for name in sorted(rows)]
-        _write_text(path, "\n".join(lines) + "\n")
+        write_text_digest(path, "\n".join(lines) + "\n")
     rows = [entry["summary"] for _, entry in sorted(state["sessions"].items())]
     rows += [{"stem": stem, "task": "", "status": f"skipped: {reason}", "warnings": 0}
              for stem, reason in sorted(state.get("skipped", {}).items())]
-    _write_text(out / REPORTS_FOLDER / "index.html", index_html(rows, title=f"limbkit process: {name}"))
+    write_text_digest(out / REPORTS_FOLDER / "index.html", index_html(rows, title=f"limbkit process: {name}"))
 
 
 def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | None = None, jobs: int | None = None,
@@ -581,7 +550,7 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
     keys = list_sessions(source)
     if not keys:
         raise PipelineError(f"{source}: no recording session with BIDS sub/task/tracksys entities")
-    previous = {} if force else _read_state(out_resolved)
+    previous = {} if force else read_state(out_resolved / STATE_FILE, STATE_VERSION)
     options = {"estimator": estimator, "limbkit_version": __version__, "alignment": alignment,
                "segment_lengths_m": lengths}
     if previous.get("options") != options:
@@ -595,17 +564,17 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
             report.skipped[stem] = state["skipped"][stem] = reason
             continue
         files = _session_files(source, key)
-        inputs = {p.relative_to(source).as_posix(): _sha256(p) for p in files + _calibration_files(source, files)}
+        inputs = {p.relative_to(source).as_posix(): sha256_file(p) for p in files + _calibration_files(source, files)}
         if raw_root is not None:
-            inputs.update({f"raw:{p.relative_to(raw_root).as_posix()}": _sha256(p)
+            inputs.update({f"raw:{p.relative_to(raw_root).as_posix()}": sha256_file(p)
                            for p in _session_files(raw_root, key)})
         session_placements = {t: text for t, text in sorted(placement_texts.items())
                               if any(f"_tracksys-{t}_" in p.name for p in files)}
         if lengths is None and (source / "participants.tsv").is_file():
-            inputs["participants.tsv"] = _sha256(source / "participants.tsv")
+            inputs["participants.tsv"] = sha256_file(source / "participants.tsv")
         digest = {"inputs": inputs, "placements": session_placements}
         old = (previous.get("sessions") or {}).get(stem)
-        if old and all(old.get(k) == v for k, v in digest.items()) and _intact(out_resolved, old.get("files", {})):
+        if old and all(old.get(k) == v for k, v in digest.items()) and outputs_intact(out_resolved, old.get("files", {})):
             state["sessions"][stem] = old
             report.unchanged.append(stem)
             if old["summary"].get("left_out"):
@@ -627,7 +596,7 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
             report.failed[stem] = result["error"]
             new_files = {}
         else:
-            new_files = {rel: _write_text(out_resolved / rel, text) for rel, text in sorted(result["files"].items())}
+            new_files = {rel: write_text_digest(out_resolved / rel, text) for rel, text in sorted(result["files"].items())}
             state["sessions"][stem] = {**digest, "files": new_files, "summary": result["summary"],
                                        "acq_time": result.get("acq_time")}
             report.processed.append(stem)
@@ -642,5 +611,5 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
                 if (out_resolved / rel).is_file():
                     (out_resolved / rel).unlink()
     _write_dataset_files(raw, out_resolved, estimator, bool(raw_needed), state, alignment)
-    _write_text(out_resolved / STATE_FILE, json.dumps(state, indent=1, sort_keys=True) + "\n")
+    write_text_digest(out_resolved / STATE_FILE, json.dumps(state, indent=1, sort_keys=True) + "\n")
     return report

@@ -44,6 +44,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from limbkit import frames, kinematics, smoothness, sync, tasks
+from limbkit.calibration._common import unit_factor
 from limbkit.pipeline import quality
 from limbkit.placement import Placement, PlacementError, placement_of
 
@@ -197,17 +198,9 @@ def _imu_points(recording) -> list[str]:
 def _vectors_si(recording, point: str, kind: str, path: str) -> np.ndarray:
     name = f"{point}_{kind}_x"
     units = recording.units_of(name)
-    values = recording.vectors(point, kind).astype(np.float64)
-    if kind == "acc":
-        if units in ("m/s^2", "m/s2", "m s-2"):
-            return values
-        if units == "g":
-            return values * frames.GRAVITY_MPS2
-    if kind == "gyr":
-        if units == "rad/s":
-            return values
-        if units in ("deg/s", "°/s"):
-            return np.radians(values)
+    factor = unit_factor(kind, units)
+    if factor is not None:
+        return recording.vectors(point, kind).astype(np.float64) * factor
     raise SessionError(f"{path}: channel {name} has units {units!r}, not SI ({'m/s^2' if kind == 'acc' else 'rad/s'}):"
                        f" the recording needs calibration (limbkit calibrate)")
 
