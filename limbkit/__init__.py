@@ -5,11 +5,12 @@ module it lives in says more)::
 
     import limbkit
 
-    session = limbkit.read_session("data/recorded", "01", "elbowExtension")
-    upper, fore = session.recordings["mtx1"], session.recordings["psmove1"]
-    fore = limbkit.apply_calibration(limbkit.Calibration.load("data/calibrated/calibration/x.json"), fore)
-    q = limbkit.estimate_orientation(fore)          # R_GS, scalar-first quaternions
-    ...
+    session = limbkit.read_session("data/calibrated", "bench", "abductionHealthy", run=1)
+    q_upper = limbkit.estimate_orientation(session.recordings["psmove1"])   # R_GS, scalar-first quaternions
+    q_t_upper = ...                                  # aligned to the segment: limbkit.TwoSegmentArm (README)
+    elevation = limbkit.shoulder_angles(q_t_upper).elevation_rad
+
+    limbkit.process("data/recorded", "data/processed")   # all of it, for every session, with reports
 
 =========================  ==========================================================================
 recordings and sessions    Recording, Session, read_recording, write_recording, read_session,

@@ -44,6 +44,10 @@ class NoRestPhaseError(ValueError):
     """The recording does not begin with the rest phase the onset rule needs."""
 
 
+class NoMotionError(NoRestPhaseError):
+    """The recording rests throughout: no sample after the rest phase crosses the threshold."""
+
+
 def _gyr(values, name: str = "gyr") -> np.ndarray:
     values = np.asarray(values, dtype=float)
     if values.ndim != 2 or values.shape[1] != 3:
@@ -204,7 +208,7 @@ def motion_bounds(gyr, fs_hz: float, *, time_s=None, rest_s: float = 1.0, window
     min_n = max(1, int(round(_positive(min_duration_s, "min_duration_s") * fs_hz)))
     onset = _first_sustained(above, rest_stop, min_n)
     if onset is None:
-        raise NoRestPhaseError(f"no motion after the rest phase: E never exceeds the threshold {threshold:.4g} "
+        raise NoMotionError(f"no motion after the rest phase: E never exceeds the threshold {threshold:.4g} "
                                f"for {min_duration_s} s")
     # The last sample of the last sustained stretch above the threshold (searched backwards, so that a lone
     # noise excursion in the final rest does not count).

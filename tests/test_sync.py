@@ -119,7 +119,7 @@ def test_motion_at_the_start_is_refused():
     with pytest.raises(sync.NoRestPhaseError, match="needs at least"):
         sync.motion_bounds(np.zeros((50, 3)), 100.0, rest_s=0.1)
     still = np.random.default_rng(0).normal(0, 1e-3, (500, 3))
-    with pytest.raises(sync.NoRestPhaseError, match="no motion after the rest phase"):
+    with pytest.raises(sync.NoMotionError, match="no motion after the rest phase"):
         sync.motion_bounds(still, 100.0)
     with pytest.raises(ValueError, match=r"\(N, 3\)"):
         sync.motion_bounds(np.zeros(100), 100.0)

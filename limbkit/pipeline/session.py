@@ -220,9 +220,7 @@ def _magnetometer(recording, point: str) -> tuple[np.ndarray | None, str]:
 def _rest(gyr, fs_hz, time_s):
     try:
         bounds = sync.motion_bounds(gyr, fs_hz, time_s=time_s, rest_s=REST_S)
-    except sync.NoRestPhaseError as error:
-        if not str(error).startswith("no motion after the rest phase"):
-            return None, f"no rest of {REST_S} s at the start ({error})"
+    except sync.NoMotionError:
         # Still throughout (the upper arm while only the elbow works): all of it is the reference pose.
         still = SimpleNamespace(onset_s=float(time_s[-1]), bias=np.mean(np.asarray(gyr, dtype=float), axis=0))
         return still, "still throughout the recording (no motion onset): every sample is rest"
