@@ -27,6 +27,13 @@ uniform shift of a column by more than its tolerance, or one sample off by more 
 
 A file with no float literal (or not UTF-8 text) is compared by its SHA-256 alone. The SHA-256 and size of every
 file are kept too: when they match, the file is identical and no parsing is needed.
+
+A recording's content digest (``"content_sha256"`` in a ``*_motion.json``, see
+:func:`limbkit.recording.recording_content_digest`) is a hash of the bytes of its other files, so it changes with
+their last bits: the skeleton leaves it out, key and value (those files are compared by value themselves, and a
+sidecar written before recordings carried a digest holds the same content). For the same
+reason :func:`install_tree` keeps the old files of such a recording only when they are identical to the new ones:
+a kept sidecar whose digest describes other bytes would make the recording unreadable.
 """
 
 from __future__ import annotations
@@ -59,6 +66,10 @@ SMALL_FILE_FLOATS = 512
 _FLOAT = r"[-+]?(?:\d+\.\d*|\.\d+|\d+(?=[eE]))(?:[eE][-+]?\d+)?"
 FLOAT_TOKEN = re.compile(rf"(?<![\w.]){_FLOAT}(?![\w.])")
 _SKELETON_MARK = "\x00"
+# A recording's content digest, left out of the skeleton with its key (it hashes bytes compared by value, and a
+# sidecar written before digests existed is the same content).
+_CONTENT_DIGEST = re.compile(r',\s*"content_sha256"\s*:\s*"[0-9a-f]{64}"|"content_sha256"\s*:\s*"[0-9a-f]{64}"\s*,?')
+_CONTENT_DIGEST_KEY = b'"content_sha256"'
 
 
 def sha256_file(path: Path, chunk_bytes: int = 1 << 20) -> str:
@@ -150,7 +161,7 @@ def _text_fingerprint(text: str) -> dict | None:
         values.append(value)
         return _SKELETON_MARK
 
-    skeleton = FLOAT_TOKEN.sub(take, text)
+    skeleton = FLOAT_TOKEN.sub(take, _CONTENT_DIGEST.sub("", text))
     if not values:
         return None
     document = {"skeleton": hashlib.sha256(skeleton.encode("utf-8")).hexdigest()[:32]}
@@ -340,17 +351,26 @@ def install_tree(staging: Path, target: Path, exclude: frozenset[str] = frozense
 
     A file of ``target`` that equals its new version by value (:func:`files_agree`) is left as it is, so
     regenerating a dataset on another processor does not rewrite its committed sidecars with last-digit
-    differences. Files of ``target`` that ``staging`` lacks are removed, except ``exclude``d bookkeeping. The
+    differences; the files of a recording with a content digest are left only when identical (see the module
+    text). Files of ``target`` that ``staging`` lacks are removed, except ``exclude``d bookkeeping. The
     staging folder is consumed. Returns the relative paths that were replaced or added.
     """
     staging, target = Path(staging), Path(target)
     target.mkdir(parents=True, exist_ok=True)
     new = {p.relative_to(staging).as_posix(): p for p in _files(staging, frozenset())}
+    # Recordings whose sidecar carries a content digest: their files are kept only when identical.
+    digested = tuple(relative[: -len("motion.json")] for relative, source in new.items()
+                     if relative.endswith("_motion.json") and _CONTENT_DIGEST_KEY in source.read_bytes())
     changed = []
     for relative, source in new.items():
         destination = target / relative
-        if destination.is_file() and relative not in exclude and files_agree(destination, source, relative):
-            continue
+        if destination.is_file() and relative not in exclude:
+            if relative.startswith(digested):
+                if destination.stat().st_size == source.stat().st_size and sha256_file(destination) == sha256_file(
+                        source):
+                    continue
+            elif files_agree(destination, source, relative):
+                continue
         destination.parent.mkdir(parents=True, exist_ok=True)
         os.replace(source, destination)
         changed.append(relative)

@@ -21,6 +21,25 @@ File conventions (all enforced on write and checked on read):
   literal is read back as int64; any other numeric column as float64. Reading a written file therefore gives
   the same float64 bits (NaN payloads aside) and integer channels stay integer (int64; float32 channels come back
   as float64 of the same value).
+* One number grammar, on write and on read (:data:`NUMBER_GRAMMAR`): ASCII ``-?(0|[1-9][0-9]*)``, then optionally
+  ``.`` and digits, then optionally ``e+`` or ``e-`` and digits; ``inf`` / ``-inf`` where the writer writes
+  infinities (data channels, event durations, never times or onsets); ``n/a`` for a missing value. No spaces,
+  underscores, ``+`` signs, leading zeros, other digits than ASCII, ``nan``, or literals beyond the float64 range
+  (``1e+400``) or below it (``1e-400`` would read as 0); integers stay within int64.
+* Times are finite and non-decreasing (equal consecutive times occur when a device's host times tie); the time
+  base is the first channel, and only the first channel may be of type LATENCY.
+* Every motion file ends with a line end: a last line without one is a recording cut short (an interrupted
+  acquisition, a full disk), which ``limbkit repair <folder>`` closes.
+* :func:`write_recording` stamps ``meta["limbkit"]["content_sha256"]`` (see :func:`recording_content_digest`):
+  one SHA-256 over the bytes of the motion, channels and events files and over the sidecar's own content, so that
+  :func:`read_recording` refuses a recording changed after it was written (:class:`RecordingChangedError`).
+  Files without the field (other tools, older limbkit) are read without this check, and so is a recording still
+  being acquired (``limbkit.acquisition.complete`` false: its rows are appended before its sidecar follows).
+  After an edit on purpose, :func:`restamp_recording` records the new content.
+* Files are read only when they are regular files of bounded size (:data:`limbkit._io.MAX_TEXT_BYTES` for a
+  motion file, :data:`limbkit._io.MAX_SIDECAR_BYTES` for the others) and UTF-8 text; where the dataset root is
+  known (:func:`list_sessions`, :func:`read_session`, :func:`validate_dataset`), a symbolic link that leads out of
+  it is refused.
 * Channel names follow ``<tracked_point>_<kind>_<component>`` (see :data:`CHANNEL_TYPES`).
 
 BIDS-motion notes: the spec asks for LATENCY values written as ``ss[.000000]`` (at most 6 decimals). limbkit
@@ -33,6 +52,7 @@ Only files next to the motion file are read (no BIDS inheritance from parent fol
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
 import math
 import os
@@ -44,7 +64,14 @@ from typing import Any, Mapping
 import numpy as np
 import pandas as pd
 
-from limbkit._io import atomic_write_text
+from limbkit._io import (
+    MAX_SIDECAR_BYTES,
+    MAX_TEXT_BYTES,
+    UnreadableFileError,
+    atomic_write_text,
+    parse_json_text,
+    read_text_checked,
+)
 from limbkit.bids import BIDS_VERSION, ValidationIssue, ValidationReport, run_bids_validator
 
 __all__ = [
@@ -53,7 +80,10 @@ __all__ = [
     "CHANNEL_TYPES",
     "MOTION_CHANNEL_TYPES",
     "REFERENCE_FRAMES",
+    "CONTENT_DIGEST_FIELD",
+    "NUMBER_GRAMMAR",
     "Recording",
+    "RecordingChangedError",
     "RecordingFormatError",
     "Session",
     "ValidationIssue",
@@ -66,7 +96,10 @@ __all__ = [
     "parse_bids_filename",
     "read_recording",
     "read_session",
+    "recording_content_digest",
+    "restamp_recording",
     "validate_dataset",
+    "with_content_digest",
     "write_dataset_description",
     "write_participants",
     "write_readme",
@@ -78,8 +111,16 @@ __all__ = [
 class RecordingFormatError(ValueError):
     """A recording file (or a Recording about to be written) breaks the format.
 
-    The message always names the file, and the line / column / field where it applies.
+    The message always names the file, and the line / column / field where it applies. A file that cannot be read
+    at all (:class:`limbkit._io.UnreadableFileError`: not a regular file, too large, not UTF-8, invalid JSON) is
+    reported as this error too, with the same message: to a reader of recordings both mean "this recording is
+    not in the format", and one class is what callers catch.
     """
+
+
+class RecordingChangedError(RecordingFormatError):
+    """A recording whose files no longer match the content digest written with them (see
+    :func:`recording_content_digest`): it was changed, or cut, after it was written."""
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -158,6 +199,8 @@ _ACQ_TIME_RE = re.compile(r"^\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}(\.\d{1,6})?Z?$"
 # Deleting these characters from a column's joined text leaves nothing iff every cell is an integer literal.
 _INT_LITERAL_CHARS = str.maketrans("", "", "0123456789+-\t")
 _NA = "n/a"
+# Channel names that mean the time base (compared in lower case); reserved for it.
+_TIME_NAMES = ("time", "t")
 
 
 def _components_of(kind: str, width: int) -> tuple[str, ...] | None:
@@ -551,18 +594,49 @@ def _dump_json(obj: Any, path: Path) -> str:
         raise RecordingFormatError(f"{path}: cannot write JSON: {exc} (NaN/inf are not JSON; use null)") from exc
 
 
-def _read_json(path: Path) -> dict:
+def _inside_root(path: Path, root: Path | None) -> None:
+    """Refuse a file that a symbolic link takes out of the dataset ``root`` (no check without a root)."""
+    if root is None:
+        return
+    resolved = Path(os.path.realpath(path))
+    base = Path(os.path.realpath(root))
+    if resolved != base and base not in resolved.parents:
+        raise RecordingFormatError(f"{path}: a symbolic link to {resolved}, outside the dataset {root}; only files "
+                                   f"inside the dataset are read (copy the file into it)")
+
+
+def _read_text(path: Path, *, what: str, max_bytes: int = MAX_SIDECAR_BYTES, root: Path | None = None,
+               missing: str | None = None) -> str:
+    """The UTF-8 text of one file of a recording, every problem a RecordingFormatError naming the file."""
+    _inside_root(path, root)
     try:
-        text = path.read_text(encoding="utf-8")
+        return read_text_checked(path, max_bytes=max_bytes, what=f"{what} file")
     except FileNotFoundError:
-        raise RecordingFormatError(f"{path}: required sidecar file is missing") from None
+        raise RecordingFormatError(missing or f"{path}: {what} file is missing") from None
+    except UnreadableFileError as exc:
+        raise RecordingFormatError(str(exc)) from None
+    except OSError as exc:  # no permission, an I/O error: still one line naming the file
+        raise RecordingFormatError(f"{path}: cannot read the {what} file ({exc.strerror or exc})") from None
+
+
+def _json_object(text: str, path: Path) -> dict:
     try:
-        obj = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise RecordingFormatError(f"{path}, line {exc.lineno}, column {exc.colno}: invalid JSON: {exc.msg}") from None
+        obj = parse_json_text(text, path, what="JSON sidecar")
+    except UnreadableFileError as exc:
+        raise RecordingFormatError(str(exc)) from None
     if not isinstance(obj, dict):
         raise RecordingFormatError(f"{path}: top level must be a JSON object, got {type(obj).__name__}")
     return obj
+
+
+def _read_json_with_text(path: Path, root: Path | None = None) -> tuple[dict, str]:
+    text = _read_text(path, what="sidecar", root=root, missing=f"{path}: required sidecar file is missing")
+    return _json_object(text, path), text
+
+
+def _read_json(path: Path, root: Path | None = None) -> dict:
+    """A JSON sidecar (an object); missing, unreadable, invalid or too deep: RecordingFormatError naming it."""
+    return _read_json_with_text(path, root)[0]
 
 
 def _check_cell_text(value: str, path: Path, where: str) -> str:
@@ -615,22 +689,19 @@ def _join_tsv(columns: list[list[str]], header: list[str] | None) -> str:
     return "\n".join(lines) + ("\n" if lines else "")
 
 
-def _split_tsv_lines(path: Path, *, what: str) -> list[str]:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise RecordingFormatError(f"{path}: {what} file is missing") from None
-    except UnicodeDecodeError as exc:
-        raise RecordingFormatError(f"{path}: not UTF-8 text ({exc})") from None
+def _split_lines(text: str) -> list[str]:
     lines = text.split("\n")
     if lines and lines[-1] == "":
         lines.pop()
     return [line[:-1] if line.endswith("\r") else line for line in lines]
 
 
-def _read_table(path: Path, *, what: str) -> tuple[list[str], list[list[str]]]:
-    """Header and rows of a TSV with a header; every row must have as many cells as the header."""
-    lines = _split_tsv_lines(path, what=what)
+def _split_tsv_lines(path: Path, *, what: str, root: Path | None = None,
+                     max_bytes: int = MAX_SIDECAR_BYTES) -> list[str]:
+    return _split_lines(_read_text(path, what=what, max_bytes=max_bytes, root=root))
+
+
+def _table_from_lines(path: Path, lines: list[str]) -> tuple[list[str], list[list[str]]]:
     if not lines:
         raise RecordingFormatError(f"{path}: empty file, expected a header line")
     header = lines[0].split("\t")
@@ -648,42 +719,132 @@ def _read_table(path: Path, *, what: str) -> tuple[list[str], list[list[str]]]:
     return header, rows
 
 
+def _read_table(path: Path, *, what: str, root: Path | None = None) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of a TSV with a header; every row must have as many cells as the header."""
+    return _table_from_lines(path, _split_tsv_lines(path, what=what, root=root))
+
+
+#: The number grammar of limbkit's TSV files (what :func:`_format_column` writes, and all the reader accepts).
+NUMBER_GRAMMAR = r"-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:e[+-][0-9]+)?|-?inf|n/a"
+_NUMBER_TOKEN_RE = re.compile(NUMBER_GRAMMAR)
+_NUMBER_HINT = ("limbkit reads numbers as it writes them: ASCII digits with an optional leading '-', '.' and "
+                "'e+NN'/'e-NN' exponent, no spaces, underscores or leading zeros; 'n/a' for a missing value")
+
+# The grammar checked over a whole text at once (bytes classes and the pairs of neighbours allowed), so that a
+# large motion file is screened at numpy speed; a text that fails is then searched cell by cell for the message.
+_SEP, _ZERO, _DIGIT, _DOT, _MINUS, _PLUS, _EXP, _N, _SLASH, _A, _I, _F, _OTHER = range(13)
+_CLASS_OF_BYTE = bytearray([_OTHER]) * 256
+for _byte in b"123456789":
+    _CLASS_OF_BYTE[_byte] = _DIGIT
+for _byte, _class in zip(b"0.-+e\t\nn/aif", (_ZERO, _DOT, _MINUS, _PLUS, _EXP, _SEP, _SEP, _N, _SLASH, _A, _I, _F)):
+    _CLASS_OF_BYTE[_byte] = _class
+_CLASS_OF_BYTE = bytes(_CLASS_OF_BYTE)
+_FOLLOWERS = {
+    _SEP: (_ZERO, _DIGIT, _MINUS, _N, _I), _MINUS: (_ZERO, _DIGIT, _I), _DIGIT: (_ZERO, _DIGIT, _DOT, _EXP, _SEP),
+    _ZERO: (_ZERO, _DIGIT, _DOT, _EXP, _SEP), _DOT: (_ZERO, _DIGIT), _EXP: (_PLUS, _MINUS), _PLUS: (_ZERO, _DIGIT),
+    _N: (_SLASH, _F), _SLASH: (_A,), _A: (_SEP,), _I: (_N,), _F: (_SEP,),
+}
+# Each pair of neighbours becomes one byte: 0 for a pair the grammar never has, a letter for the pairs that tell a
+# leading zero (S: separator then 0, M: minus then 0, B: 0 then a digit, C: the exponent's minus), "." otherwise.
+_PAIR_MARK = bytearray(256)
+for _first, _nexts in _FOLLOWERS.items():
+    for _next in _nexts:
+        _PAIR_MARK[_first << 4 | _next] = ord(".")
+for _pair, _mark in (((_SEP, _ZERO), "S"), ((_MINUS, _ZERO), "M"), ((_ZERO, _ZERO), "B"), ((_ZERO, _DIGIT), "B"),
+                     ((_EXP, _MINUS), "C")):
+    _PAIR_MARK[_pair[0] << 4 | _pair[1]] = ord(_mark)
+_PAIR_MARK = bytes(_PAIR_MARK)
+del _byte, _class, _first, _nexts, _next, _pair, _mark
+
+
+def _numbers_screen(data: bytes) -> bool:
+    """Whether every tab- or newline-separated cell of ``data`` may be a number of :data:`NUMBER_GRAMMAR`.
+
+    Together with Python's ``float``/``int`` accepting the cell this is the grammar exactly: the neighbour pairs
+    rule out signs, dots and exponents out of place, spaces, underscores, non-ASCII digits and empty cells, and
+    the remaining checks rule out ``nan``-like letters and leading zeros (a 0 that starts a number and is
+    followed by a digit; the exponent's ``e-05`` is no such zero).
+    """
+    buffer = b"\n" + data if data.endswith(b"\n") else b"\n" + data + b"\n"
+    if b"\r" in buffer:
+        buffer = buffer.replace(b"\r\n", b"\n")
+    classes = np.frombuffer(buffer.translate(_CLASS_OF_BYTE), dtype=np.uint8)
+    marks = ((classes[:-1] << 4) | classes[1:]).tobytes().translate(_PAIR_MARK)
+    if b"\x00" in marks or b"SB" in marks or (b"MB" in marks and marks.count(b"MB") != marks.count(b"CMB")):
+        return False
+    return not (b"e-i" in buffer or b"\tnf" in buffer or b"\nnf" in buffer or b"in/" in buffer)
+
+
+def _cell_problem(token: str, allow_inf: bool) -> str | None:
+    """What is wrong with one cell as a number (None: nothing)."""
+    if not _NUMBER_TOKEN_RE.fullmatch(token):
+        return f"{token!r} is not a number ({_NUMBER_HINT})" if token else f"empty value ({_NUMBER_HINT})"
+    if token == _NA:
+        return None
+    value = float(token)
+    if math.isinf(value):
+        if "inf" not in token:
+            return f"{token!r} is beyond the float64 range"
+        if not allow_inf:
+            return f"{token!r}: the value must be finite"
+    elif value == 0.0 and any(c in "123456789" for c in token.partition("e")[0]):
+        return f"{token!r} is below the float64 range (it would read as 0)"
+    return None
+
+
+def _locate_number_problem(tokens, path: Path, column_label: str, first_line: int, allow_inf: bool) -> None:
+    for offset, token in enumerate(tokens):
+        problem = _cell_problem(token, allow_inf)
+        if problem:
+            raise RecordingFormatError(f"{path}, line {first_line + offset}, {column_label}: {problem}")
+
+
 def _parse_numbers(tokens: tuple[str, ...] | list[str], path: Path, column_label: str,
-                   first_line: int, *, allow_int: bool = True) -> np.ndarray:
+                   first_line: int, *, allow_int: bool = True, allow_inf: bool = True,
+                   screened: bool = False) -> np.ndarray:
     """Parse one column of cells: int64 if every cell is an integer literal, else float64 (n/a -> NaN).
 
-    Python's ``float`` is correctly rounded, so the shortest ``repr`` written by this module comes back with
-    the same bits.
+    Every cell must follow :data:`NUMBER_GRAMMAR` (``screened``: the caller has checked that already, for the
+    whole file); ``allow_inf`` is False for the columns the writer keeps finite (times, onsets). Python's
+    ``float`` is correctly rounded, so the shortest ``repr`` written by this module comes back with the same bits.
+
+    Raises
+    ------
+    RecordingFormatError
+        Naming the line and column of the first cell that is not such a number, is beyond int64 (an integer
+        column) or the float64 range, or is infinite where ``allow_inf`` is False.
     """
     count = len(tokens)
     if not count:
         return np.array([], dtype=np.float64)
-    if allow_int and not "\t".join(tokens).translate(_INT_LITERAL_CHARS):
+    joined = "\t".join(tokens)
+    if not screened and not (joined.isascii() and _numbers_screen(joined.encode("ascii"))):
+        _locate_number_problem(tokens, path, column_label, first_line, allow_inf)
+    if allow_int and not joined.translate(_INT_LITERAL_CHARS):
         try:
             return np.fromiter(map(int, tokens), dtype=np.int64, count=count)
-        except OverflowError:
-            raise RecordingFormatError(f"{path}, {column_label}: an integer is beyond the int64 range") from None
-        except ValueError:
-            pass  # e.g. a lone "-": located below
+        except (OverflowError, ValueError):  # ValueError: more digits than Python converts
+            offset = next((k for k, t in enumerate(tokens) if not -2**63 <= int(t[:25]) < 2**63), 0)
+            raise RecordingFormatError(f"{path}, line {first_line + offset}, {column_label}: the integer "
+                                       f"{tokens[offset][:30]!r}{'...' if len(tokens[offset]) > 30 else ''} is "
+                                       f"beyond the int64 range") from None
     try:
-        return np.fromiter(map(float, tokens), dtype=np.float64, count=count)
-    except ValueError:
-        pass  # usually n/a cells
-    try:
-        return np.fromiter(map(float, ("nan" if t == _NA else t for t in tokens)), dtype=np.float64, count=count)
-    except ValueError:
-        pass  # a cell that is not a number: located below
-    values = np.empty(count, dtype=np.float64)
-    for offset, token in enumerate(tokens):
-        if token == _NA:
-            values[offset] = np.nan
-            continue
+        values = np.fromiter(map(float, tokens), dtype=np.float64, count=count)
+    except ValueError:  # usually n/a cells
         try:
-            values[offset] = float(token)
+            values = np.fromiter(map(float, ("nan" if t == _NA else t for t in tokens)), dtype=np.float64,
+                                 count=count)
         except ValueError:
-            raise RecordingFormatError(
-                f"{path}, line {first_line + offset}, {column_label}: {token!r} is not a number"
-            ) from None
+            _locate_number_problem(tokens, path, column_label, first_line, allow_inf)
+            raise RecordingFormatError(f"{path}, {column_label}: a value is not a number") from None
+    infinite = np.isinf(values)
+    if infinite.any() and (not allow_inf or joined.count("inf") != np.count_nonzero(infinite)):
+        _locate_number_problem(tokens, path, column_label, first_line, allow_inf)
+    if "e-" in joined:
+        for offset in np.flatnonzero(values == 0.0).tolist():
+            if "e" in tokens[offset]:
+                _locate_number_problem(tokens[offset:offset + 1], path, column_label, first_line + offset,
+                                       allow_inf)
     return values
 
 
@@ -707,9 +868,10 @@ def motion_sidecar(recording: Recording) -> dict:
     ``RecordingDuration`` are recomputed from the data, and these are filled in when absent:
     ``TrackingSystemName`` (the tracksys label), ``SamplingFrequencyEffective`` (from the time stamps, when
     there are two distinct ones), ``MissingValues``, ``Manufacturer`` and ``ManufacturersModelName`` (``"n/a"``).
-    ``meta["limbkit"]`` is written last.
+    ``meta["limbkit"]`` is written last. A content digest in ``meta`` is left out: :func:`write_recording` adds
+    the one of the files it writes (:func:`recording_content_digest`).
     """
-    meta = dict(recording.meta)
+    meta = _sidecar_without_digest(recording.meta)
     types = recording.channels["type"].tolist() if "type" in recording.channels else []
     derived: dict[str, Any] = {"MotionChannelCount": len(types) + 1}  # +1: the LATENCY time base
     for channel_type in MOTION_CHANNEL_TYPES:
@@ -811,8 +973,10 @@ def _check_recording_for_write(recording: Recording, motion_path: Path) -> np.nd
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
         raise RecordingFormatError(f"{motion_path}: duplicate channel name(s) {duplicates}")
-    if "time" in names:
-        raise RecordingFormatError(f"{motion_path}: 'time' is reserved for the time base (the samples index)")
+    reserved = [n for n in names if isinstance(n, str) and n.lower() in _TIME_NAMES]
+    if reserved:
+        raise RecordingFormatError(f"{motion_path}: channel name '{reserved[0]}' is reserved for the time base "
+                                   f"(the samples index)")
     for position, channel_type in enumerate(channels["type"].tolist()):
         if channel_type not in MOTION_CHANNEL_TYPES or channel_type == "LATENCY":
             raise RecordingFormatError(
@@ -880,8 +1044,10 @@ def write_recording(recording: Recording, directory: Path, stem: str, *, task_na
     ``_events.tsv`` (header only when there are no events) and ``_events.json`` (when
     ``recording.events_sidecar`` is not empty) in ``directory``.
 
-    An ``_events.json`` left by an earlier write of the same stem that no longer applies is removed.
-    :func:`write_session` is the usual entry point; this one serves derivatives and custom layouts.
+    An ``_events.json`` left by an earlier write of the same stem that no longer applies is removed. The sidecar
+    carries ``limbkit.content_sha256``, the digest of what is written (:func:`recording_content_digest`), which
+    :func:`read_recording` checks. :func:`write_session` is the usual entry point; this one serves derivatives and
+    custom layouts.
 
     Parameters
     ----------
@@ -919,7 +1085,6 @@ def write_recording(recording: Recording, directory: Path, stem: str, *, task_na
         channel_cells.append([time_row.get(column, _NA)] + cells)
     channels_text = _join_tsv(channel_cells, header)
     channels_json_text = _dump_json(channels_sidecar(recording, channels_json_path), channels_json_path)
-    motion_json_text = _dump_json(motion_sidecar(recording), json_path)
     # An events file is written even without events: the validator expects one per task recording, and a
     # header-only file keeps the events columns.
     events = recording.events if recording.events is not None else _empty_events()
@@ -927,6 +1092,13 @@ def write_recording(recording: Recording, directory: Path, stem: str, *, task_na
     events_text = _join_tsv(events_cells, events_header)
     events_json_text = _dump_json(recording.events_sidecar, events_json_path) if recording.events_sidecar else None
     motion_text = format_motion_rows(time_s, recording.samples, motion_path)
+    sidecar = json.loads(_dump_json(motion_sidecar(recording), json_path))  # as a reader will see it
+    digest = recording_content_digest(_sha256_hex(motion_text), channels_text, events_text, sidecar,
+                                      channels_json_text=channels_json_text, events_json_text=events_json_text)
+    try:
+        motion_json_text = _dump_json(with_content_digest(sidecar, digest), json_path)
+    except ValueError as exc:
+        raise RecordingFormatError(f"{json_path}: {exc}") from None
 
     written = [
         atomic_write_text(channels_path, channels_text),
@@ -942,10 +1114,10 @@ def write_recording(recording: Recording, directory: Path, stem: str, *, task_na
     return written
 
 
-def _read_scans(path: Path) -> tuple[list[str], list[dict[str, str]]]:
-    if not path.exists():
+def _read_scans(path: Path, root: Path | None = None) -> tuple[list[str], list[dict[str, str]]]:
+    if not os.path.lexists(path):
         return ["filename", "acq_time"], []
-    header, rows = _read_table(path, what="scans")
+    header, rows = _read_table(path, what="scans", root=root)
     if "filename" not in header:
         raise RecordingFormatError(f"{path}, line 1: scans table needs a 'filename' column")
     return header, [dict(zip(header, row)) for row in rows]
@@ -1006,15 +1178,14 @@ def write_session(session: Session, root: Path) -> list[Path]:
 # Reading
 # ----------------------------------------------------------------------------------------------------------------
 
-def _read_channels(path: Path) -> pd.DataFrame:
-    header, rows = _read_table(path, what="channels")
+def _channels_from_table(path: Path, header: list[str], rows: list[list[str]]) -> pd.DataFrame:
     missing = [c for c in CHANNEL_COLUMNS[:5] if c not in header]
     if missing:
         raise RecordingFormatError(f"{path}, line 1: missing required column(s) {missing}; header is {header}")
-    name_at, type_at = header.index("name"), header.index("type")
+    name_at, type_at, units_at = header.index("name"), header.index("type"), header.index("units")
     seen: dict[str, int] = {}
     for number, row in enumerate(rows, start=2):
-        name, channel_type = row[name_at], row[type_at]
+        name, channel_type, units = row[name_at], row[type_at], row[units_at]
         if name in seen:
             raise RecordingFormatError(
                 f"{path}, line {number}: duplicate channel name '{name}' (first on line {seen[name]})"
@@ -1024,6 +1195,18 @@ def _read_channels(path: Path) -> pd.DataFrame:
             raise RecordingFormatError(
                 f"{path}, line {number}, column 'type': unknown channel type '{channel_type}' for channel "
                 f"'{name}' (BIDS-motion types: {list(MOTION_CHANNEL_TYPES)})"
+            )
+        # BIDS puts the time base first; anywhere else its times would be read as data and times invented.
+        if channel_type == "LATENCY" and number != 2:
+            raise RecordingFormatError(
+                f"{path}, line {number}, column 'type': channel '{name}' is a LATENCY time base but not the "
+                f"first channel (line 2); BIDS-motion keeps the time base first, and only one"
+            )
+        if channel_type != "LATENCY" and (name.lower() in _TIME_NAMES or (number == 2 and units == "s")):
+            raise RecordingFormatError(
+                f"{path}, line {number}, column 'type': channel '{name}' (units '{units}') looks like the time "
+                f"base but is of type {channel_type}; the time base is channel 'time' of type LATENCY in 's' "
+                f"on the first channel line"
             )
     data: dict[str, Any] = {}
     for j, column in enumerate(header):
@@ -1037,8 +1220,12 @@ def _read_channels(path: Path) -> pd.DataFrame:
     return pd.DataFrame(data)
 
 
-def _read_events(path: Path) -> pd.DataFrame:
-    header, rows = _read_table(path, what="events")
+def _read_channels(path: Path, root: Path | None = None) -> pd.DataFrame:
+    header, rows = _read_table(path, what="channels", root=root)
+    return _channels_from_table(path, header, rows)
+
+
+def _events_from_table(path: Path, header: list[str], rows: list[list[str]]) -> pd.DataFrame:
     for required in ("onset", "duration"):
         if required not in header:
             raise RecordingFormatError(f"{path}, line 1: events need an '{required}' column; header is {header}")
@@ -1047,7 +1234,8 @@ def _read_events(path: Path) -> pd.DataFrame:
         cells = [row[j] for row in rows]
         label = f"column '{column}'"
         if column in ("onset", "duration"):
-            values = _parse_numbers(cells, path, label, 2, allow_int=False)
+            # the writer keeps onsets finite (a duration may be inf)
+            values = _parse_numbers(cells, path, label, 2, allow_int=False, allow_inf=column != "onset")
             if column == "onset" and np.isnan(values).any():
                 raise RecordingFormatError(f"{path}, line {int(np.flatnonzero(np.isnan(values))[0]) + 2}, "
                                            f"column 'onset': onset must be a number")
@@ -1063,27 +1251,190 @@ def _read_events(path: Path) -> pd.DataFrame:
     return pd.DataFrame(data)
 
 
-def _ends_with_newline(path: Path) -> bool:
-    with open(path, "rb") as handle:
-        handle.seek(0, os.SEEK_END)
-        if handle.tell() == 0:
-            return True
-        handle.seek(-1, os.SEEK_END)
-        return handle.read(1) == b"\n"
+def _read_events(path: Path, root: Path | None = None) -> pd.DataFrame:
+    header, rows = _read_table(path, what="events", root=root)
+    return _events_from_table(path, header, rows)
 
 
-def read_recording(motion_tsv: Path) -> Recording:
-    """Read one ``*_motion.tsv`` with the sidecars next to it.
+# ----------------------------------------------------------------------------------------------------------------
+# Content digest
+# ----------------------------------------------------------------------------------------------------------------
 
-    Reads ``<stem>_channels.tsv`` (required), ``<stem>_motion.json`` (required; ``SamplingFrequency`` and
-    ``TaskName`` must be present), ``<stem>_channels.json`` and ``<stem>_events.tsv`` (optional). When the first
-    channel is not a LATENCY time base, times are ``k / SamplingFrequency``.
+#: The key under ``meta["limbkit"]`` (``*_motion.json``) that holds the content digest.
+CONTENT_DIGEST_FIELD = "content_sha256"
+_DIGEST_HEADER = "limbkit recording content, SHA-256, v1"
+_HEX64_RE = re.compile(r"[0-9a-f]{64}")
+
+
+def _sidecar_without_digest(sidecar: Mapping) -> dict:
+    """``sidecar`` without ``limbkit.content_sha256`` (and without ``limbkit`` when that was all it held)."""
+    out = dict(sidecar)
+    own = out.get("limbkit")
+    if isinstance(own, dict) and CONTENT_DIGEST_FIELD in own:
+        own = {k: v for k, v in own.items() if k != CONTENT_DIGEST_FIELD}
+        if own:
+            out["limbkit"] = own
+        else:
+            del out["limbkit"]
+    return out
+
+
+def _sha256_hex(content: str | bytes | None) -> str:
+    if content is None:
+        return "-"
+    return hashlib.sha256(content.encode("utf-8") if isinstance(content, str) else bytes(content)).hexdigest()
+
+
+def recording_content_digest(motion_sha256_hex: str, channels_text: str | bytes, events_text: str | bytes | None,
+                             sidecar_without_digest: Mapping, *, channels_json_text: str | bytes | None,
+                             events_json_text: str | bytes | None) -> str:
+    """The content digest of one recording, stored as ``meta["limbkit"]["content_sha256"]`` in ``*_motion.json``.
+
+    It is the hex SHA-256 of the UTF-8 text of seven lines, each ending in ``\\n``::
+
+        limbkit recording content, SHA-256, v1
+        motion.tsv <SHA-256 of the *_motion.tsv bytes>
+        channels.tsv <SHA-256 of the *_channels.tsv bytes>
+        channels.json <SHA-256 of the *_channels.json bytes, or - when there is no such file>
+        events.tsv <SHA-256 of the *_events.tsv bytes, or ->
+        events.json <SHA-256 of the *_events.json bytes, or ->
+        motion.json <SHA-256 of the sidecar's canonical JSON without the digest field>
+
+    The canonical JSON is ``json.dumps(sidecar, sort_keys=True, separators=(",", ":"), ensure_ascii=False)`` of
+    the sidecar as JSON values (numpy scalars as numbers, tuples as lists), without ``limbkit.content_sha256``
+    (and without ``limbkit`` when the digest was all it held): so the sidecar's layout (indentation, key order)
+    is free, and its content is not. Texts are hashed as their UTF-8 bytes.
+
+    Parameters
+    ----------
+    motion_sha256_hex : str
+        SHA-256 (64 lowercase hex digits) of the motion file's bytes; a writer that appends rows keeps a running
+        ``hashlib.sha256`` of what it wrote.
+    channels_text, events_text : str or bytes
+        The ``*_channels.tsv`` and ``*_events.tsv`` content (``events_text`` None: no events file).
+    sidecar_without_digest : mapping
+        The ``*_motion.json`` content (a digest field in it is ignored).
+    channels_json_text, events_json_text : str or bytes or None
+        The ``*_channels.json`` and ``*_events.json`` content, None for a file that is not there.
+
+    Returns
+    -------
+    str
+        64 lowercase hex digits.
+    """
+    if not isinstance(motion_sha256_hex, str) or not _HEX64_RE.fullmatch(motion_sha256_hex):
+        raise ValueError(f"motion_sha256_hex must be 64 lowercase hex digits, got {motion_sha256_hex!r}")
+    plain = json.loads(json.dumps(_sidecar_without_digest(sidecar_without_digest), allow_nan=False,
+                                  default=_json_default))
+    canonical = json.dumps(plain, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+    lines = [
+        _DIGEST_HEADER,
+        f"motion.tsv {motion_sha256_hex}",
+        f"channels.tsv {_sha256_hex(channels_text)}",
+        f"channels.json {_sha256_hex(channels_json_text)}",
+        f"events.tsv {_sha256_hex(events_text)}",
+        f"events.json {_sha256_hex(events_json_text)}",
+        f"motion.json {_sha256_hex(canonical)}",
+    ]
+    return hashlib.sha256("".join(f"{line}\n" for line in lines).encode("utf-8")).hexdigest()
+
+
+def with_content_digest(sidecar: Mapping, digest: str) -> dict:
+    """A copy of the ``*_motion.json`` content ``sidecar`` with ``limbkit.content_sha256 = digest``.
+
+    ``limbkit`` becomes (or stays) the last key and the digest its last entry, as :func:`write_recording` writes
+    it; ``digest`` is :func:`recording_content_digest` of the files the sidecar goes with.
 
     Raises
     ------
-    RecordingFormatError
-        Naming the file, line and column of the first problem.
+    ValueError
+        ``sidecar["limbkit"]`` is not an object, or ``digest`` is not 64 lowercase hex digits.
     """
+    if not isinstance(digest, str) or not _HEX64_RE.fullmatch(digest):
+        raise ValueError(f"a content digest is 64 lowercase hex digits, got {digest!r}")
+    out = _sidecar_without_digest(sidecar)
+    own = out.pop("limbkit", None)
+    if own is not None and not isinstance(own, Mapping):
+        raise ValueError(f"meta['limbkit'] must be an object to hold the content digest, got {type(own).__name__}")
+    out["limbkit"] = {**(own or {}), CONTENT_DIGEST_FIELD: digest}
+    return out
+
+
+@dataclass
+class _RecordingFiles:
+    """What :func:`_read_recording_files` read, for the digest: the texts and the sidecar as in the file."""
+
+    motion_path: Path
+    json_path: Path
+    motion_sha256: str
+    channels_text: str
+    channels_json_text: str | None
+    events_text: str | None
+    events_json_text: str | None
+    sidecar: dict
+    sidecar_text: str
+
+    def digest(self) -> str:
+        return recording_content_digest(self.motion_sha256, self.channels_text, self.events_text, self.sidecar,
+                                        channels_json_text=self.channels_json_text,
+                                        events_json_text=self.events_json_text)
+
+
+def _check_content_digest(files: _RecordingFiles) -> None:
+    """Refuse a recording whose files differ from the digest written with them (no digest: nothing to check)."""
+    own = files.sidecar.get("limbkit")
+    stamped = own.get(CONTENT_DIGEST_FIELD) if isinstance(own, dict) else None
+    acquisition = own.get("acquisition") if isinstance(own, dict) else None
+    if isinstance(acquisition, dict) and acquisition.get("complete") is False:
+        # Still being recorded (or interrupted): rows are appended before the sidecar follows, so the files and
+        # the digest of the last flush disagree for a moment; 'limbkit repair' closes such a recording and a
+        # complete recording is checked.
+        return
+    folder = files.motion_path.parent
+    what_now = (f"if its acquisition was interrupted, 'limbkit repair {folder}' closes it and records its content "
+                f"again; after an edit on purpose, limbkit.recording.restamp_recording('{files.motion_path}') "
+                f"records the new content; otherwise restore the recording from a copy")
+    if stamped is None:
+        # A damaged key must not pass for a file that never had a digest: the field's name, or a digest left
+        # under another key of limbkit's object, betray it.
+        others = [k for k, v in own.items() if isinstance(v, str) and _HEX64_RE.fullmatch(v)] \
+            if isinstance(own, dict) else []
+        if f'"{CONTENT_DIGEST_FIELD}"' in files.sidecar_text or others:
+            raise RecordingChangedError(
+                f"{files.json_path}: the content digest 'limbkit.{CONTENT_DIGEST_FIELD}' is damaged or misplaced: "
+                f"the recording changed after it was written; {what_now}"
+            )
+        return
+    if not isinstance(stamped, str) or not _HEX64_RE.fullmatch(stamped):
+        raise RecordingChangedError(
+            f"{files.json_path}: 'limbkit.{CONTENT_DIGEST_FIELD}' is {stamped!r}, not 64 hex digits: the recording "
+            f"changed after it was written; {what_now}"
+        )
+    if files.digest() != stamped:
+        raise RecordingChangedError(
+            f"{files.motion_path}: the recording changed after it was written: its files (motion, channels, events, "
+            f"sidecars) do not match 'limbkit.{CONTENT_DIGEST_FIELD}' in {files.json_path.name}; {what_now}"
+        )
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Reading a recording
+# ----------------------------------------------------------------------------------------------------------------
+
+def _locate_motion_problem(path: Path, lines: list[str], names: list[str], has_time: bool) -> None:
+    """The first cell of the motion file outside the number grammar, as an error (the slow path)."""
+    for number, line in enumerate(lines, start=1):
+        for j, token in enumerate(line.split("\t")):
+            problem = _cell_problem(token, allow_inf=not (has_time and j == 0))
+            if problem:
+                raise RecordingFormatError(f"{path}, line {number}, column {j + 1} ('{names[j]}'): {problem}")
+
+
+def _optional_text(path: Path, what: str, root: Path | None) -> str | None:
+    return _read_text(path, what=what, root=root) if os.path.lexists(path) else None
+
+
+def _read_recording_files(motion_tsv: Path, root: Path | None) -> tuple[Recording, _RecordingFiles]:
     path = Path(motion_tsv)
     if not path.name.endswith("_motion.tsv"):
         raise RecordingFormatError(f"{path}: not a *_motion.tsv file")
@@ -1093,7 +1444,7 @@ def read_recording(motion_tsv: Path) -> Recording:
         raise RecordingFormatError(str(exc)) from None
     if "tracksys" not in entities:
         raise RecordingFormatError(f"{path}: file name has no tracksys-<label> entity")
-    if not path.is_file():
+    if not os.path.lexists(path):
         raise RecordingFormatError(f"{path}: motion file is missing")
     stem = path.name[: -len("_motion.tsv")]
     json_path = path.with_name(f"{stem}_motion.json")
@@ -1102,7 +1453,8 @@ def read_recording(motion_tsv: Path) -> Recording:
     events_path = path.with_name(f"{stem}_events.tsv")
     events_json_path = path.with_name(f"{stem}_events.json")
 
-    meta = _read_json(json_path)
+    sidecar, sidecar_text = _read_json_with_text(json_path, root)
+    meta = _sidecar_without_digest(sidecar)
     if "SamplingFrequency" not in meta:
         raise RecordingFormatError(f"{json_path}: required field 'SamplingFrequency' is missing")
     frequency = meta["SamplingFrequency"]
@@ -1112,28 +1464,36 @@ def read_recording(motion_tsv: Path) -> Recording:
     if not isinstance(meta.get("TaskName"), str):
         raise RecordingFormatError(f"{json_path}: required field 'TaskName' is missing")
 
-    all_channels = _read_channels(channels_path)
+    channels_text = _read_text(channels_path, what="channels", root=root)
+    all_channels = _channels_from_table(channels_path, *_table_from_lines(channels_path, _split_lines(channels_text)))
     names = all_channels["name"].tolist()
-    lines = _split_tsv_lines(path, what="motion")
+    text = _read_text(path, what="motion", max_bytes=MAX_TEXT_BYTES, root=root)
+    data = text.encode("utf-8")
+    lines = _split_lines(text)
+    if text and not text.endswith("\n"):
+        # the writer ends every line: this one was being written when the acquisition or the disk stopped
+        raise RecordingFormatError(
+            f"{path}, line {len(lines)}: the last line has no line end: the recording was cut short (an "
+            f"interrupted acquisition, a full disk); 'limbkit repair {path.parent}' removes the incomplete line"
+        )
     for number, line in enumerate(lines, start=1):
         # Counting tabs is much cheaper than splitting every line twice.
         if line.count("\t") != len(names) - 1:
-            interrupted = ""
-            if number == len(lines) and not _ends_with_newline(path):
-                interrupted = (" (the last line is incomplete: the recording was interrupted; "
-                               f"'limbkit repair {path.parent}' removes it)")
             raise RecordingFormatError(
                 f"{path}, line {number}: {line.count(chr(9)) + 1} values but {channels_path.name} lists "
-                f"{len(names)} channels{interrupted}"
+                f"{len(names)} channels"
             )
-    columns = list(zip(*(line.split("\t") for line in lines))) if lines else [()] * len(names)
     has_time = len(names) > 0 and all_channels["type"].iloc[0] == "LATENCY"
+    if lines and not _numbers_screen(data):
+        _locate_motion_problem(path, lines, names, has_time)
+    columns = list(zip(*(line.split("\t") for line in lines))) if lines else [()] * len(names)
     if has_time:
         time_units = all_channels["units"].iloc[0]
         if time_units != "s":
             raise RecordingFormatError(f"{channels_path}, line 2: time base '{names[0]}' must be in 's', "
                                        f"got '{time_units}'")
-        time_s = _parse_numbers(columns[0], path, f"column 1 ('{names[0]}')", 1).astype(np.float64)
+        time_s = _parse_numbers(columns[0], path, f"column 1 ('{names[0]}')", 1, allow_inf=False,
+                                screened=True).astype(np.float64)
         bad = np.flatnonzero(np.isnan(time_s))
         if len(bad):
             raise RecordingFormatError(f"{path}, line {bad[0] + 1}, column 1 ('{names[0]}'): time is missing")
@@ -1147,23 +1507,87 @@ def read_recording(motion_tsv: Path) -> Recording:
     else:
         time_s = np.arange(len(lines), dtype=np.float64) / float(frequency)
         data_at = range(len(names))
-    data = {
-        names[j]: _parse_numbers(columns[j], path, f"column {j + 1} ('{names[j]}')", 1) for j in data_at
+    samples_data = {
+        names[j]: _parse_numbers(columns[j], path, f"column {j + 1} ('{names[j]}')", 1, screened=True)
+        for j in data_at
     }
     index = pd.Index(time_s, name="time", dtype="float64")
-    samples = pd.DataFrame(data, index=index) if data else pd.DataFrame(index=index)
+    samples = pd.DataFrame(samples_data, index=index) if samples_data else pd.DataFrame(index=index)
     channels = all_channels.iloc[1:] if has_time else all_channels
     channels = channels.reset_index(drop=True)
-    sidecar = _read_json(channels_json_path) if channels_json_path.exists() else {}
-    events = _read_events(events_path) if events_path.exists() else _empty_events()
-    events_sidecar = _read_json(events_json_path) if events_json_path.exists() else {}
-    return Recording(samples=samples, channels=channels, meta=meta, events=events,
-                     tracksys=entities["tracksys"], channels_sidecar=sidecar, events_sidecar=events_sidecar)
+    channels_json_text = _optional_text(channels_json_path, "sidecar", root)
+    channels_sidecar_obj = (_json_object(channels_json_text, channels_json_path) if channels_json_text is not None
+                            else {})
+    events_text = _optional_text(events_path, "events", root)
+    events = (_events_from_table(events_path, *_table_from_lines(events_path, _split_lines(events_text)))
+              if events_text is not None else _empty_events())
+    events_json_text = _optional_text(events_json_path, "sidecar", root)
+    events_sidecar = _json_object(events_json_text, events_json_path) if events_json_text is not None else {}
+    recording = Recording(samples=samples, channels=channels, meta=meta, events=events,
+                          tracksys=entities["tracksys"], channels_sidecar=channels_sidecar_obj,
+                          events_sidecar=events_sidecar)
+    files = _RecordingFiles(path, json_path, hashlib.sha256(data).hexdigest(), channels_text, channels_json_text,
+                            events_text, events_json_text, sidecar, sidecar_text)
+    return recording, files
+
+
+def read_recording(motion_tsv: Path, *, root: Path | None = None, check_content_digest: bool = True) -> Recording:
+    """Read one ``*_motion.tsv`` with the sidecars next to it.
+
+    Reads ``<stem>_channels.tsv`` (required), ``<stem>_motion.json`` (required; ``SamplingFrequency`` and
+    ``TaskName`` must be present), ``<stem>_channels.json``, ``<stem>_events.tsv`` and ``<stem>_events.json``
+    (optional). When no channel is a LATENCY time base, times are ``k / SamplingFrequency``. The content digest
+    (``meta["limbkit"]["content_sha256"]``, see :func:`recording_content_digest`) is checked last, after every
+    format check, unless the sidecar says the acquisition is not complete (``limbkit.acquisition.complete``
+    false: a recording being written, or interrupted and waiting for ``limbkit repair``); it is not part of the
+    returned ``meta``.
+
+    Parameters
+    ----------
+    root : Path, optional
+        The dataset root: a file that a symbolic link takes outside it is refused.
+    check_content_digest : bool
+        False reads a recording whose files no longer match its digest; for tools that repair or re-stamp a
+        recording (``limbkit repair``, :func:`restamp_recording`), never for analysis.
+
+    Raises
+    ------
+    RecordingFormatError
+        Naming the file, line and column of the first problem; :class:`RecordingChangedError` (a subclass) when
+        the files do not match the content digest written with them.
+    """
+    recording, files = _read_recording_files(Path(motion_tsv), Path(root) if root is not None else None)
+    if check_content_digest:
+        _check_content_digest(files)
+    return recording
+
+
+def restamp_recording(motion_tsv: Path, *, root: Path | None = None) -> Path:
+    """Record the present content of a recording as its digest, after an edit on purpose.
+
+    The recording must pass every format check of :func:`read_recording`; its ``*_motion.json`` is rewritten with
+    the new ``limbkit.content_sha256`` (its other content kept), so that reads accept the edited files.
+
+    Returns
+    -------
+    Path
+        The ``*_motion.json`` written.
+    """
+    _, files = _read_recording_files(Path(motion_tsv), Path(root) if root is not None else None)
+    try:
+        stamped = with_content_digest(files.sidecar, files.digest())
+    except ValueError as exc:
+        raise RecordingFormatError(f"{files.json_path}: {exc}") from None
+    return atomic_write_text(files.json_path, _dump_json(stamped, files.json_path))
 
 
 def _motion_files(root: Path) -> list[Path]:
+    """The ``*_motion.tsv`` files of a dataset, sorted; one that a symbolic link takes outside ``root`` is an
+    error (:func:`_inside_root`)."""
     root = Path(root)
     found = list(root.glob("sub-*/motion/*_motion.tsv")) + list(root.glob("sub-*/ses-*/motion/*_motion.tsv"))
+    for path in found:
+        _inside_root(path, root)
     return sorted(found)
 
 
@@ -1180,7 +1604,13 @@ def _session_key(entities: dict[str, str]) -> tuple[str, str | None, str, int | 
 
 
 def list_sessions(root: Path) -> list[tuple[str, str | None, str, int | None]]:
-    """All ``(subject, session, task, run)`` combinations with motion files under ``root``, sorted."""
+    """All ``(subject, session, task, run)`` combinations with motion files under ``root``, sorted.
+
+    Raises
+    ------
+    RecordingFormatError
+        A motion file is a symbolic link to a file outside ``root``.
+    """
     keys = set()
     for path in _motion_files(root):
         try:
@@ -1200,6 +1630,8 @@ def read_session(root: Path, subject: str, task: str, session: str | None = None
     ------
     FileNotFoundError
         When no motion file matches.
+    RecordingFormatError
+        A file is not in the format, changed after it was written, or a symbolic link out of ``root``.
     """
     root = Path(root)
     folder = _session_dir(root, subject, session) / "motion"
@@ -1212,15 +1644,15 @@ def read_session(root: Path, subject: str, task: str, session: str | None = None
         except ValueError:
             continue
         if _session_key(entities) == wanted:
-            recording = read_recording(path)
+            recording = read_recording(path, root=root)
             recordings[recording.tracksys] = recording
             filenames.append(f"motion/{path.name}")
     if not recordings:
         raise FileNotFoundError(f"{folder}: no motion files for sub-{subject} ses-{session} task-{task} run-{run}")
     acq_time = None
     scans_path = _scans_path(root, subject, session)
-    if scans_path.exists():
-        _, rows = _read_scans(scans_path)
+    if os.path.lexists(scans_path):
+        _, rows = _read_scans(scans_path, root)
         times = {row["filename"]: row.get("acq_time", _NA) for row in rows}
         acq_time = next((times[f] for f in filenames if times.get(f, _NA) != _NA), None)
     return Session(subject=subject, task=task, session=session, run=run, recordings=recordings,
@@ -1330,10 +1762,14 @@ def write_readme(root: Path, text: str) -> Path:
 
 def _limbkit_checks(root: Path, report: ValidationReport) -> None:
     listed: dict[Path, set[str]] = {}
-    for path in _motion_files(root):
+    found = list(root.glob("sub-*/motion/*_motion.tsv")) + list(root.glob("sub-*/ses-*/motion/*_motion.tsv"))
+    for path in sorted(found):
         location = path.relative_to(root).as_posix()
         try:
-            recording = read_recording(path)
+            recording = read_recording(path, root=root)
+        except RecordingChangedError as exc:
+            report.add(ValidationIssue("limbkit", "RECORDING_CHANGED", str(exc), location))
+            continue
         except RecordingFormatError as exc:
             report.add(ValidationIssue("limbkit", "UNREADABLE_RECORDING", str(exc), location))
             continue
@@ -1360,7 +1796,7 @@ def _limbkit_checks(root: Path, report: ValidationReport) -> None:
         scans_path = _scans_path(root, entities["sub"], entities.get("ses"))
         if scans_path not in listed:
             try:
-                listed[scans_path] = {row["filename"] for row in _read_scans(scans_path)[1]}
+                listed[scans_path] = {row["filename"] for row in _read_scans(scans_path, root)[1]}
             except RecordingFormatError as exc:
                 report.add(ValidationIssue("limbkit", "UNREADABLE_SCANS", str(exc),
                                            scans_path.relative_to(root).as_posix()))
@@ -1373,7 +1809,9 @@ def _limbkit_checks(root: Path, report: ValidationReport) -> None:
 def validate_dataset(root: Path, *, bids_validator: bool = True, max_rows: int = 1000) -> ValidationReport:
     """Validate a BIDS-motion dataset: the official validator plus limbkit's own checks.
 
-    limbkit's checks: every ``*_motion.tsv`` is readable by :func:`read_recording`; every channel follows
+    limbkit's checks: every ``*_motion.tsv`` is readable by :func:`read_recording` (``UNREADABLE_RECORDING``;
+    ``RECORDING_CHANGED`` when its files do not match the content digest written with them; a symbolic link out
+    of the dataset is unreadable); every channel follows
     ``<tracked_point>_<kind>_<component>`` (:func:`channel_name_problem`); recordings flagged
     ``meta["limbkit"]["synthetic"] = True`` name their ``generator`` and ``seed`` (a missing flag is a
     warning); every motion file is listed in its ``*_scans.tsv`` (warning).

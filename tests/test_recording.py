@@ -32,6 +32,7 @@ from limbkit.recording import (
     parse_bids_filename,
     read_recording,
     read_session,
+    restamp_recording,
     validate_dataset,
     write_dataset_description,
     write_participants,
@@ -588,6 +589,9 @@ def test_limbkit_checks_find_naming_provenance_and_unreadable_files(written):
     meta = json.loads(meta_path.read_text())
     del meta["limbkit"]["seed"]
     meta_path.write_text(json.dumps(meta))
+    # Both edits are on purpose: their content is recorded again, so the checks look at what they changed.
+    restamp_recording(channels.with_name(channels.name.replace("_channels.tsv", "_motion.tsv")))
+    restamp_recording(meta_path.with_name(meta_path.name.replace("_motion.json", "_motion.tsv")))
     # A recording without any provenance flag, and one that cannot be read.
     other = Recording.from_arrays("phone1", 100.0, np.arange(3) / 100.0, {("hand", "acc"): np.zeros((3, 3))},
                                   units={"acc": "m/s^2"})
