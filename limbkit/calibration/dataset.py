@@ -49,6 +49,15 @@ Raw ADC counts with a large zero (the Wii's 512) are centred before the poses ar
 midpoint of the 1st and 99th percentiles of each axis over the six-position recording (its poses span -g to +g),
 and is added back to the bias, so the calibration applies to the raw counts.
 
+A calibration refuses data it cannot trust, with an error naming the recording, the pose (or move, or rotation)
+and the axis: raw counts at or within :data:`SATURATION_MARGIN_COUNTS` of the device's ADC limits (read from the
+device decoders, :func:`raw_count_limits`) in a pose, a static segment, a move the gravity matching integrates, a
+turntable spin or a 360 deg turn and their rests (:func:`check_saturation_spans`); a sensor that moved during a
+pose labelled static (:func:`check_static_poses`: a window mean beyond :data:`STILL_SIGMAS` standard errors of the
+sensor's own noise, measured on the six poses); a pose shorter than :data:`MIN_POSE_SAMPLES` or too short for its
+accelerometer mean to reach :data:`POSE_PRECISION_G` (:func:`check_pose_precision`); and sessions of one unit in
+different raw units or unit conventions (:func:`check_same_units`).
+
 Reruns do only what changed: ``OUT/.limbkit-calibrate.json`` keeps the SHA-256 of every input file, calibration
 file and output file; a calibration whose inputs are unchanged is reused, a recording whose inputs and calibration
 are unchanged (and whose outputs are intact) is skipped.
@@ -56,7 +65,9 @@ are unchanged (and whose outputs are intact) is skipped.
 
 from __future__ import annotations
 
+import functools
 import json
+import math
 import os
 import re
 import shutil
@@ -67,8 +78,8 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from limbkit._io import outputs_intact, read_state
-from limbkit.calibration._common import AXES, CalibrationError, unit_factor
+from limbkit._io import atomic_write_text, outputs_intact, read_state
+from limbkit.calibration._common import AXES, SENSOR_NAMES, CalibrationError, describe_range, unit_factor
 from limbkit.calibration.extended import (
     ferraris_accel,
     field_norm_errors,
@@ -84,7 +95,7 @@ from limbkit.calibration.paper import (
 )
 from limbkit.calibration.pipeline import METHODS, raw_units_of
 from limbkit.calibration.segments import POSES, Segment, ranges_from_events, six_position_segments
-from limbkit.calibration.transitions import detect_static_quantised, gravity_matching_gyro
+from limbkit.calibration.transitions import detect_static_quantised, gravity_matching_gyro, quantisation_step
 from limbkit.frames import GRAVITY_MPS2
 
 STATE_FILE = ".limbkit-calibrate.json"
@@ -442,10 +453,14 @@ def measure_turn360(recording, *, label: str | None = None,
         One per ``turn360_<axis>`` event, ``kind="turn360"``; ``rpm`` and ``rate_radps`` are the turn's mean
         speed.
     """
-    recording = prepare_recording(recording)
-    point = _only_point(recording)
-    gyr = recording.vectors(point, "gyr").astype(np.float64)
     name = label or f"360 deg turn of '{recording.tracksys}'"
+    point = _only_point(recording)
+    # A turn integrates the rate, and its rests give the offset: a clipped sample in either is a wrong angle.
+    spans = (_event_spans(recording, lambda t: bool(_TURN360_RE.match(t)), "the turn")
+             + _event_spans(recording, lambda t: t == "rest", "the rest"))
+    check_saturation_spans(recording, point, "gyr", spans, name=recording_name(recording, label))
+    recording = prepare_recording(recording)
+    gyr = recording.vectors(point, "gyr").astype(np.float64)
     rest = event_mask(recording, lambda t: t == "rest")
     if rest.sum() < 2:
         raise CalibrationError(f"{name}: no 'rest' events; the turn's offset comes from the rests before and after it")
@@ -491,11 +506,14 @@ def measure_turntable_run(recording, *, label: str | None = None, min_alignment:
     The sensor axis along the spin is the one carrying the rate; it must carry at least ``min_alignment`` of the
     rate's norm (within 8 deg of the spin axis), else the run does not calibrate a single axis.
     """
-    recording = prepare_recording(recording)
-    point = _only_point(recording)
-    gyr = recording.vectors(point, "gyr").astype(np.float64)
     name = label or f"turntable run of '{recording.tracksys}'"
     trial_type, rpm = turntable_speed_of(recording)
+    point = _only_point(recording)
+    spans = (_event_spans(recording, lambda t: t == trial_type, "the spin")
+             + _event_spans(recording, lambda t: t == "rest", "the rest"))
+    check_saturation_spans(recording, point, "gyr", spans, name=recording_name(recording, label))
+    recording = prepare_recording(recording)
+    gyr = recording.vectors(point, "gyr").astype(np.float64)
     spin = event_mask(recording, lambda t: t == trial_type)
     rest = event_mask(recording, lambda t: t == "rest")
     if rest.sum() < 2:
@@ -514,6 +532,290 @@ def measure_turntable_run(recording, *, label: str | None = None, min_alignment:
     return TurntableMeasurement(label=name, rpm=rpm, rate_radps=abs(run.rate_ideal_radps), axis=axis,
                                 direction=direction, spin_mean=gyr[spin].mean(axis=0), rest_mean=rest_mean,
                                 sensitivity=sensitivity, n_samples=run.n_samples)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# What the data of a calibration must be: within the ADC range, still in a static pose, long enough, one unit
+# ----------------------------------------------------------------------------------------------------------------
+
+SATURATION_MARGIN_COUNTS = 2
+"""A raw count within this many counts of the lowest or highest count the device's decoder can return counts as
+saturated: the ADC (or the analogue stage before it) has clipped, and a mean over it is not the true value."""
+
+STILL_WINDOW_S = 0.25
+"""Window (s) of the moving mean with which a static pose is checked for motion."""
+SETTLE_S = 1.0
+"""Time (s) at each end of a static pose left out of the motion check: a pose's events may open while the move
+into it settles (``limbkit record``'s guide opens a pose 0.4-0.5 s before the twins' minimum-jerk moves end, at a
+few deg/s), as detected static segments stop half a window short of the motion. At most a quarter of the pose."""
+STILL_SIGMAS = 8.0
+"""A static pose moved when a window's mean departs from the pose's median by more than this many standard errors
+of the window mean (the sensor's noise over the window) plus one quantisation step. Measured on still poses: at
+most 0.67 of that threshold over the twin's six-position sessions of seeds 0-20 (every low-cost unit, both sensors;
+the largest the phone's accelerometer), 0.50 on the real NilsPod session of imucal and 0.49 on a session guided by
+``limbkit record``; a hand turn or a tilt of a few degrees departs by hundreds of standard errors."""
+MIN_POSE_SAMPLES = 5
+"""Fewest samples a static pose may hold, whatever the noise: below it the noise floor itself is not measured."""
+POSE_PRECISION_G = 1e-3
+"""Largest standard error of a static pose's accelerometer mean, as a fraction of g (0.01 m/s^2): half of the
+0.02 m/s^2 offset that the six-position calibration is held to, and 0.05 % of the 2 g between the two faces of an
+axis that set its scale (an error of the pose mean ``e`` moves the offset by ``e/2`` and the scale by ``e/2g``)."""
+
+
+def _probe_decoder(decode, payloads) -> tuple[np.ndarray, np.ndarray]:
+    values = np.array([decode(payload) for payload in payloads], dtype=np.float64).reshape(-1, 3)
+    # The innermost limits of the three axes (the Wii Remote's y and z lack their LSB): a count near either
+    # is saturated on any axis.
+    return np.full(3, values.min(axis=0).max()), np.full(3, values.max(axis=0).min())
+
+
+@functools.lru_cache(maxsize=None)
+def raw_count_limits(device: str, kind: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(lowest, highest)`` raw count (3,) that a device's decoder returns for one sensor; None when unknown.
+
+    The limits are read from the device modules (:mod:`limbkit.devices`), the one place that knows each word:
+    the decoder's output for a report whose bytes are all zeros and all ones is the word's range. Known: the PS
+    Move accelerometer and gyro (signed 16-bit words), the Wii Remote's accelerometer (10-bit) and the MotionPlus
+    gyro (14-bit). Devices delivering physical units (a phone, the MTx) have no raw limit here.
+    """
+    if device == "psmove" and kind in ("acc", "gyr"):
+        from limbkit.devices import psmove
+
+        length = psmove.INPUT_REPORT_LENGTH[psmove.ZCM1]
+
+        def decode(byte):
+            report = psmove.decode_input(bytes([psmove.INPUT_REPORT_ID]) + bytes([byte]) * (length - 1), psmove.ZCM1)
+            return report.accel_frames if kind == "acc" else report.gyro_frames
+
+        return _probe_decoder(decode, (0x00, 0xFF))
+    if device == "wiimote" and kind == "acc":
+        from limbkit.devices import wiimote
+
+        def decode(byte):
+            return wiimote.decode_input(bytes([wiimote.CORE_ACCEL]) + bytes([byte]) * 21).accel
+
+        return _probe_decoder(decode, (0x00, 0xFF))
+    if device == "wiimote" and kind == "gyr":
+        from limbkit.devices import wiimote
+
+        def decode(byte):
+            frame = wiimote.decode_motionplus(bytes([byte] * 5 + [(byte & 0xFC) | 0x02]))
+            return frame.yaw, frame.roll, frame.pitch
+
+        return _probe_decoder(decode, (0x00, 0xFF))
+    return None
+
+
+def recording_name(recording, label: str | None = None) -> str:
+    """How messages name a recording: ``label`` (a file name, a turntable run) or its tracksys and task."""
+    if label:
+        return f"recording '{label}'"
+    task = recording.meta.get("TaskName")
+    return f"recording '{recording.tracksys}'" + (f" (task {task})" if task else "")
+
+
+def _device_of(recording) -> str:
+    return str((recording.meta.get("limbkit") or {}).get("device", ""))
+
+
+def check_saturation_spans(recording, point: str, kind: str, spans, *, name: str) -> None:
+    """Refuse raw counts at (or within :data:`SATURATION_MARGIN_COUNTS` of) the device's ADC limits in the spans.
+
+    Parameters
+    ----------
+    recording : Recording
+        The raw recording (counts as the device reported them, before any decoding).
+    point, kind : str
+        Tracked point and sensor (``acc``, ``gyr``).
+    spans : iterable of (str, int, int)
+        ``(what, start, stop)``: the poses, moves and rotations the fit uses, e.g. ``("pose x_up", 240, 540)``.
+    name : str
+        The recording, for the message.
+
+    Raises
+    ------
+    CalibrationError
+        Naming the recording, the pose or rotation, the sensor and the axis, and the first saturated sample.
+    """
+    if raw_units_of(recording, point, kind) != "count":
+        return
+    limits = raw_count_limits(_device_of(recording), kind)
+    if limits is None:
+        return
+    low, high = limits
+    values = recording.vectors(point, kind).astype(np.float64)
+    time = recording.time
+    for what, start, stop in spans:
+        block = values[start:stop]
+        hits = (block <= low + SATURATION_MARGIN_COUNTS) | (block >= high - SATURATION_MARGIN_COUNTS)
+        if not hits.any():
+            continue
+        axis = int(np.flatnonzero(hits.any(axis=0))[0])
+        first = start + int(np.flatnonzero(hits[:, axis])[0])
+        limit = high[axis] if values[first, axis] >= (low[axis] + high[axis]) / 2 else low[axis]
+        raise CalibrationError(
+            f"{name}: {SENSOR_NAMES[kind]} axis {AXES[axis]} is saturated during {what} "
+            f"({describe_range(start, stop)}): {int(hits[:, axis].sum())} sample(s) at or within "
+            f"{SATURATION_MARGIN_COUNTS} counts of the ADC limit {limit:g}, the first at sample {first} "
+            f"({time[first]:.2f} s), so the mean of that part is not the true value; record it again more gently"
+        )
+
+
+def _robust_sigma(block: np.ndarray) -> np.ndarray:
+    """(3,) white-noise standard deviation of samples from their first differences (median absolute deviation):
+    a slow drift or a motion over part of the block hardly moves it."""
+    if len(block) < 3:
+        return np.zeros(block.shape[1])
+    differences = np.diff(block, axis=0)
+    mad = np.median(np.abs(differences - np.median(differences, axis=0)), axis=0)
+    return 1.4826 * mad / math.sqrt(2.0)
+
+
+def noise_floor(values: np.ndarray, poses: Mapping[str, Segment]) -> tuple[np.ndarray, np.ndarray]:
+    """``(sigma, step)`` (3,) of one sensor: its per-sample white noise at rest and its quantisation step.
+
+    ``sigma`` is the median over the poses of each pose's own noise (:func:`_robust_sigma`), at least the
+    quantisation noise ``step / sqrt(12)``: a median over six poses is not moved by one pose that moved, and a
+    still sensor's noise is what its noise density gives (``ND sqrt(fs/2)``, SENSORS.md), measured here in the
+    raw units, whose scale is not known before the calibration.
+    """
+    step = quantisation_step(values)
+    per_pose = np.array([_robust_sigma(values[s.start:s.stop]) for s in poses.values()])
+    sigma = np.median(per_pose, axis=0) if len(per_pose) else np.zeros(3)
+    return np.maximum(sigma, step / math.sqrt(12.0)), step
+
+
+def pose_motion(values: np.ndarray, poses: Mapping[str, Segment], fs_hz: float) -> dict[str, dict]:
+    """How far each static pose is from still: per pose, the largest departure of a :data:`STILL_WINDOW_S` moving
+    mean from the pose's median, as a multiple of the threshold of :func:`check_static_poses` (above 1: moved),
+    over the pose without :data:`SETTLE_S` at either end.
+
+    Returns
+    -------
+    dict
+        ``pose -> {"ratio", "axis", "sample", "departure", "sigma", "window_s"}`` for the axis departing most
+        (departure and sigma in input units).
+    """
+    sigma, step = noise_floor(values, poses)
+    window = max(1, int(round(STILL_WINDOW_S * fs_hz)))
+    out = {}
+    for label, segment in poses.items():
+        block = values[segment.start:segment.stop]
+        finite = np.all(np.isfinite(block), axis=1)
+        guard = min(int(round(SETTLE_S * fs_hz)), len(block) // 4)
+        first = guard
+        block = block[guard:len(block) - guard]
+        block = block[finite[guard:len(finite) - guard]]
+        if len(block) == 0:
+            continue
+        w = min(window, len(block))
+        sums = np.cumsum(np.vstack([np.zeros((1, 3)), block]), axis=0)
+        departure = np.abs((sums[w:] - sums[:-w]) / w - np.median(block, axis=0))
+        threshold = STILL_SIGMAS * sigma / math.sqrt(w) + step
+        excess = departure / np.where(threshold > 0, threshold, np.inf)
+        axis = int(np.argmax(excess.max(axis=0)))
+        out[label] = {"ratio": float(excess[:, axis].max()), "axis": axis,
+                      "sample": segment.start + first + int(np.argmax(excess[:, axis])),
+                      "departure": float(departure[:, axis].max()), "sigma": float(sigma[axis]), "window_s": w / fs_hz}
+    return out
+
+
+def check_static_poses(values: np.ndarray, poses: Mapping[str, Segment], fs_hz: float, *, kind: str,
+                       name: str) -> None:
+    """Refuse a static pose during which the sensor moved: a window mean far from the pose's median.
+
+    The test statistic is the largest departure of a :data:`STILL_WINDOW_S` moving mean from the pose's median;
+    the threshold is :data:`STILL_SIGMAS` standard errors of the window mean (:func:`noise_floor`) plus one
+    quantisation step (:func:`pose_motion`). A rotation shows on the gyro (also one about the vertical, which
+    leaves the accelerometer unchanged); a tilt or a knock on the accelerometer.
+
+    Raises
+    ------
+    CalibrationError
+        Naming the recording, the pose, the sensor and the axis that moved, and when.
+    """
+    for label, motion in pose_motion(values, poses, fs_hz).items():
+        if motion["ratio"] > 1.0:
+            segment = poses[label]
+            raise CalibrationError(
+                f"{name}: the {SENSOR_NAMES[kind]} moved during pose {label} "
+                f"({describe_range(segment.start, segment.stop)}): axis {AXES[motion['axis']]} departs from its rest "
+                f"by {motion['departure']:.4g} (mean over {motion['window_s']:.2f} s from sample {motion['sample']}), "
+                f"more than {STILL_SIGMAS:g} standard errors of its noise ({motion['sigma']:.3g} per sample); a "
+                f"static pose must be held still: record it again"
+            )
+
+
+def check_pose_lengths(ranges: Mapping[str, tuple[int, int]], *, name: str) -> None:
+    """Refuse a pose shorter than :data:`MIN_POSE_SAMPLES` (before its statistics are computed)."""
+    for label, (start, stop) in ranges.items():
+        if stop - start < MIN_POSE_SAMPLES:
+            raise CalibrationError(
+                f"{name}: pose {label} ({describe_range(start, stop)}) holds {stop - start} sample(s); a static "
+                f"pose needs at least {MIN_POSE_SAMPLES} (and enough for its mean to reach "
+                f"{POSE_PRECISION_G:g} g): hold each face for a few seconds"
+            )
+
+
+def check_pose_precision(acc: np.ndarray, poses: Mapping[str, Segment], fs_hz: float, *, name: str) -> None:
+    """Refuse a pose too short for the precision of the accelerometer mean (:data:`POSE_PRECISION_G`).
+
+    The samples needed are ``(sigma / (POSE_PRECISION_G * g))^2`` per axis, with ``sigma`` the accelerometer's
+    noise (:func:`noise_floor`) and ``g`` in raw units from the two faces of each axis (half their difference).
+    """
+    sigma, _ = noise_floor(acc, poses)
+    one_g = np.array([abs(poses[f"{a}_up"].mean_acc[i] - poses[f"{a}_down"].mean_acc[i]) / 2.0
+                      for i, a in enumerate(AXES)])
+    if not np.all(one_g > 0):
+        return
+    needed = int(max(MIN_POSE_SAMPLES, math.ceil(float(np.max((sigma / (POSE_PRECISION_G * one_g)) ** 2)))))
+    for label, segment in poses.items():
+        if segment.n_valid < needed:
+            raise CalibrationError(
+                f"{name}: pose {label} ({describe_range(segment.start, segment.stop)}) holds {segment.n_valid} "
+                f"sample(s); at this accelerometer's noise ({', '.join(f'{v:.3g}' for v in sigma)} per sample) its "
+                f"mean reaches {POSE_PRECISION_G:g} g only over {needed} samples ({needed / fs_hz:.2f} s): hold "
+                f"each face longer"
+            )
+
+
+def unit_convention(recording, point: str, kind: str) -> tuple[str, str | None, bool]:
+    """What one sensor's raw values are: ``(raw unit, device or None, range-switched)``.
+
+    The device (``meta["limbkit"]["device"]``) and the range switching (the MotionPlus flags) matter for counts:
+    PS Move counts and MotionPlus counts are both ``count`` and still two conventions.
+    """
+    units = raw_units_of(recording, point, kind)
+    if units != "count":
+        return units, None, False
+    return units, _device_of(recording) or None, kind == "gyr" and has_range_flags(recording, point)
+
+
+def _describe_convention(convention: tuple[str, str | None, bool]) -> str:
+    units, device, switched = convention
+    text = f"{device} counts" if device and units == "count" else units
+    return text + (" with range flags (MotionPlus)" if switched else "")
+
+
+def check_same_units(reference, reference_name: str, other, other_name: str, kinds: Sequence[str]) -> None:
+    """Refuse recordings of one unit whose raw sensor channels are in different units or conventions.
+
+    Two conventions agree when their units and range switching agree and their devices do (a recording that does
+    not say its device agrees with any).
+    """
+    point, other_point = _only_point(reference), _only_point(other)
+    for kind in kinds:
+        if f"{point}_{kind}_x" not in reference.samples.columns or \
+                f"{other_point}_{kind}_x" not in other.samples.columns:
+            continue
+        ours, theirs = unit_convention(reference, point, kind), unit_convention(other, other_point, kind)
+        same_device = ours[1] is None or theirs[1] is None or ours[1] == theirs[1]
+        if ours[0] != theirs[0] or ours[2] != theirs[2] or not same_device:
+            raise CalibrationError(
+                f"{other_name}: channel '{other_point}_{kind}_x' is in {_describe_convention(theirs)!r} but "
+                f"{reference_name} has '{point}_{kind}_x' in {_describe_convention(ours)!r}; one calibration cannot "
+                f"combine them: record every calibration session of the unit in the same raw units"
+            )
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -584,15 +886,23 @@ class SixPosition:
     method: str = "paper"
 
 
-def six_position(recording, *, method: str = "paper") -> SixPosition:
+def six_position(recording, *, method: str = "paper", name: str | None = None) -> SixPosition:
     """Accelerometer calibration and gyro offset (eq. 20) from a raw six-position recording.
 
     The faces are taken from the events when they name all six (``pose_x_up`` ...), else detected
     (:func:`~limbkit.calibration.transitions.detect_static_quantised`); every static segment is kept for the
     gyro scale from the moves.
+
+    The data must support the calibration, else a CalibrationError names the recording (``name``, default its
+    tracksys and task), the pose or move and the axis: no raw count at the device's ADC limits in a pose, a static
+    segment or a move between them (:func:`check_saturation_spans`), no motion during a pose
+    (:func:`check_static_poses`), every pose long enough for the precision of its mean
+    (:func:`check_pose_lengths`, :func:`check_pose_precision`).
     """
     if method not in METHODS:
         raise CalibrationError(f"method must be one of {METHODS}, got {method!r}")
+    name = name or recording_name(recording)
+    raw = recording
     recording = prepare_recording(recording)
     point = _only_point(recording)
     acc = recording.vectors(point, "acc").astype(np.float64)
@@ -605,9 +915,17 @@ def six_position(recording, *, method: str = "paper") -> SixPosition:
     static = detect_static_quantised(gyr, centred, fs)
     ranges = ranges_from_events(recording.events, fs, time=recording.time) if len(recording.events) else {}
     if all(pose in ranges for pose in POSES):
-        poses = six_position_segments(gyr, centred, fs, ranges={p: ranges[p] for p in POSES})
+        pose_ranges = {p: ranges[p] for p in POSES}
+        check_pose_lengths(pose_ranges, name=name)
+        _check_six_position_saturation(raw, point, pose_ranges, static, name)
+        poses = six_position_segments(gyr, centred, fs, ranges=pose_ranges)
     else:
         poses = six_position_segments(gyr, centred, fs, segments=static)
+        _check_six_position_saturation(raw, point, {label: (s.start, s.stop) for label, s in poses.items()},
+                                       static, name)
+    check_static_poses(gyr, poses, fs, kind="gyr", name=name)
+    check_static_poses(acc, poses, fs, kind="acc", name=name)
+    check_pose_precision(centred, poses, fs, name=name)
     full = ferraris_accel(poses, input_units=acc_units)
     chosen = six_position_accel(poses, input_units=acc_units) if method == "paper" else full
     return SixPosition(
@@ -617,6 +935,31 @@ def six_position(recording, *, method: str = "paper") -> SixPosition:
         poses={label: _shift(segment, centre) for label, segment in poses.items()},
         static=tuple(_shift(segment, centre) for segment in static),
         acc_units=acc_units, gyr_units=gyr_units, fs_hz=fs, method=method)
+
+
+def _check_six_position_saturation(raw, point: str, poses: Mapping[str, tuple[int, int]], static, name: str) -> None:
+    """:func:`check_saturation_spans` over what the six-position fit uses: the poses and the static segments (both
+    sensors), and the moves between consecutive static segments (the gyro, integrated by the gravity matching)."""
+    spans = [(f"pose {label}", start, stop) for label, (start, stop) in poses.items()]
+    spans += [(f"the static segment near {s.nearest_pose}", s.start, s.stop) for s in static]
+    ordered = sorted(static, key=lambda s: s.start)
+    moves = [(f"the move from {a.nearest_pose} to {b.nearest_pose}", a.stop, b.start)
+             for a, b in zip(ordered[:-1], ordered[1:]) if b.start > a.stop]
+    check_saturation_spans(raw, point, "acc", spans, name=name)
+    check_saturation_spans(raw, point, "gyr", spans + moves, name=name)
+
+
+def _event_spans(recording, predicate, what: str) -> list[tuple[str, int, int]]:
+    """``(what trial_type, start, stop)`` of the events whose trial type satisfies ``predicate``."""
+    time = recording.time
+    spans = []
+    for onset, duration, trial_type in zip(recording.events.get("onset", []), recording.events.get("duration", []),
+                                           recording.events.get("trial_type", [])):
+        if isinstance(trial_type, str) and predicate(trial_type):
+            start = int(np.searchsorted(time, float(onset), side="left"))
+            stop = int(np.searchsorted(time, float(onset) + float(duration), side="left"))
+            spans.append((f"{what} '{trial_type}' at {float(onset):.2f} s", start, stop))
+    return spans
 
 
 def gyro_calibration(sixpos, turntable_runs: Sequence[TurntableMeasurement], found: SixPosition) -> SensorCalibration:
@@ -789,7 +1132,22 @@ def calibrate_unit(
     Calibration
     """
     device_id = device_id or device_id_of(sixpos.meta, sixpos.tracksys)
-    found = six_position(sixpos, method=method)
+    sixpos_name = recording_name(sixpos, source_recording)
+    turntable, turn360 = list(turntable), list(turn360)
+    # Every recording's raw units must be those of the six-position recording, before anything is computed.
+    for what, items in (("turntable run", turntable), ("360 deg turn", turn360)):
+        for item in items:
+            label, recording = item if isinstance(item, tuple) else (None, item)
+            if device_id_of(recording.meta, recording.tracksys) != device_id:
+                raise CalibrationError(f"{what} '{label or recording.tracksys}' is from device "
+                                       f"{device_id_of(recording.meta, recording.tracksys)!r}, not {device_id!r}")
+            check_same_units(sixpos, sixpos_name, recording, recording_name(recording, label), ("gyr",))
+    if magcal is not None:
+        if device_id_of(magcal.meta, magcal.tracksys) != device_id:
+            raise CalibrationError(f"magnetometer recording '{magcal.tracksys}' is from device "
+                                   f"{device_id_of(magcal.meta, magcal.tracksys)!r}, not {device_id!r}")
+        check_same_units(sixpos, sixpos_name, magcal, recording_name(magcal), ("mag",))
+    found = six_position(sixpos, method=method, name=sixpos_name)
     runs = []
     for item in turntable:
         label, recording = item if isinstance(item, tuple) else (None, item)
@@ -1261,7 +1619,7 @@ def calibrate_dataset(
     for (unit, inputs, file_name), (device_id, text, check) in zip(needed, results):
         entry = {"inputs": inputs, "tracksys": unit.tracksys}
         if file_name:
-            (folder / file_name).write_text(text, encoding="utf-8")
+            atomic_write_text(folder / file_name, text)
             entry.update(file=f"{CALIBRATION_FOLDER}/{file_name}", sha256=_sha256(folder / file_name))
         if check:
             check = {"tracksys": unit.tracksys, **check}

@@ -11,7 +11,7 @@ cross-axis misalignment or soft iron is modelled; ``bias`` (3,) is in input unit
 
 The file (schema :data:`SCHEMA_NAME`, version :data:`SCHEMA_VERSION`) is one JSON object per device::
 
-    {"schema": "limbkit-calibration", "schema_version": 1, "calibration_id": "...",
+    {"schema": "limbkit-calibration", "schema_version": 2, "calibration_id": "...", "content_sha256": "...",
      "device": {"id": "00:06:f7:12:34:56", "model": "PS Move"}, "date": "2026-12-01", "method": "paper",
      "source_recording": "sub-01_task-calib_tracksys-psmove1_motion.tsv", "g_mps2": 9.80665,
      "model_equation": "si = matrix @ (raw - bias)",
@@ -21,6 +21,20 @@ The file (schema :data:`SCHEMA_NAME`, version :data:`SCHEMA_VERSION`) is one JSO
 
 Numbers are written with Python's shortest round-trip representation, so a file read back gives the same
 float64 parameters bit for bit.
+
+Two fields guard a file against edits and damage, and a file failing either is refused (a
+:class:`~limbkit.calibration.CalibrationError` naming the file and saying it was edited or damaged):
+
+* ``calibration_id`` names the parameters (a hash of them at about six significant digits, so that the same
+  session calibrated on another processor gets the same id); a recording calibrated with it carries it;
+* ``content_sha256`` is the SHA-256 of the whole content, exactly: the canonical JSON (keys sorted, no spaces,
+  floats in their shortest round-trip form, UTF-8) of every field but itself (:func:`content_digest`). It also
+  covers what the id leaves out: residuals, segments, warnings, provenance.
+
+Schema versions: version 2 (written since the digest) needs both fields. Version 1 files were written without
+the digest; one is read when its ``calibration_id`` is present and matches its parameters (such a file's
+residuals, segments and warnings are then covered by nothing), verified against its digest when it has one.
+A file of either version without ``calibration_id`` is refused: an id deleted after an edit is an edit.
 """
 
 from __future__ import annotations
@@ -37,6 +51,13 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from limbkit._io import (
+    MAX_SIDECAR_BYTES,
+    UnreadableFileError,
+    atomic_write_text,
+    parse_json_text,
+    read_text_checked,
+)
 from limbkit.calibration._common import (
     AXES,
     OUTPUT_UNITS,
@@ -50,8 +71,13 @@ from limbkit.frames import GRAVITY_MPS2
 SCHEMA_NAME = "limbkit-calibration"
 """Value of the ``schema`` field of every calibration file."""
 
-SCHEMA_VERSION = 1
-"""Version of the calibration file schema this code writes (and the highest it reads)."""
+SCHEMA_VERSION = 2
+"""Version of the calibration file schema this code writes (and the highest it reads): 2 adds ``content_sha256``."""
+
+DIGEST_FIELD = "content_sha256"
+"""The field holding the SHA-256 of the rest of the file (:func:`content_digest`)."""
+
+_FIRST_VERSION_WITH_DIGEST = 2
 
 MODEL_EQUATION = "si = matrix @ (raw - bias)"
 """How the parameters of every sensor are applied."""
@@ -105,9 +131,9 @@ class SensorCalibration:
         matrix = np.array(self.matrix, dtype=np.float64)
         bias = np.array(self.bias, dtype=np.float64)
         if matrix.shape != (3, 3) or not np.all(np.isfinite(matrix)):
-            raise CalibrationError(f"{self.kind}: matrix must be a finite 3 x 3 array, got {matrix!r}")
+            raise CalibrationError(f"{self.kind}: matrix must be a finite 3 x 3 array, got {matrix.tolist()!r}")
         if bias.shape != (3,) or not np.all(np.isfinite(bias)):
-            raise CalibrationError(f"{self.kind}: bias must be 3 finite numbers, got {bias!r}")
+            raise CalibrationError(f"{self.kind}: bias must be 3 finite numbers, got {bias.tolist()!r}")
         if abs(np.linalg.det(matrix)) < 1e-300:
             raise CalibrationError(f"{self.kind}: matrix is singular, so it cannot be a calibration")
         matrix.setflags(write=False)
@@ -244,6 +270,17 @@ def _parameters_of(sensor: dict) -> dict:
     return {key: value for key, value in sensor.items() if key != "residuals"}
 
 
+def content_digest(document: Mapping) -> str:
+    """SHA-256 (hex) of a calibration file's object without its :data:`DIGEST_FIELD`: exact, over everything.
+
+    The object is written as canonical JSON (keys sorted, no spaces, floats in their shortest round-trip form,
+    non-ASCII kept, UTF-8), so the digest is the same for the same content whatever the file's layout.
+    """
+    body = {key: value for key, value in document.items() if key != DIGEST_FIELD}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def _slug(text: str) -> str:
     return re.sub(r"[^0-9A-Za-z]+", "", text) or "device"
 
@@ -274,7 +311,7 @@ class Calibration:
     warnings : tuple of str
         What weakened the calibration (kept with it, and in the file).
     schema_version : int
-        Version of the file schema.
+        Version of the file schema it was read from (a file is always written in :data:`SCHEMA_VERSION`).
     """
 
     device_id: str
@@ -334,13 +371,14 @@ class Calibration:
 
     # -- files -------------------------------------------------------------------------------------------------
     def to_dict(self) -> dict:
-        """The calibration file's JSON object."""
+        """The calibration file's JSON object, in the current schema (:data:`SCHEMA_VERSION`), with its digest."""
         from limbkit import __version__
 
-        return {
+        document = {
             "schema": SCHEMA_NAME,
-            "schema_version": self.schema_version,
+            "schema_version": SCHEMA_VERSION,
             "calibration_id": self.calibration_id,
+            DIGEST_FIELD: "",
             "device": {"id": self.device_id, "model": self.device_model},
             "date": self.date,
             "method": self.method,
@@ -352,6 +390,10 @@ class Calibration:
             "warnings": list(self.warnings),
             "generator": {"name": "limbkit", "version": __version__},
         }
+        # The digest is of what a reader parses back (tuples as lists, numpy scalars as floats).
+        document = json.loads(json.dumps(document, allow_nan=False))
+        document[DIGEST_FIELD] = content_digest(document)
+        return document
 
     def to_json(self, indent: int | None = 2) -> str:
         """The calibration file's text (JSON; floats as shortest round-trip repr)."""
@@ -359,7 +401,23 @@ class Calibration:
 
     @classmethod
     def from_dict(cls, data: Mapping, *, where: str = "calibration") -> "Calibration":
-        """Read a calibration file's object; errors name ``where`` (the file) and the field."""
+        """Read a calibration file's object; errors name ``where`` (the file) and the field.
+
+        Besides the fields, the file's integrity is checked (see the module docstring): its ``calibration_id``
+        must be there and match its parameters, and its ``content_sha256`` must be there (schema version 2; a
+        version 1 file may lack it) and match its content. Any failure is a CalibrationError naming ``where``.
+        """
+        try:
+            return cls._from_dict(data, where)
+        except CalibrationError:
+            raise
+        except (TypeError, ValueError, KeyError, AttributeError, OverflowError, RecursionError) as exc:
+            detail = " ".join(str(exc).split())  # one line, whatever the error's text
+            raise CalibrationError(f"{where}: not a calibration file this limbkit can read ({type(exc).__name__}: "
+                                   f"{detail}); the file was edited or damaged, write it again with limbkit") from None
+
+    @classmethod
+    def _from_dict(cls, data: Mapping, where: str) -> "Calibration":
         if not isinstance(data, Mapping):
             raise CalibrationError(f"{where}: a calibration file holds one JSON object")
         if data.get("schema") != SCHEMA_NAME:
@@ -386,57 +444,88 @@ class Calibration:
             sensors[kind] = SensorCalibration.from_dict(kind, sensor, where=where)
         segments = data.get("segments") or {}
         if not isinstance(segments, Mapping) or not all(
-            isinstance(v, (list, tuple)) and len(v) == 2 for v in segments.values()
+            isinstance(v, (list, tuple)) and len(v) == 2 and all(isinstance(i, int) and not isinstance(i, bool)
+                                                                 for i in v) for v in segments.values()
         ):
-            raise CalibrationError(f"{where}: field 'segments' must map labels to [start, stop]")
+            raise CalibrationError(f"{where}: field 'segments' must map labels to [start, stop] sample numbers")
         warnings = data.get("warnings") or []
-        if not isinstance(warnings, list):
+        if not isinstance(warnings, list) or not all(isinstance(w, str) for w in warnings):
             raise CalibrationError(f"{where}: field 'warnings' must be a list of strings")
         g = data.get("g_mps2", GRAVITY_MPS2)
         if isinstance(g, bool) or not isinstance(g, (int, float)) or not g > 0:
             raise CalibrationError(f"{where}: field 'g_mps2' must be a positive number, got {g!r}")
+        for key in ("method", "date"):
+            if not isinstance(data[key], str):
+                raise CalibrationError(f"{where}: field '{key}' must be a string, got {data[key]!r}")
+        source = data.get("source_recording")
+        if source is not None and not isinstance(source, str):
+            raise CalibrationError(f"{where}: field 'source_recording' must be a file name, got {source!r}")
         try:
             calibration = cls(
                 device_id=device["id"], device_model=str(device.get("model", "")), date=data["date"],
-                method=str(data["method"]), sensors=sensors, source_recording=data.get("source_recording"),
+                method=data["method"], sensors=sensors, source_recording=source,
                 g_mps2=float(g), segments=segments, warnings=tuple(warnings), schema_version=version,
             )
         except CalibrationError as exc:
             raise CalibrationError(f"{where}: {exc}") from None
         stored_id = data.get("calibration_id")
-        if stored_id is not None and stored_id not in (calibration.calibration_id,
-                                                       calibration._residual_calibration_id(),
-                                                       calibration._legacy_calibration_id()):
+        if stored_id is None:
+            raise CalibrationError(f"{where}: field 'calibration_id' is missing, so the parameters cannot be "
+                                   f"checked; the file was edited or damaged (write it again with limbkit)")
+        if stored_id not in (calibration.calibration_id, calibration._residual_calibration_id(),
+                             calibration._legacy_calibration_id()):
             raise CalibrationError(
                 f"{where}: field 'calibration_id' is {stored_id!r} but the parameters give "
                 f"{calibration.calibration_id!r}; the file was edited by hand or damaged"
             )
+        stored_digest = data.get(DIGEST_FIELD)
+        if stored_digest is None and version >= _FIRST_VERSION_WITH_DIGEST:
+            raise CalibrationError(f"{where}: field '{DIGEST_FIELD}' is missing (schema_version {version} files "
+                                   f"carry it), so the content cannot be checked; the file was edited or damaged "
+                                   f"(write it again with limbkit)")
+        # The id is a function of the parameters, checked above in any of its forms; the digest was taken with
+        # the id the writer computed, which a file may carry in an earlier form (``_legacy_calibration_id``).
+        if stored_digest is not None and stored_digest != content_digest(data) and stored_digest != content_digest(
+                {**data, "calibration_id": calibration.calibration_id}):
+            raise CalibrationError(f"{where}: field '{DIGEST_FIELD}' does not match the file's content; the file "
+                                   f"was edited by hand or damaged (write it again with limbkit)")
         return calibration
 
     @classmethod
     def from_json(cls, text: str, *, source: str = "<calibration JSON>") -> "Calibration":
-        """Parse the text of a calibration file (``source`` names it in messages)."""
+        """Parse the text of a calibration file (``source`` names it in messages).
+
+        Strict JSON only (no NaN or Infinity), nested at most :data:`limbkit._io.MAX_JSON_DEPTH` deep.
+        """
         try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise CalibrationError(f"{source}: not valid JSON (line {exc.lineno}, column {exc.colno}: "
-                                   f"{exc.msg})") from None
+            data = parse_json_text(text, source, what="calibration file")
+        except UnreadableFileError as exc:
+            raise CalibrationError(_json_error_message(text, source, exc)) from None
         return cls.from_dict(data, where=source)
 
     def save(self, path: Path | str) -> Path:
-        """Write the calibration file (UTF-8 JSON) and return its path."""
-        target = Path(path)
-        target.write_text(self.to_json(), encoding="utf-8")
-        return target
+        """Write the calibration file (UTF-8 JSON) atomically, so a reader never sees half of it; its path."""
+        return atomic_write_text(Path(path), self.to_json())
 
     @classmethod
     def load(cls, path: Path | str) -> "Calibration":
-        """Read a calibration file."""
+        """Read a calibration file: a regular file of at most :data:`limbkit._io.MAX_SIDECAR_BYTES`, UTF-8 JSON.
+
+        Raises
+        ------
+        CalibrationError
+            Naming the file: not found, not a regular file (a FIFO, a device, a folder), too large, not UTF-8, not
+            valid JSON, or not a valid calibration (a field, or edited or damaged content, see :meth:`from_dict`).
+        """
         source = Path(path)
         try:
-            text = source.read_text(encoding="utf-8")
+            text = read_text_checked(source, max_bytes=MAX_SIDECAR_BYTES, what="calibration file")
         except FileNotFoundError:
             raise CalibrationError(f"{source}: calibration file not found") from None
+        except UnreadableFileError as exc:
+            raise CalibrationError(str(exc)) from None
+        except OSError as exc:
+            raise CalibrationError(f"{source}: the calibration file cannot be read ({exc.strerror or exc})") from None
         return cls.from_json(text, source=str(source))
 
     # -- application -------------------------------------------------------------------------------------------
@@ -544,6 +633,20 @@ class Calibration:
                   if f.name not in ("samples", "channels", "meta", "events")}
         return replace(recording, samples=samples, channels=channels, meta=meta, events=recording.events.copy(),
                        **others)
+
+
+def _json_error_message(text: str, source: str, error: UnreadableFileError) -> str:
+    """The message for a calibration file that is not strict JSON: a syntax error as ``not valid JSON (line,
+    column)``, anything else (NaN, nesting too deep) as :mod:`limbkit._io` words it."""
+    if str(error).startswith(f"{source}: the calibration file nests"):
+        return str(error)
+    try:
+        json.loads(text)
+    except json.JSONDecodeError as exc:
+        return f"{source}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
+    except (RecursionError, ValueError):
+        pass
+    return str(error)
 
 
 def today() -> str:
