@@ -171,9 +171,22 @@ def _process(args: argparse.Namespace) -> int:
     return 0
 
 
+def _existing_folder(path: Path, what: str) -> str | None:
+    """Why ``path`` is not a folder to read ``what`` from, or None when it is one."""
+    if not path.exists():
+        return f"{path}: no such folder; name the {what}"
+    if not path.is_dir():
+        return f"{path}: not a folder; name the {what}"
+    return None
+
+
 def _validate(args: argparse.Namespace) -> int:
     from limbkit.recording import validate_dataset
 
+    problem = _existing_folder(Path(args.dir), "BIDS dataset's folder")
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 1
     report = validate_dataset(Path(args.dir))
     print(report.format())
     return 0 if not report.errors else 1
@@ -183,6 +196,12 @@ def _reproduce(args: argparse.Namespace) -> int:
     from limbkit.reports import NotebookExecutionError, reproduce
 
     root = Path(args.root).resolve()
+    problem = _existing_folder(root, "repository (the folder holding notebooks/) with --root")
+    if problem is None and not (root / "notebooks").is_dir():
+        problem = f"{root}: no notebooks/ folder; name the repository (the folder holding notebooks/) with --root"
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 1
     try:
         if args.seeds < 1:
             print(f"error: --seeds must be 1 or more, got {args.seeds}", file=sys.stderr)
@@ -205,8 +224,13 @@ def _fetch_data(args: argparse.Namespace) -> int:
     if args.name not in datasets.DATASETS:
         print(f"error: unknown dataset {args.name!r}; known: {', '.join(datasets.DATASETS)}", file=sys.stderr)
         return 2
+    deadline = datasets.DOWNLOAD_DEADLINE_S if args.deadline is None else args.deadline
+    if not deadline > 0:
+        print(f"error: --deadline must be positive, got {args.deadline}", file=sys.stderr)
+        return 2
     try:
-        path = datasets.fetch(args.name, Path(args.dest) if args.dest else None, progress=not args.quiet)
+        path = datasets.fetch(args.name, Path(args.dest) if args.dest else None, progress=not args.quiet,
+                              deadline_s=deadline)
     except datasets.DatasetDownloadError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -297,7 +321,7 @@ def _list_devices() -> int:
 def _repair(args: argparse.Namespace) -> int:
     from limbkit.devices.recorder import repair
 
-    actions = repair(args.root)
+    actions = repair(args.root)  # a path that is no dataset, or a full disk: RecordError, reported by main()
     for action in actions:
         print(f"{action.path}: {action.what}")
     if not actions:
@@ -370,6 +394,9 @@ def build_parser() -> argparse.ArgumentParser:
     fetch.add_argument("name", nargs="?", help="dataset name (see --list)")
     fetch.add_argument("--dest", help="destination folder (default data/external/NAME)")
     fetch.add_argument("--list", action="store_true", help="list the known datasets")
+    fetch.add_argument("--deadline", type=float, default=None, metavar="SECONDS",
+                       help="give up when the whole download takes longer (default "
+                            "limbkit.datasets.DOWNLOAD_DEADLINE_S, two hours)")
     fetch.add_argument("--quiet", action="store_true", help="no progress bar")
     fetch.set_defaults(run=_fetch_data)
 
@@ -402,9 +429,47 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_ORDINARY_ERRORS = (
+    ("limbkit.recording", "RecordingFormatError"),
+    ("limbkit._io", "UnreadableFileError"),
+    ("limbkit.calibration._common", "CalibrationError"),
+    ("limbkit.datasets", "DatasetCopyError"),
+    ("limbkit.devices.recorder", "RecordError"),
+    ("limbkit.devices.errors", "DecodeError"),
+    ("limbkit.devices.guide", "ProtocolError"),
+    ("limbkit.pipeline.run", "PipelineError"),
+    ("limbkit.placement", "PlacementError"),
+    ("limbkit.reports", "NotebookExecutionError"),
+)
+"""Errors that describe a mistake in the input or the machine (module, class), not a bug: ``limbkit`` reports them
+as one ``error:`` line. ``OSError`` (missing files, permissions, a full disk, device transports, downloads) is
+one too."""
+
+
+def _is_ordinary(error: BaseException) -> bool:
+    if isinstance(error, OSError):
+        return True
+    # A class whose module was never imported cannot have been raised: nothing is imported here for the check.
+    for module_name, class_name in _ORDINARY_ERRORS:
+        cls = getattr(sys.modules.get(module_name), class_name, None)
+        if isinstance(cls, type) and isinstance(error, cls):
+            return True
+    return False
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one subcommand; its ordinary errors become ``error: <message>`` and exit code 1, bugs a traceback."""
     args = build_parser().parse_args(argv)
-    return args.run(args)
+    try:
+        return args.run(args)
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except Exception as error:
+        if not _is_ordinary(error):
+            raise  # a bug: its traceback is what a report needs
+        print(f"error: {error}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -33,9 +33,11 @@ to the loaders.
 from __future__ import annotations
 
 import hashlib
+import http.client
 import logging
 import os
 import tempfile
+import time
 import urllib.parse
 import urllib.request
 import warnings
@@ -53,6 +55,16 @@ RAW_URL = "https://raw.githubusercontent.com/{repository}/{commit}/{path}"
 
 _CHUNK_BYTES = 1 << 16
 _DOWNLOAD_TIMEOUT_S = 60.0
+"""Longest wait for one network operation (connect, one read) of the standard opener, s."""
+DOWNLOAD_DEADLINE_S = 7200.0
+"""Default limit of one whole :func:`fetch`, s: a server trickling bytes just faster than the per-read timeout
+still ends (``limbkit fetch-data --deadline``)."""
+_PROCESS_START = time.time()
+"""Wall-clock time this module was imported: a ``.part`` file older than that is no download of this process."""
+_DOWNLOAD_ERRORS = (OSError, http.client.HTTPException, ValueError)
+"""What a failed request or a malformed reply raises: socket and SSL errors and timeouts are ``OSError``;
+``http.client`` raises ``IncompleteRead``, ``BadStatusLine``, ``InvalidURL`` ... (``HTTPException``); urllib raises
+``ValueError`` for a URL it cannot parse."""
 
 
 class DatasetNotFound(FileNotFoundError):
@@ -1118,34 +1130,64 @@ def verify(name: str, root: Path | str) -> list[str]:
     return [p for entry in dataset_info(name).files if (p := _problem(root, entry)) is not None]
 
 
-def _open(opener: Callable, url: str):
+def _open(opener: Callable, url: str, timeout_s: float = _DOWNLOAD_TIMEOUT_S):
     # The standard opener gets a timeout so a stalled server cannot hang a download forever; a test's fake
     # opener is called with the URL only.
     if opener is urllib.request.urlopen:
-        return opener(url, timeout=_DOWNLOAD_TIMEOUT_S)
+        return opener(url, timeout=timeout_s)
     return opener(url)
 
 
-def _download(info: DatasetInfo, entry: DatasetFile, target: Path, url: str, opener: Callable, bar) -> None:
+def _reason(exc: BaseException) -> str:
+    """An exception as one line with its kind (``IncompleteRead``'s text alone says little)."""
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _download(info: DatasetInfo, entry: DatasetFile, target: Path, url: str, opener: Callable, bar,
+              deadline: tuple[float, float] | None = None) -> None:
     """Download ``url`` to ``target`` through a temporary file in the same folder, checking size and SHA-256
-    before the atomic rename; on any failure the temporary file is removed."""
+    before the atomic rename; on any failure the temporary file is removed.
+
+    ``deadline`` is ``(time.monotonic() limit, the limit in s as given)``: passing it is a
+    :class:`DatasetDownloadError`, checked before the request and between reads."""
     target.parent.mkdir(parents=True, exist_ok=True)
     handle = tempfile.NamedTemporaryFile(dir=target.parent, prefix=f".{target.name}.", suffix=".part", delete=False)
     temporary = Path(handle.name)
     try:
         digest = hashlib.sha256()
         received = 0
+
+        def check_deadline() -> float:
+            if deadline is None:
+                return _DOWNLOAD_TIMEOUT_S
+            remaining = deadline[0] - time.monotonic()
+            if remaining <= 0:
+                raise DatasetDownloadError(
+                    f"{info.name}: downloading {entry.path} from {url} passed the deadline of {deadline[1]:g} s "
+                    f"({received} of {entry.size_bytes} B of this file received); run 'limbkit fetch-data "
+                    f"{info.name}' again (files already verified are kept) or give a longer --deadline")
+            return min(_DOWNLOAD_TIMEOUT_S, remaining)
+
         with handle:
             try:
-                with _open(opener, url) as response:
+                with _open(opener, url, check_deadline()) as response:
                     # Read one byte more than expected at most: enough to know the file is too long.
-                    while received <= entry.size_bytes and (chunk := response.read(_CHUNK_BYTES)):
+                    while received <= entry.size_bytes:
+                        check_deadline()
+                        chunk = response.read(_CHUNK_BYTES)
+                        if not chunk:
+                            break
                         handle.write(chunk)
                         digest.update(chunk)
                         received += len(chunk)
                         bar.update(len(chunk))
-            except OSError as exc:
-                raise DatasetDownloadError(f"{info.name}: could not download {entry.path} from {url}: {exc}") from exc
+                check_deadline()
+            except DatasetDownloadError:
+                raise
+            except _DOWNLOAD_ERRORS as exc:
+                raise DatasetDownloadError(f"{info.name}: could not download {entry.path} from {url}: "
+                                           f"{_reason(exc)}") from exc
         sha256 = digest.hexdigest()
         if received != entry.size_bytes or sha256 != entry.sha256:
             size_note = "" if received == entry.size_bytes else (
@@ -1160,13 +1202,58 @@ def _download(info: DatasetInfo, entry: DatasetFile, target: Path, url: str, ope
             temporary.unlink()
 
 
+class _FolderLock:
+    """An exclusive ``flock`` on a folder for the length of a fetch: concurrent fetches into one folder take
+    turns (the second finds the files verified). A no-op where ``fcntl`` does not exist."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder, self._fd = folder, None
+
+    def __enter__(self) -> "_FolderLock":
+        try:
+            import fcntl
+        except ImportError:
+            return self
+        self._fd = os.open(self.folder, os.O_RDONLY)
+        fcntl.flock(self._fd, fcntl.LOCK_EX)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # releases the lock
+            self._fd = None
+
+
+def _remove_stale_parts(info: DatasetInfo, dest: Path) -> list[Path]:
+    """Remove the temporary ``.<name>.*.part`` files of this dataset's files that a killed fetch left.
+
+    Called with the folder locked, so no other fetch of this folder is writing; a file modified since this process
+    started is kept all the same (a fetch that does not lock, of an older limbkit, may still be writing it).
+    """
+    removed = []
+    for entry in info.files:
+        target = dest / entry.path
+        if not target.parent.is_dir():
+            continue
+        for part in target.parent.glob(f".{target.name}.*.part"):
+            try:
+                if part.is_file() and part.stat().st_mtime < _PROCESS_START:
+                    part.unlink()
+                    removed.append(part)
+            except FileNotFoundError:  # removed meanwhile
+                continue
+    return removed
+
+
 def fetch(name: str, dest: Path | str | None = None, *, progress: bool = True,
-          opener: Callable = urllib.request.urlopen, base_url: str | None = None) -> Path:
+          opener: Callable = urllib.request.urlopen, base_url: str | None = None,
+          deadline_s: float = DOWNLOAD_DEADLINE_S) -> Path:
     """Download dataset ``name`` and verify every file.
 
     Files already present with the registered size and SHA-256 are skipped; every other file is downloaded to a
     temporary file beside its target, checked, then renamed into place (so an interrupted download never leaves
-    a file that looks complete).
+    a file that looks complete). Temporary files that a killed fetch left behind are removed first. Concurrent
+    fetches into one folder take turns.
 
     Parameters
     ----------
@@ -1181,6 +1268,9 @@ def fetch(name: str, dest: Path | str | None = None, *, progress: bool = True,
         object with ``read(n)`` and ``with`` support serves for tests).
     base_url : str, optional
         A mirror: files are fetched from ``base_url/<upstream path>`` instead of raw.githubusercontent.com.
+    deadline_s : float
+        Longest time the whole fetch may take, s (default :data:`DOWNLOAD_DEADLINE_S`); files verified before
+        it passes are kept.
 
     Returns
     -------
@@ -1192,9 +1282,13 @@ def fetch(name: str, dest: Path | str | None = None, *, progress: bool = True,
     DatasetChecksumError
         A download does not match the registry: names the file and both hashes; the bad file is deleted.
     DatasetDownloadError
-        A file could not be downloaded (names the file and URL).
+        A file could not be downloaded (a failed request, a malformed or cut reply, a timeout, the deadline
+        passed): one line naming the file and URL.
     """
     info = dataset_info(name)
+    if not deadline_s > 0:
+        raise ValueError(f"deadline_s must be positive, got {deadline_s}")
+    deadline = (time.monotonic() + deadline_s, deadline_s)
     if dest is None:
         roots = _repo_roots()
         if not roots:
@@ -1204,15 +1298,17 @@ def fetch(name: str, dest: Path | str | None = None, *, progress: bool = True,
         dest = roots[0] / "data" / "external" / name
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    todo = [entry for entry in info.files if _problem(dest, entry) is not None]
 
     from tqdm import tqdm
 
-    with tqdm(total=sum(e.size_bytes for e in todo), unit="B", unit_scale=True, unit_divisor=1024,
-              desc=f"{name}", disable=not progress) as bar:
-        for entry in todo:
-            bar.set_postfix_str(entry.path, refresh=False)
-            _download(info, entry, dest / entry.path, info.url(entry, base_url), opener, bar)
+    with _FolderLock(dest):
+        _remove_stale_parts(info, dest)
+        todo = [entry for entry in info.files if _problem(dest, entry) is not None]
+        with tqdm(total=sum(e.size_bytes for e in todo), unit="B", unit_scale=True, unit_divisor=1024,
+                  desc=f"{name}", disable=not progress) as bar:
+            for entry in todo:
+                bar.set_postfix_str(entry.path, refresh=False)
+                _download(info, entry, dest / entry.path, info.url(entry, base_url), opener, bar, deadline)
     return dest
 
 

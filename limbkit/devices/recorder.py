@@ -216,6 +216,11 @@ def open_device(spec: str, index_of_kind: int = 0) -> OpenDevice:
             raise RecordError(f"--device {spec}: name the serial port, e.g. {name}:/dev/ttyUSB0")
         from limbkit.devices.xsens_reader import find_baudrate
 
+        if port.startswith("/") and not os.path.exists(port):
+            unit = "MTx" if name == "mtx" else "Xbus Master"
+            raise RecordError(f"--device {spec}: serial port {port} does not exist; check that the {unit}'s "
+                              f"USB-serial cable is plugged in and name its port (an FTDI cable is usually "
+                              f"/dev/ttyUSB0; 'limbkit record --list-devices' lists the serial ports)")
         baud = int(_float_option(options, "baud", spec, 0)) or find_baudrate(port)
         if options:
             raise RecordError(f"--device {spec}: unknown option(s) {sorted(options)}; only baud=N")
@@ -247,6 +252,44 @@ def open_device(spec: str, index_of_kind: int = 0) -> OpenDevice:
         return OpenDevice(_reader_for(kind, transport), kind, True, transport.description, cleanup, twin,
                           provenance)
     raise RecordError(f"--device {spec!r}: unknown device '{name}'.\n{DEVICE_HELP}")
+
+
+_WHAT_TO_CHECK = {
+    "psmove": "check that the PS Move is paired and connected over Bluetooth (or plugged in over USB)",
+    "wiimote": "check that the Wii Remote is paired and connected over Bluetooth (press 1+2 to make it visible)",
+    "mtx": "check that the MTx is powered and its USB-serial cable plugged in, and the port and baud rate",
+    "xbus": "check that the Xbus Master is switched on and its cable plugged in, and the port and baud rate",
+}
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def open_device_checked(spec, index_of_kind: int = 0) -> OpenDevice:
+    """:func:`open_device`, with a device that cannot be found, opened or read reported as a one-line
+    :class:`RecordError` naming the ``--device`` and what to check (instead of the transport's error)."""
+    from limbkit.devices import transport as tr
+    from limbkit.devices.errors import DecodeError, TransportError
+
+    if isinstance(spec, OpenDevice):
+        return spec
+    try:
+        return open_device(spec, index_of_kind)
+    except (TransportError, DecodeError, OSError) as error:
+        name = str(spec).split(":", 1)[0]
+        kind = name[len("sim-"):] if name.startswith("sim-") else name
+        message = str(error)
+        if kind in tr.UDEV_RULES:
+            # The transport's hint spells out the udev rule over several lines; here it is named by its file.
+            message = message.replace(tr.udev_hint(kind), "")
+            message = (message.rstrip(" .;") + f"; a connected {kind} is invisible without access to its "
+                       f"/dev/hidraw* node: install the udev rule {tr.UDEV_RULES[kind][0]}")
+        hint = _WHAT_TO_CHECK.get(kind)
+        if hint and "check that" not in message.lower():
+            message = f"{message.rstrip(' .')}; {hint}"
+        raise RecordError(f"--device {spec}: {_one_line(message)} ('limbkit record --list-devices' lists what is "
+                          f"visible)") from error
 
 
 def _reader_for(kind: str, transport):
@@ -399,6 +442,13 @@ class IncrementalRecording:
             if not rows:
                 return  # BIDS allows no empty motion file: the files appear with the first samples
             times, samples = self._samples_frame(rows)
+            # Claimed before anything is written: a motion file that exists belongs to another recording (one
+            # that took this run concurrently) and is never written over.
+            try:
+                os.close(os.open(self.motion_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            except FileExistsError:
+                raise RecordError(f"{self.motion_path} exists: another recording has this run; nothing was written "
+                                  f"over it") from None
             write_recording(self._recording(samples), self.folder, self.stem)
             self._file = open(self.motion_path, "ab", buffering=0)
             self._times.extend(times.tolist())
@@ -408,7 +458,9 @@ class IncrementalRecording:
         if rows:
             times, samples = self._samples_frame(rows)
             text = format_motion_rows(times, samples, self.motion_path)
-            self._file.write(text.encode())  # unbuffered: one write call of whole lines
+            data = memoryview(text.encode())
+            while data:  # unbuffered: one write call of whole lines, unless the disk takes only part of them
+                data = data[self._file.write(data):]
             os.fsync(self._file.fileno())
             self._times.extend(times.tolist())
             self.samples_written += len(rows)
@@ -453,6 +505,11 @@ class DeviceRun:
     thread: threading.Thread | None = None
     placement: object = None
     """The :class:`limbkit.placement.Placement` given with ``--placement``, or None."""
+    capture: object = None
+    """The :class:`limbkit.devices.transport.CaptureWriter` of this device's bytes (created when the run is
+    claimed)."""
+    write_error: str | None = None
+    """Why this device's files could not be written (file and reason, e.g. a full disk), or None."""
 
     @property
     def stats(self):
@@ -499,10 +556,111 @@ def _tracksys_labels(specs: list[str]) -> list[tuple[str, int]]:
     return labels
 
 
-def _next_run(folder: Path, subject: str, task: str, session: str | None) -> int:
-    pattern = re.compile(rf"^sub-{subject}(?:_ses-{session})?_task-{task}_tracksys-[A-Za-z0-9]+_run-(\d+)_motion")
-    runs = [int(m.group(1)) for p in folder.glob("*_motion.*") if (m := pattern.match(p.name))]
+def _next_run(folder: Path, subject: str, task: str, session: str | None, *others: Path) -> int:
+    """The run after every run of this subject, session and task found in ``folder`` and ``others``.
+
+    A run counts as taken when any file of it is there: motion files, and (in ``sourcedata``) a capture, which
+    a recording whose device failed during configuration leaves as evidence.
+    """
+    prefix = re.escape(f"sub-{subject}" + (f"_ses-{session}" if session else "") + f"_task-{task}_")
+    pattern = re.compile(rf"^{prefix}tracksys-[A-Za-z0-9]+_run-(\d+)_(?:motion|capture)\b")
+    runs = [int(m.group(1)) for directory in (folder, *others) if directory.is_dir()
+            for p in directory.iterdir() if (m := pattern.match(p.name))]
     return max(runs, default=0) + 1
+
+
+class _DirectoryLock:
+    """An exclusive ``flock`` on a folder, held while a run number is chosen and claimed (no-op without fcntl)."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder, self._fd = folder, None
+
+    def __enter__(self):
+        try:
+            import fcntl
+        except ImportError:  # not POSIX: the O_EXCL creation of every file still refuses a taken run
+            return self
+        self._fd = os.open(self.folder, os.O_RDONLY)
+        fcntl.flock(self._fd, fcntl.LOCK_EX)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing releases the lock
+            self._fd = None
+
+
+def _make_folders(folders: list[Path], created: list[Path]) -> None:
+    """Create ``folders`` (and parents), appending each folder this call created to ``created``."""
+    for folder in folders:
+        missing = []
+        parent = folder
+        while not parent.exists():
+            missing.append(parent)
+            parent = parent.parent
+        for path in reversed(missing):
+            try:
+                path.mkdir()
+            except FileExistsError:  # a concurrent recorder made it: not ours to remove
+                continue
+            created.append(path)
+
+
+def _remove_created(created: list[Path]) -> None:
+    """Remove the folders a failed start created, newest first, if they are still empty (never anything else)."""
+    for path in reversed(created):
+        try:
+            path.rmdir()
+        except OSError:
+            pass
+
+
+def _claim_run(runs: list, folder: Path, capture_folder: Path, subject: str, task: str, session: str | None,
+               run: int | None) -> int:
+    """Choose the run number and create every device's capture file, atomically with respect to other recorders.
+
+    The choice is made under an exclusive lock of the capture folder, and each capture is created with
+    ``O_EXCL``; should a capture exist nonetheless (a recorder that does not lock), the next number is tried. An
+    explicit ``run`` that is taken is a :class:`RecordError` naming the file.
+    """
+    from limbkit.devices.transport import CaptureWriter
+    from limbkit.recording import bids_stem
+
+    with _DirectoryLock(capture_folder):
+        number = run if run is not None else _next_run(folder, subject, task, session, capture_folder)
+        for _ in range(1000):
+            stems = {r.tracksys: bids_stem(subject, task, r.tracksys, session, number) for r in runs}
+            taken = [path for stem in stems.values()
+                     for path in (folder / f"{stem}_motion.tsv", capture_folder / f"{stem}_capture.lkcap")
+                     if path.exists()]
+            if run is not None and taken:
+                raise RecordError(f"{taken[0]} exists; choose another --run (or leave it out for the next free one)")
+            try:
+                if taken:
+                    raise FileExistsError(str(taken[0]))
+                for device_run in runs:
+                    device = device_run.device
+                    device_run.capture = CaptureWriter(
+                        capture_folder / f"{stems[device_run.tracksys]}_capture.lkcap", device=device.kind,
+                        packet=device.reader.transport.packet,
+                        description=device.transport_description + (" (simulated twin)" if device.simulated else ""),
+                        provenance=device.provenance, exclusive=True)
+                return number
+            except BaseException as error:
+                for device_run in runs:  # only the captures this attempt created (O_EXCL): they hold nothing yet
+                    if device_run.capture is not None:
+                        try:
+                            device_run.capture.close()
+                        except OSError:
+                            pass
+                        device_run.capture.path.unlink(missing_ok=True)
+                        device_run.capture = None
+                if not isinstance(error, FileExistsError):
+                    raise
+                if run is not None:
+                    raise RecordError(f"{error.filename or error} exists; choose another --run") from None
+                number += 1
+    raise RecordError(f"{capture_folder}: no free run number found")
 
 
 def _device_meta(run: DeviceRun, task: str, acq_time: str) -> dict:
@@ -547,17 +705,29 @@ def _acquisition(run: DeviceRun, complete: bool) -> dict:
     }
 
 
-def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str, task: str,
-                   start: threading.Event, stop: threading.Event, clock: dict, guide=None) -> None:
+def _write_failure(error: BaseException, path: Path) -> str:
+    """One line naming the file a write failed on (the error's own file name when it has one) and why."""
+    if isinstance(error, OSError):
+        return f"{error.filename or path}: {error.strerror or error}"
+    return str(error)
+
+
+def _close_capture(run: DeviceRun) -> None:
+    try:
+        run.capture.close()
+    except OSError as error:
+        if run.write_error is None:
+            run.write_error = _write_failure(error, run.capture.path)
+    run.capture_path = run.capture.path
+
+
+def _device_thread(run: DeviceRun, folder: Path, stem: str, task: str, start: threading.Event,
+                   stop: threading.Event, clock: dict, guide=None) -> None:
     from limbkit.devices.errors import DeviceDisconnected
-    from limbkit.devices.transport import CaptureWriter, TappedTransport
+    from limbkit.devices.transport import TappedTransport
 
     reader = run.device.reader
-    capture = CaptureWriter(capture_folder / f"{stem}_capture.lkcap", device=run.device.kind,
-                            packet=reader.transport.packet,
-                            description=run.device.transport_description
-                            + (" (simulated twin)" if run.device.simulated else ""),
-                            provenance=run.device.provenance)
+    capture = run.capture
     reader.transport = TappedTransport(reader.transport, capture)
     try:
         try:
@@ -607,9 +777,15 @@ def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str
                     run.writer.add_event(event["onset"], event["duration"], event["trial_type"])
             now = time.monotonic()
             if now - last_flush >= FLUSH_INTERVAL_S:
-                if run.writer is not None:
-                    run.writer.flush(acquisition=_acquisition(run, complete=False))
-                capture.flush()
+                try:
+                    if run.writer is not None:
+                        run.writer.flush(acquisition=_acquisition(run, complete=False))
+                    capture.flush()
+                except (OSError, RecordError) as error:
+                    # a full disk, say: the files keep what was flushed before; every device stops
+                    run.write_error = _write_failure(error, run.writer.motion_path if run.writer else capture.path)
+                    stop.set()
+                    break
                 last_flush = now
             if start.is_set() and clock["now"]() >= clock["t_end"] + 0.2:
                 break
@@ -618,8 +794,7 @@ def _device_thread(run: DeviceRun, folder: Path, capture_folder: Path, stem: str
             reader.close()
         except Exception:  # the device may already be gone; its data are safe
             pass
-        capture.close()
-        run.capture_path = capture.path
+        _close_capture(run)
 
 
 def _progress_line(runs: list[DeviceRun], elapsed: float, duration: float) -> str:
@@ -694,8 +869,17 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
     Returns
     -------
     RecordResult
-        Raises :class:`RecordError` when a device cannot be opened or configured (all devices are then
-        released and nothing is left half-written but the captures of the dialogue, in ``sourcedata``).
+        Raises :class:`RecordError` when a device cannot be opened (every device is opened before anything is
+        created, so nothing is left behind) or configured (all devices are then released and nothing is left but
+        the captures of the dialogue, in ``sourcedata``: they keep their run number, which a rerun does not
+        reuse), and when a file cannot be written (a full disk: the recording stops, what was flushed before stays,
+        marked incomplete for :func:`repair`; the message names the file).
+
+    Notes
+    -----
+    The run number (the next free one, or ``run``) is claimed under an exclusive lock of the capture folder by
+    creating every device's capture with ``O_EXCL``; motion files are created with ``O_EXCL`` too. Recorders
+    writing into one dataset at the same time therefore each get their own run, and no file is written over.
     """
     from limbkit.recording import (_check_label, _scans_path, _update_scans, bids_stem, write_dataset_description,
                                    write_readme)
@@ -723,47 +907,52 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
     kinds = [re.sub(r"\d+$", "", tracksys) for tracksys, _ in labels]
     placed = parse_placements(placements, [tracksys for tracksys, _ in labels], kinds)
     root = Path(out)
-    root.mkdir(parents=True, exist_ok=True)
-    if not (root / "dataset_description.json").exists():
-        write_dataset_description(root, "limbkit recordings")
-        if not (root / "README.md").exists():
-            write_readme(root, _DATASET_README)
+    if root.exists() and not root.is_dir():
+        raise RecordError(f"--out {root}: exists and is not a folder")
     relative = Path(f"sub-{subject}") / (f"ses-{session}" if session else "") / "motion"
     folder, capture_folder = root / relative, root / "sourcedata" / relative
-    folder.mkdir(parents=True, exist_ok=True)
-    capture_folder.mkdir(parents=True, exist_ok=True)
-    run_number = run if run is not None else _next_run(folder, subject, task, session)
     runs = [DeviceRun(spec, tracksys, placement=placed.get(tracksys)) for spec, (tracksys, _) in zip(devices, labels)]
-    for device_run in runs:
-        stem = bids_stem(subject, task, device_run.tracksys, session, run_number)
-        if (folder / f"{stem}_motion.tsv").exists():
-            raise RecordError(f"{folder / (stem + '_motion.tsv')} exists; choose another --run")
 
     stop = stop or threading.Event()
     start = threading.Event()
     clock = {"t0": float("inf"), "t_end": float("inf"), "acq_time": "", "now": now_fn}
     opened: list[DeviceRun] = []
     try:
+        # Every device is opened before anything is created: a device that is missing leaves no trace.
         for device_run, (_, index) in zip(runs, labels):
-            spec = device_run.spec
-            device_run.device = spec if isinstance(spec, OpenDevice) else open_device(spec, index)
+            device_run.device = open_device_checked(device_run.spec, index)
             opened.append(device_run)
+        created: list[Path] = []
+        try:
+            _make_folders([folder, capture_folder], created)
+            run_number = _claim_run(runs, folder, capture_folder, subject, task, session, run)
+        except BaseException:
+            _remove_created(created)
+            raise
+        # From here on a capture exists: the run is taken, and what it records is kept whatever happens.
+        if not (root / "dataset_description.json").exists():
+            write_dataset_description(root, "limbkit recordings")
+            if not (root / "README.md").exists():
+                write_readme(root, _DATASET_README)
         for device_run in runs:
             stem = bids_stem(subject, task, device_run.tracksys, session, run_number)
             device_run.thread = threading.Thread(
                 target=_device_thread, name=f"limbkit-record-{device_run.tracksys}",
-                args=(device_run, folder, capture_folder, stem, task, start, stop, clock, guide), daemon=True)
+                args=(device_run, folder, stem, task, start, stop, clock, guide), daemon=True)
             device_run.thread.start()
         deadline = time.monotonic() + CONFIGURE_TIMEOUT_S
         for device_run in runs:
+            label = device_run.spec if isinstance(device_run.spec, str) else device_run.device.kind
             if not device_run.configured.wait(max(deadline - time.monotonic(), 0.0)):
-                raise RecordError(f"{device_run.spec}: configuration did not finish in {CONFIGURE_TIMEOUT_S:.0f} s")
+                raise RecordError(f"{label} ({device_run.tracksys}): configuration did not finish in "
+                                  f"{CONFIGURE_TIMEOUT_S:.0f} s; its dialogue is kept in {device_run.capture.path}")
             if device_run.error is not None:
                 hint = ""
                 if device_run.device.kind == "psmove" and "feature report 0x10" in str(device_run.error):
                     hint = ("\nOn the command line: --device psmove:calibration=FILE (psmoveapi's "
                             "~/.psmoveapi/<address>.calibration) or --device psmove:calibration=none")
-                raise RecordError(f"{device_run.spec} ({device_run.tracksys}): {device_run.error}{hint}") \
+                kept = f"; its dialogue is kept in {device_run.capture.path}" if device_run.capture else ""
+                raise RecordError(f"{label} ({device_run.tracksys}): {device_run.error}{kept}{hint}") \
                     from device_run.error
         clock["acq_time"] = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
         clock["t_end"] = (t0 := now_fn()) + duration_s
@@ -787,6 +976,8 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
         for device_run in runs:
             if device_run.thread is not None:
                 device_run.thread.join(timeout=10.0)
+            elif device_run.capture is not None:  # claimed, but its thread never started
+                _close_capture(device_run)
         for device_run in opened:
             device_run.device.cleanup()
 
@@ -796,6 +987,9 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
         writer = device_run.writer
         if writer is None:
             continue
+        if device_run.write_error is not None:
+            writer.close()  # what the last flush wrote stays, marked incomplete, for 'limbkit repair'
+            continue
         if guide is not None:
             for event in guide.finish(device_run.tracksys):
                 writer.add_event(event["onset"], event["duration"], event["trial_type"])
@@ -803,12 +997,24 @@ def record(devices: list, duration_s: float, out: str | os.PathLike, *, subject:
             if event["trial_type"] == "device_disconnected":
                 event["duration"] = max(end - event["onset"], 0.0)
                 writer._events_dirty = True
-        writer.flush(acquisition=_acquisition(device_run, complete=True))
-        writer.close()
-        if writer.samples_written:
+        try:
+            writer.flush(acquisition=_acquisition(device_run, complete=True))
+        except (OSError, RecordError) as error:
+            device_run.write_error = _write_failure(error, writer.motion_path)
+        finally:
+            writer.close()
+        if writer.samples_written and device_run.write_error is None:
             scans[f"motion/{writer.stem}_motion.tsv"] = clock["acq_time"][:19]
+    failures = [r.write_error for r in runs if r.write_error is not None]
     if scans:
-        _update_scans(_scans_path(root, subject, session), scans)
+        scans_path = _scans_path(root, subject, session)
+        try:
+            _update_scans(scans_path, scans)
+        except OSError as error:
+            failures.append(_write_failure(error, scans_path))
+    if failures:
+        raise RecordError(f"{'; '.join(failures)}; the recording stopped there and what was written before is "
+                          f"kept: fix the cause (free disk space), then run 'limbkit repair {root}'")
     if guide is not None:
         guide.show()
     return RecordResult(root, runs, clock["t0"], duration_s, clock["acq_time"])
@@ -829,35 +1035,82 @@ def repair(root: str | os.PathLike) -> list[RepairAction]:
 
     For each ``*_motion.tsv`` whose sidecar says ``"complete": false``: drop an incomplete last line, recompute
     ``RecordingDuration`` and the effective rate, add a ``recording_interrupted`` event at the last sample and
-    mark the sidecar complete. Capture files (``sourcedata/**/*.lkcap``) lose an incomplete last record.
-    Recordings already complete are left alone. Returns what was done, file by file.
+    mark the sidecar complete. Capture files (``sourcedata/**/*.lkcap``) lose an incomplete last record. Every
+    recording made by ``limbkit record`` that the subject's (or session's) ``*_scans.tsv`` does not list yet (an
+    interrupted one never reached it) is added to it, with the ``acq_time`` of its sidecar. Recordings already
+    complete are left alone. Returns what was done, file by file.
+
+    ``root`` is the dataset folder, or a folder inside it (then only what is below it is repaired).
+
+    Raises
+    ------
+    RecordError
+        ``root`` is not a folder in a BIDS dataset (no ``dataset_description.json`` in it or above), or a file could not
+        be written (a full disk, say): the message names the file; what was there is kept, and a second run
+        after the cause is fixed finishes the work.
     """
+    root = Path(root)
+    if not root.exists():
+        raise RecordError(f"{root}: no such folder; name the dataset folder that 'limbkit record --out' wrote")
+    if not root.is_dir():
+        raise RecordError(f"{root}: not a folder; name the dataset folder that 'limbkit record --out' wrote")
+    # A folder inside a dataset (a subject's motion folder, say) repairs what is below it.
+    dataset = next((folder for folder in (root, *root.resolve().parents)
+                    if (folder / "dataset_description.json").is_file()), None)
+    if dataset is None:
+        raise RecordError(f"{root}: not a BIDS dataset (no dataset_description.json in it or above it); name the "
+                          f"dataset folder that 'limbkit record --out' wrote")
+    inside = root.resolve().relative_to(dataset.resolve()) if dataset is not root else Path()
+    captures = root if "sourcedata" in inside.parts else dataset / "sourcedata" / inside
+    actions: list[RepairAction] = []
+    current = root
+    try:
+        for capture_path in sorted(captures.rglob("*.lkcap")) if captures.is_dir() else []:
+            current = capture_path
+            _repair_capture(capture_path, actions)
+        scans: dict[Path, dict[str, str]] = {}
+        for motion_path in sorted(root.rglob("*_motion.tsv")):
+            if "sourcedata" in (inside / motion_path.relative_to(root)).parts:
+                continue
+            current = motion_path
+            _repair_motion(dataset, motion_path, actions, scans)
+        for scans_path, entries in scans.items():
+            current = scans_path
+            _update_scans_file(scans_path, entries, actions)
+    except OSError as error:
+        raise RecordError(f"{_write_failure(error, current)}; nothing already there was lost: fix the cause (free "
+                          f"disk space), then run 'limbkit repair {root}' again") from None
+    return actions
+
+
+def _repair_capture(capture_path: Path, actions: list[RepairAction]) -> None:
+    from limbkit.devices.transport import read_capture
+
+    capture = read_capture(capture_path)
+    if capture.truncated_bytes:
+        size = capture_path.stat().st_size
+        with open(capture_path, "r+b") as handle:
+            handle.truncate(size - capture.truncated_bytes)
+        actions.append(RepairAction(capture_path, f"removed an incomplete last record "
+                                                  f"({capture.truncated_bytes} bytes)"))
+
+
+def _repair_motion(root: Path, motion_path: Path, actions: list[RepairAction],
+                   scans: dict[Path, dict[str, str]]) -> None:
     import pandas as pd
 
-    from limbkit.devices.transport import read_capture
     from limbkit.recording import read_recording, write_recording
 
-    root = Path(root)
-    actions: list[RepairAction] = []
-    for capture_path in sorted((root / "sourcedata").rglob("*.lkcap")) if (root / "sourcedata").exists() else []:
-        capture = read_capture(capture_path)
-        if capture.truncated_bytes:
-            size = capture_path.stat().st_size
-            with open(capture_path, "r+b") as handle:
-                handle.truncate(size - capture.truncated_bytes)
-            actions.append(RepairAction(capture_path, f"removed an incomplete last record "
-                                                      f"({capture.truncated_bytes} bytes)"))
-    for motion_path in sorted(root.rglob("*_motion.tsv")):
-        if "sourcedata" in motion_path.relative_to(root).parts:
-            continue
-        json_path = motion_path.with_name(motion_path.name[:-len("_motion.tsv")] + "_motion.json")
-        try:
-            meta = json.loads(json_path.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            continue
-        acquisition = meta.get("limbkit", {}).get("acquisition")
-        if not isinstance(acquisition, dict) or acquisition.get("complete", True):
-            continue
+    json_path = motion_path.with_name(motion_path.name[:-len("_motion.tsv")] + "_motion.json")
+    try:
+        meta = json.loads(json_path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return
+    limbkit_meta = meta.get("limbkit") if isinstance(meta, dict) else None
+    acquisition = limbkit_meta.get("acquisition") if isinstance(limbkit_meta, dict) else None
+    if not isinstance(acquisition, dict):
+        return  # not written by 'limbkit record'
+    if not acquisition.get("complete", True):
         data = motion_path.read_bytes()
         if data and not data.endswith(b"\n"):
             cut = data.rfind(b"\n") + 1
@@ -866,7 +1119,7 @@ def repair(root: str | os.PathLike) -> list[RepairAction]:
             actions.append(RepairAction(motion_path, f"removed an incomplete last line ({len(data) - cut} bytes)"))
         if not motion_path.read_bytes():
             actions.append(RepairAction(motion_path, "no complete sample: the recording is empty; left as it is"))
-            continue
+            return
         recording = read_recording(motion_path)
         last = float(recording.time[-1])
         event = pd.DataFrame([{"onset": last, "duration": 0.0, "trial_type": "recording_interrupted",
@@ -888,7 +1141,42 @@ def repair(root: str | os.PathLike) -> list[RepairAction]:
         write_recording(recording, motion_path.parent, stem)
         actions.append(RepairAction(motion_path, f"closed at its last complete sample ({recording.n_samples} "
                                                  f"samples, {last:.3f} s); 'recording_interrupted' event added"))
-    return actions
+    elif not motion_path.stat().st_size:
+        return
+    _scans_entry(root, motion_path, limbkit_meta.get("acq_time"), scans)
+
+
+def _scans_entry(root: Path, motion_path: Path, acq_time, scans: dict[Path, dict[str, str]]) -> None:
+    """Note ``motion_path`` for its ``*_scans.tsv`` unless it is listed there already."""
+    from limbkit.recording import _read_scans, _scans_path, parse_bids_filename
+
+    try:
+        entities = parse_bids_filename(motion_path.name)
+    except ValueError:
+        return
+    subject, session = entities.get("sub"), entities.get("ses")
+    if subject is None:
+        return
+    scans_path = _scans_path(root, subject, session)
+    try:
+        filename = motion_path.resolve().relative_to(scans_path.parent.resolve()).as_posix()
+    except ValueError:  # not in the BIDS layout (sub-<s>/[ses-<x>/]motion): no scans table lists it
+        return
+    if scans_path.exists():
+        _, rows = _read_scans(scans_path)
+        if any(row.get("filename") == filename for row in rows):
+            return
+    text = acq_time if isinstance(acq_time, str) and acq_time else None
+    scans.setdefault(scans_path, {})[filename] = text[:19] if text else None
+
+
+def _update_scans_file(scans_path: Path, entries: dict[str, str], actions: list[RepairAction]) -> None:
+    from limbkit.recording import _update_scans
+
+    _update_scans(scans_path, entries)
+    for filename in sorted(entries):
+        actions.append(RepairAction(scans_path, f"listed {filename}" + (
+            f" (acq_time {entries[filename]})" if entries[filename] else " (no acq_time in its sidecar)")))
 
 
 def _snapshot(samples: collections.deque) -> list:
@@ -969,5 +1257,5 @@ def print_progress(line: str, stream=None) -> None:
         stream.flush()
 
 
-__all__ = ["record", "repair", "parse_placements", "open_device", "LivePlot", "RecordResult", "RecordError", "DeviceRun", "IncrementalRecording",
-           "DEVICE_HELP", "FLUSH_INTERVAL_S"]
+__all__ = ["record", "repair", "parse_placements", "open_device", "open_device_checked", "LivePlot", "RecordResult",
+           "RecordError", "DeviceRun", "IncrementalRecording", "DEVICE_HELP", "FLUSH_INTERVAL_S"]

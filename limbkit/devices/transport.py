@@ -337,45 +337,87 @@ class SerialTransport(Transport):
 # ----------------------------------------------------------------------------------------------------------------
 
 class CaptureWriter:
-    """Appends capture records to a file; thread-safe. Call :meth:`flush` at least once a second."""
+    """Appends capture records to a file; thread-safe. Call :meth:`flush` at least once a second.
+
+    With ``exclusive=True`` the file is created and must not exist yet (``O_EXCL``): a recording's capture is
+    never written over another one, even by a concurrent recorder. A failed write (a full disk, for instance) is
+    kept and raised by the next :meth:`flush` or :meth:`close` as an ``OSError`` naming the file; records after
+    it are dropped, so the file stays what was written before the failure (which ``limbkit repair`` closes).
+    """
 
     def __init__(self, path: str | os.PathLike, *, device: str, packet: bool, description: str = "",
-                 provenance: dict | None = None, clock=time.monotonic) -> None:
+                 provenance: dict | None = None, clock=time.monotonic, exclusive: bool = False) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._clock = clock
         self._start = clock()
         self._lock = threading.Lock()
-        self._file: BinaryIO = open(self.path, "wb")
+        self.error: OSError | None = None
+        """The first write that failed (named after the file), or None."""
+        self._file: BinaryIO = open(self.path, "xb" if exclusive else "wb")
         header = {"device": device, "packet": bool(packet), "description": description}
         if provenance:
             header["provenance"] = provenance
-        self._file.write(CAPTURE_MAGIC + json.dumps(header, sort_keys=True).encode() + b"\n")
+        try:
+            self._file.write(CAPTURE_MAGIC + json.dumps(header, sort_keys=True).encode() + b"\n")
+        except OSError as error:
+            self._fail(error)
         self.bytes_written = 0
+
+    def _fail(self, error: OSError) -> None:
+        # Called with the lock held (or before the writer is shared). The error is re-raised with the file's
+        # name, since a write on an open file says only "No space left on device".
+        if self.error is None:
+            self.error = OSError(error.errno, error.strerror or str(error), str(self.path))
+
+    def _raise_error(self) -> None:
+        if self.error is not None:
+            raise self.error
 
     def add(self, kind: RecordKind, payload: bytes, host_time: float | None = None) -> None:
         """Append one record; ``host_time`` is on the writer's clock (``time.monotonic`` by default)."""
         elapsed = (self._clock() if host_time is None else host_time) - self._start
         with self._lock:
-            if self._file.closed:
+            if self._file.closed or self.error is not None:
                 return
             # one write per record: a record is either wholly in the OS's buffers or not at all
-            self._file.write(_RECORD_HEADER.pack(elapsed, int(kind), len(payload)) + bytes(payload))
+            try:
+                self._file.write(_RECORD_HEADER.pack(elapsed, int(kind), len(payload)) + bytes(payload))
+            except OSError as error:  # raised by flush(): the reader calling add() must not see it as a device's
+                self._fail(error)
+                return
             self.bytes_written += len(payload)
 
     def flush(self) -> None:
-        """Hand buffered records to the operating system and ask it to put them on disk."""
+        """Hand buffered records to the operating system and ask it to put them on disk.
+
+        Raises ``OSError`` (with the file's name) when a write failed since the file was opened.
+        """
         with self._lock:
-            if not self._file.closed:
-                self._file.flush()
-                os.fsync(self._file.fileno())
+            if not self._file.closed and self.error is None:
+                try:
+                    self._file.flush()
+                    os.fsync(self._file.fileno())
+                except OSError as error:
+                    self._fail(error)
+            self._raise_error()
 
     def close(self) -> None:
+        """Flush, sync and close; raises ``OSError`` (with the file's name) when a write failed."""
         with self._lock:
             if not self._file.closed:
-                self._file.flush()
-                os.fsync(self._file.fileno())
-                self._file.close()
+                try:
+                    if self.error is None:
+                        self._file.flush()
+                        os.fsync(self._file.fileno())
+                except OSError as error:
+                    self._fail(error)
+                finally:
+                    try:
+                        self._file.close()
+                    except OSError as error:  # the buffer's last write failed again: nothing more to keep
+                        self._fail(error)
+            self._raise_error()
 
 
 @dataclass(frozen=True)
