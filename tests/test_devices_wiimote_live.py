@@ -249,7 +249,7 @@ def test_realtime_twin_with_status_reports_loses_only_what_it_paused():
     assert times == sorted(times)
 
 
-def test_pass_through_invalid_and_garbage_frames():
+def test_pass_through_invalid_and_garbage_frames_are_corrupt():
     twin, reader = configured()
     collect(reader, 5)
     before = (reader.stats.ignored, reader.stats.corrupt, reader.stats.samples)
@@ -260,8 +260,9 @@ def test_pass_through_invalid_and_garbage_frames():
     for report in (passthrough, invalid, b"\x99\x00\x00", b"\x35\x00"):
         twin.inject(report)
     samples = reader.poll(0.05)
-    assert reader.stats.ignored - before[0] == 1  # the pass-through frame
-    assert reader.stats.corrupt - before[1] == 3  # invalid MP frame, unknown id, short report
+    # the MotionPlus runs alone (mode 0x04), which sends no pass-through frames: that one has a corrupted flag bit
+    assert reader.stats.ignored - before[0] == 0
+    assert reader.stats.corrupt - before[1] == 4  # pass-through frame, invalid MP frame, unknown id, short report
     # Data carries on right after them, nothing skipped.
     first_index = reader.stats.samples - len(samples)
     assert samples and [s.values for s in samples] == [sample_at(twin.recording, first_index + i)

@@ -311,6 +311,7 @@ def test_parser_in_random_chunks():
             size = rng.choice([1, 2, 3, 7, 50, 200, 1000])
             frames += parser.feed(stream[position : position + size])
             position += size
+        frames += parser.feed(b"")  # the line goes idle after the last frame (a read times out)
         assert [f.raw for f in frames] == golden
         assert parser.pending == 0
 
@@ -451,7 +452,7 @@ def test_mtmanager_walking_export_without_quaternion():
 
 def test_mtmanager_bad_rows_name_the_line():
     text = "// Sample rate: 50.0Hz\nCounter\tAcc_X\tAcc_Y\tAcc_Z\t\n1\t0\t0\t9.8\t\n2\t0\tx\t9.8\t\n"
-    with pytest.raises(DecodeError, match=":4: not a number"):
+    with pytest.raises(DecodeError, match="export.txt:4, column 'Acc_Y': 'x' is not a decimal number"):
         xsens.parse_mtmanager_text(text, "export.txt")
     with pytest.raises(DecodeError, match="Sample rate"):
         xsens.parse_mtmanager_text("Counter\tAcc_X\tAcc_Y\tAcc_Z\n1\t0\t0\t9.8\n", "export.txt")

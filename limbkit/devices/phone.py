@@ -123,11 +123,22 @@ def _read_text(path: Path, data: bytes | None = None) -> str:
         raise DecodeError(f"{path}: not UTF-8 text ({error})") from None
 
 
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+"""A number as the exports write them: ASCII decimal digits, optional sign, point and exponent. Python's
+``float`` also takes ``inf``, ``nan``, ``1_000`` and non-ASCII digits, which no export writes: such a field is a
+corrupted file, not a value."""
+
+
 def _float(value: str, where: str) -> float:
-    try:
-        return float(value)
-    except ValueError:
-        raise DecodeError(f"{where}: {value[:40]!r} is not a number") from None
+    """One number of an export; DecodeError naming ``where`` for anything else, or a number beyond float64."""
+    text = value.strip()
+    if not _NUMBER.fullmatch(text):
+        raise DecodeError(f"{where}: {value[:40]!r} is not a decimal number; the file is damaged or not this "
+                          "export format")
+    number = float(text)
+    if number in (float("inf"), float("-inf")):
+        raise DecodeError(f"{where}: {value[:40]!r} is beyond the float64 range; the file is damaged")
+    return number
 
 
 def _stream(name, kind, time_s, values, components, units, frame, source, extra=None) -> SensorStream:
@@ -329,7 +340,10 @@ def parse_sensor_logger_csv(text: str, stem: str, source: str, *, platform: str 
         for r, row in enumerate(rows):
             cell = row[index["time"]].strip()
             try:
-                epoch_ns[r] = int(cell) if cell.lstrip("-").isdigit() else int(float(cell))
+                if cell.isascii() and cell.lstrip("-").isdigit():
+                    epoch_ns[r] = int(cell)
+                else:
+                    epoch_ns[r] = int(_float(cell, f"{source}:{r + 2}, column 'time'"))
             except (ValueError, OverflowError):
                 raise DecodeError(f"{source}:{r + 2}, column 'time': {cell[:40]!r} is not epoch nanoseconds") from None
         extra["time_epoch_ns"] = epoch_ns
@@ -558,7 +572,9 @@ def parse_tyrex_text(text: str, filename: str, source: str | None = None) -> Sen
         table = np.loadtxt(io.StringIO(text), dtype=float, comments=None, ndmin=2)
     except ValueError:
         table = None
-    if table is None or table.size == 0:
+    if table is None or table.size == 0 or not np.all(np.isfinite(table)) or not text.isascii():
+        # numpy also reads inf, nan, 1e400 and non-ASCII digits, which the files never hold: the strict reader
+        # names the line
         table = _parse_numeric_lines(text, source)
     width = table.shape[1]
     if name == "ori":
@@ -749,7 +765,7 @@ def parse_hyperimu_text(text: str, source: str = "<hyperimu>", *, sensors: Seque
             match = re.match(r"([0-9.]+)\s*ms", header.get("samplingtime", ""))
             if not match:
                 raise DecodeError(f"{source}: no '@ SamplingTime: ...ms' header line; pass sampling_time_s")
-            sampling_time_s = float(match.group(1)) / 1000.0
+            sampling_time_s = _float(match.group(1), f"{source}: '@ SamplingTime' header") / 1000.0
         time_s = np.arange(len(samples)) * sampling_time_s
     streams = {}
     for k, sensor in enumerate(sensors):

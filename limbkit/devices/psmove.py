@@ -292,6 +292,39 @@ def decode_input(report: bytes, model: str | None = None) -> PSMoveInput:
     )
 
 
+BATTERY_CODES = frozenset(range(BATTERY_FULL + 1)) | {BATTERY_CHARGING, BATTERY_CHARGED}
+"""The values byte 0x0C takes (PROTOCOLS.md 1.2); any other is a corrupted byte."""
+TEMPERATURE_RAW_LIMITS = (0x1F6 - 0x100, 0xD5A + 0x100)
+"""Plausible 12-bit temperature words: psmoveapi's conversion table spans 0x1F6 (-10 deg C) to 0xD5A (70 deg C),
+about 36 counts per deg C; 0x100 of margin (about 7 deg C) either side. A controller in a hand is not colder or
+hotter than that."""
+TEMPERATURE_RAW_STEP = 64
+"""Largest plausible change of the temperature word between two reports (about 2 deg C at the table's slope):
+the controller's internal temperature changes over seconds to minutes, so this leaves the ADC's noise and a
+lost report or two a wide margin."""
+
+
+def implausible_input(sample: PSMoveInput, report: bytes) -> str | None:
+    """Why a decoded input report cannot be what a controller sent, or None when nothing says so.
+
+    A PS Move input report has no checksum (the Bluetooth link has its own), so only the few bytes with a
+    known set of values can reveal a corrupted report: the battery code (:data:`BATTERY_CODES`), the
+    temperature word (:data:`TEMPERATURE_RAW_LIMITS`), and on a ZCM2 the copies of the timestamp at 0x27/0x28.
+    The accelerometer and gyroscope words (any 16-bit value is a possible reading), the magnetometer (any
+    12-bit value), the trigger and the buttons carry no redundancy: a corrupted byte there decodes to a
+    plausible sample that no check can tell from a real one. The reader adds the sequence number and the
+    temperature's continuity between reports (:class:`~limbkit.devices.psmove_reader.PSMoveReader`).
+    """
+    if sample.battery not in BATTERY_CODES:
+        return f"battery byte 0x{sample.battery:02X} is no battery code"
+    low, high = TEMPERATURE_RAW_LIMITS
+    if not low <= sample.temperature_raw <= high:
+        return f"temperature word 0x{sample.temperature_raw:03X} is outside 0x{low:03X}..0x{high:03X}"
+    if sample.model == ZCM2 and (report[0x27] != report[0x0B] or report[0x28] != report[0x2B]):
+        return "the timestamp and its copy at 0x27/0x28 differ"
+    return None
+
+
 def _check_range(name: str, value: int, low: int, high: int) -> int:
     if not isinstance(value, int) or not low <= value <= high:
         raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")

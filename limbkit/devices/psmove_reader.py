@@ -221,6 +221,8 @@ class PSMoveReader(Reader):
         self._pending_error: DeviceDisconnected | None = None
         self._last_led_s: float | None = None
         self._previous_sequence: int | None = None
+        self._previous_temperature: int | None = None
+        self._held = None
         self._first_report_s: float | None = None
         self._reports_seen = 0
         self.led_writes = 0
@@ -281,6 +283,8 @@ class PSMoveReader(Reader):
             },
         })
         self._previous_sequence = None
+        self._previous_temperature: int | None = None
+        self._held = None  # (decoded report, host time, jumped) waiting for its successor
         self._configured = True
 
     def _read_calibration(self) -> None:
@@ -443,6 +447,7 @@ class PSMoveReader(Reader):
             try:
                 report = self.transport.read(wait)
             except DeviceDisconnected as error:
+                samples.extend(self._flush_held())
                 if samples:
                     self._pending_error = error
                     break
@@ -457,16 +462,61 @@ class PSMoveReader(Reader):
         return samples
 
     def _decode(self, report: bytes, host_time: float) -> list[Sample]:
+        """The samples one report settles: none, its own, or those of a held report and then its own.
+
+        A report that does not decode, or whose battery code, temperature or (ZCM2) timestamp copy no controller
+        sends (:func:`limbkit.devices.psmove.implausible_input`), is counted in ``stats.corrupt``. A report whose
+        sequence number skips, or whose temperature jumps by more than
+        :data:`~limbkit.devices.psmove.TEMPERATURE_RAW_STEP`, is held back until the next one: it is kept when
+        the next report follows it (sequence + 1, temperature continuous), and otherwise counted corrupt. The
+        sensor words themselves carry no redundancy (see :func:`~limbkit.devices.psmove.implausible_input`).
+        """
         try:
             data = psmove.decode_input(report, self.model)
         except DecodeError:
             self.stats.corrupt += 1
             return []
+        if psmove.implausible_input(data, report) is not None:
+            self.stats.corrupt += 1
+            return []
+        settled: list[Sample] = []
+        if self._held is not None:
+            held, held_time, _ = self._held
+            self._held = None
+            if data.sequence == (held.sequence + 1) % psmove.SEQUENCE_MODULUS and \
+                    abs(data.temperature_raw - held.temperature_raw) <= psmove.TEMPERATURE_RAW_STEP:
+                settled.extend(self._accept(held, held_time))
+            else:
+                self.stats.corrupt += 1
+        skips = self._previous_sequence is not None and \
+            psmove.missed_reports(self._previous_sequence, data.sequence) > 0
+        jumps = self._previous_temperature is not None and \
+            abs(data.temperature_raw - self._previous_temperature) > psmove.TEMPERATURE_RAW_STEP
+        if skips or jumps:
+            self._held = (data, host_time, jumps)
+            return settled
+        settled.extend(self._accept(data, host_time))
+        return settled
+
+    def _flush_held(self) -> list[Sample]:
+        """At the end of the stream: a report held for its sequence number is genuine as far as anyone can
+        tell; one held for a jump has no successor to vouch for it and is counted corrupt."""
+        if self._held is None:
+            return []
+        held, held_time, jumped = self._held
+        self._held = None
+        if jumped:
+            self.stats.corrupt += 1
+            return []
+        return self._accept(held, held_time)
+
+    def _accept(self, data: psmove.PSMoveInput, host_time: float) -> list[Sample]:
         self.stats.frames += 1
         self._measure_rate(host_time)
         missed = 0 if self._previous_sequence is None else psmove.missed_reports(self._previous_sequence,
                                                                                  data.sequence)
         self._previous_sequence = data.sequence
+        self._previous_temperature = data.temperature_raw
         self.stats.missed += missed
         counter = (data.sequence,)
         if self.model == psmove.ZCM1:

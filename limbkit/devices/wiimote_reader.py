@@ -365,8 +365,16 @@ class WiimoteReader(Reader):
         """Samples of the reports that arrived within ``timeout_s`` (then whatever is already waiting).
 
         One data report gives one sample. A status report (0x20) makes the reader re-send the reporting mode,
-        because the remote stops data after it. A MotionPlus pass-through frame, acks and read replies count
-        as ``stats.ignored``; reports that do not decode (and invalid MotionPlus frames) as ``stats.corrupt``.
+        because the remote stops data after it. Acks, read replies and buttons-only reports count as
+        ``stats.ignored``; reports that do not decode, invalid MotionPlus frames, and what the configured mode
+        cannot send (a data report of another mode, a MotionPlus pass-through frame while the MotionPlus runs
+        alone) as ``stats.corrupt``.
+
+        Wii reports carry no checksum and no sequence number (the Bluetooth link has its own CRC), so those
+        checks of the report id and the MotionPlus flag bits are all a corrupted report can fail: a corrupted
+        accelerometer or gyroscope byte gives a plausible 10- or 14-bit count (every value is one the ADC can
+        give, and the ADXL330's bandwidth of up to 1.6 kHz, like the gyroscopes', lets a reading change
+        arbitrarily between two 100 Hz reports), which is recorded as if sent.
 
         Raises
         ------
@@ -413,6 +421,10 @@ class WiimoteReader(Reader):
             self.stats.frames += 1
             self.stats.ignored += 1
             return None
+        if self._configured and report.report_id != self.report_id:
+            # a data report with the accelerometer in another mode than the one set: its id byte is corrupt
+            self.stats.corrupt += 1
+            return None
         values = {"acc": report.accel}
         if self.motionplus:
             if len(report.extension) < 6:
@@ -424,10 +436,12 @@ class WiimoteReader(Reader):
             except DecodeError:
                 self.stats.corrupt += 1  # byte 5 bit 0 set: an invalid frame (the kernel drops these too)
                 return None
-            self.stats.frames += 1
             if isinstance(frame, wiimote.PassThroughFrame):
-                self.stats.ignored += 1
+                # the MotionPlus is activated alone (mode 0x04), which sends no pass-through frames: the
+                # MotionPlus-data bit (byte 5 bit 1) was corrupted
+                self.stats.corrupt += 1
                 return None
+            self.stats.frames += 1
             values["gyr"], values["flag"] = _mp_values(frame)
         else:
             self.stats.frames += 1

@@ -208,11 +208,20 @@ class XbusStreamParser:
     An 8-bit checksum lets about one in 256 random candidates pass. To keep such a candidate from
     swallowing real frames, a valid frame is accepted at once only when no other valid frame starts inside
     it and the next bytes begin another valid (or still incomplete) frame, or nothing follows yet (a reply
-    to a request is usually the last thing the device sent). Otherwise the parser looks at the bytes already
-    buffered and keeps the frame only if that explains at least as many frames as skipping it. A frame that
-    straddles two calls to :meth:`feed` is therefore judged with less look-ahead than one fed whole. An
-    incomplete candidate whose announced length spans two consecutive valid frames is dropped without
-    waiting for its end, and an extended length below 255 (which no device sends) marks garbage.
+    to a request is usually the last thing the device sent). Otherwise the parser looks at a fixed window of
+    bytes after the frame and keeps it only if that explains at least as many frames as skipping it, ties
+    broken by how familiar the frames look (bus id, MID, length seen before) and then by how many of them sit
+    back to back (real frames follow one another without gaps; a false frame made of the tail of a corrupted
+    frame and the head of the next one does not end where a real frame starts).
+
+    The frames returned do not depend on how the bytes are split into calls to :meth:`feed`: a complete frame
+    inside which another candidate starts that has not fully arrived yet is held back until that candidate
+    has arrived, and an ambiguous frame until its whole look-ahead window has. Feeding ``b""`` says the line
+    has been idle (a read that timed out with nothing): the frames held back only for look-ahead are then
+    decided with the bytes present, so a reply that ends what the device sent is not held back. :meth:`close`
+    does the same at the end of a stream. An incomplete candidate whose announced length spans two
+    consecutive valid frames is dropped without waiting for its end, and an extended length below 255 (which
+    no device sends) marks garbage.
 
     Parameters
     ----------
@@ -243,6 +252,7 @@ class XbusStreamParser:
         self._buffer = bytearray()
         self._last_stall_scan = -64
         self._seen: dict[tuple[int, int], set[int]] = {}
+        self._last_end = -1  # buffer index where the last accepted frame ended (-1: not in the buffer)
         self.frames = 0
         self.bytes_skipped = 0
         self.bad_checksums = 0
@@ -284,6 +294,21 @@ class XbusStreamParser:
         following = self._frame_at(buf, end)
         return following is None or following > 0
 
+    def _pending_inside(self, buf: bytearray, start: int, end: int) -> bool:
+        """Whether a candidate that has not fully arrived (nor been refused by its header) starts inside
+        (start, end): deciding before it completes would depend on where the stream was cut."""
+        position = buf.find(PREAMBLE, start + 1, end)
+        while position >= 0:
+            if self._frame_at(buf, position) is None:
+                return True
+            position = buf.find(PREAMBLE, position + 1, end)
+        return False
+
+    @staticmethod
+    def _window_end(start: int, end: int) -> int:
+        """End of the look-ahead window of an ambiguous frame [start, end): one maximal short frame beyond it."""
+        return end + max(MAX_SHORT_LENGTH + 8, end - start)
+
     def _valid_frame_inside(self, buf: bytearray, start: int, end: int) -> bool:
         """Whether a complete valid frame starts inside (start, end)."""
         position = buf.find(PREAMBLE, start + 1, end)
@@ -298,37 +323,47 @@ class XbusStreamParser:
         """Decide on a valid frame [start, end) that is not followed by another frame, or that has another
         valid frame starting inside it.
 
-        Compares, over the bytes buffered so far (up to one maximal short frame beyond ``end``), the best
-        tiling with non-overlapping valid frames that keeps this frame against the best one that skips it:
-        most frames first, then frames whose bus id, MID and length look like those already received, then
-        most bytes covered. A false candidate that swallowed the start of real frames loses to the tiling that
-        keeps them; a real frame followed by garbage wins or ties.
+        Compares, over the look-ahead window (one maximal short frame beyond ``end``, or what is buffered at
+        the end of the stream or after an idle line), the best tiling with non-overlapping valid frames that
+        keeps this frame against the best one that skips it: most frames first, then frames whose bus id, MID
+        and length look like those already received, then most frames that start where the previous one
+        ended (the frame at ``start`` counts when it starts where the last accepted frame ended), then most
+        bytes covered. A false candidate that swallowed the start of real frames loses to the tiling that
+        keeps them; a real frame followed by garbage wins; a false frame that ties with a real one on count
+        and looks loses on contiguity, since it cannot both start and end where real frames do.
         """
-        window_end = min(len(buf), end + max(MAX_SHORT_LENGTH + 8, end - start))
-        best: dict[int, tuple[int, int, int]] = {}
+        window_end = min(len(buf), self._window_end(start, end))
         positions = []
         position = buf.find(PREAMBLE, start, window_end)
         while position >= 0:
             positions.append(position)
             position = buf.find(PREAMBLE, position + 1, window_end)
+        zero = (0, 0, 0, 0)
+        best: dict[int, tuple[int, int, int, int]] = {}  # best tiling of the bytes from a preamble on
+        first: dict[int, tuple[int, int, int, int] | None] = {}  # best tiling whose first frame is there
 
-        def best_from(index: int) -> tuple[int, int, int]:
+        def best_from(index: int) -> tuple[int, int, int, int]:
             # best score of the bytes from index on: that of the first preamble at or after it
             k = bisect.bisect_left(positions, index)
-            return best[positions[k]] if k < len(positions) else (0, 0, 0)
+            return best[positions[k]] if k < len(positions) else zero
 
-        values_at_start = None
         for p in reversed(positions):
             skip = best_from(p + 1)
             frame_end = end if p == start else self._frame_at(buf, p)
             take = None
             if frame_end is not None and 0 < frame_end <= window_end:
                 rest = best_from(frame_end)
-                take = (1 + rest[0], self._familiarity(buf, p, frame_end) + rest[1], frame_end - p + rest[2])
+                adjacent = first.get(frame_end)
+                if adjacent is not None:
+                    # the next frame starts exactly where this one ends: one more contiguous pair
+                    joined = (adjacent[0], adjacent[1], adjacent[2] + 1, adjacent[3])
+                    rest = max(rest, joined)
+                after = p == start and start == self._last_end
+                take = (1 + rest[0], self._familiarity(buf, p, frame_end) + rest[1], rest[2] + after,
+                        frame_end - p + rest[3])
+            first[p] = take
             best[p] = max(skip, take) if take is not None else skip
-            if p == start:
-                values_at_start = (take, skip)
-        take, skip = values_at_start
+        take, skip = first[start], best_from(start + 1)
         return take >= skip
 
     def _familiarity(self, buf: bytearray, start: int, end: int) -> int:
@@ -357,7 +392,7 @@ class XbusStreamParser:
                     return True
             position += 1
 
-    def _parse(self, final: bool) -> list[XbusFrame]:
+    def _parse(self, final: bool, idle: bool = False) -> list[XbusFrame]:
         buf = self._buffer
         out: list[XbusFrame] = []
         position = 0
@@ -381,7 +416,11 @@ class XbusStreamParser:
                 self.bytes_skipped += 1
                 position = start + 1
                 continue
+            if not (final or idle) and self._pending_inside(buf, start, end):
+                break  # a candidate inside has not arrived yet: decide once it has
             ambiguous = not self._confirmed(buf, end) or self._valid_frame_inside(buf, start, end)
+            if ambiguous and not (final or idle) and len(buf) < self._window_end(start, end):
+                break  # decide with the whole look-ahead window, as if the bytes had come in one piece
             if ambiguous and not self._accept_ambiguous(buf, start, end):
                 self.bytes_skipped += 1
                 position = start + 1
@@ -394,14 +433,23 @@ class XbusStreamParser:
                 lengths.add(len(raw))
             self.frames += 1
             position = end
+            self._last_end = end
         del buf[:position]
+        self._last_end = self._last_end - position if self._last_end >= position else -1
         self._last_stall_scan = max(self._last_stall_scan - position, -64)
         return out
 
     def feed(self, data: bytes) -> list[XbusFrame]:
-        """Add received bytes; return the frames completed by them, in order. Never raises on bad input."""
-        self._buffer += data
-        return self._parse(final=False)
+        """Add received bytes; return the frames completed by them, in order. Never raises on bad input.
+
+        ``b""`` means the line was idle (a read timed out with nothing): frames held back only for look-ahead
+        or for a candidate starting inside them are decided with the bytes present, while a frame that has
+        not fully arrived is still waited for.
+        """
+        if data:
+            self._buffer += data
+            return self._parse(final=False)
+        return self._parse(final=False, idle=True)
 
     def close(self) -> list[XbusFrame]:
         """End of stream: return the frames still held back behind a candidate that can no longer complete;
@@ -1173,10 +1221,8 @@ def parse_mtmanager_text(text: str, source: str = "<mt manager export>", *, fs_h
             continue
         if len(fields) != len(columns):
             raise DecodeError(f"{source}:{lineno}: {len(fields)} fields, the header names {len(columns)}")
-        try:
-            rows.append([float(value) for value in fields])
-        except ValueError as error:
-            raise DecodeError(f"{source}:{lineno}: not a number ({error})") from None
+        rows.append([phone._float(value, f"{source}:{lineno}, column {columns[k]!r}")
+                     for k, value in enumerate(fields)])
     if columns is None:
         raise DecodeError(f"{source}: no column header line found")
     if fs_hz is None:

@@ -76,8 +76,35 @@ ERROR_CODES = {
 
 _MID_NAMES = {int(m): m.name for m in xsens.MID}
 
-QUATERNION_NORM_TOLERANCE = 1e-3
-"""A float32 unit quaternion's squared norm is within about 1e-7 of one; beyond this the frame is corrupt."""
+QUATERNION_NORM_TOLERANCE = 1e-5
+"""Largest accepted deviation of a quaternion's squared norm from one.
+
+The MTx sends its orientation normalised; rounding each float32 component (relative error 2^-24) moves the
+squared norm by at most about 2.4e-7, the twin's by at most 3e-7, 12.20 fixed point (step 2^-20) by at most 2e-6,
+and the real MT Manager exports of the shared data (components printed with 6 decimals) stay within 1.5e-6.
+1e-5 keeps a factor of five over the coarsest of these while a corrupted byte of any component's upper three
+bytes moves the norm by far more (a change of 2^-15 relative in a component of 0.5 already gives 1.5e-5)."""
+
+ACC_LIMIT_MPS2 = 225.0
+"""Largest plausible calibrated acceleration component, m/s^2: the MTx's widest accelerometer option is
++-180 m/s^2 (SENSORS.md 4c; the default +-50), plus 25 % for the per-unit gain and misalignment of the factory
+calibration, which can put a saturated ADC beyond the nominal full scale. The range option is not something the
+Xbus dialogue reports, so the widest one is assumed."""
+GYR_LIMIT_RAD_S = 26.2
+"""Largest plausible calibrated rate of turn component, rad/s: +-1200 deg/s (20.9 rad/s, the MTx's widest and
+default gyroscope range, SENSORS.md 4b) plus 25 % calibration margin."""
+MAG_LIMIT = 4.5
+"""Largest plausible normalised magnetic field component (|B| = 1 at calibration): the +-750 mGauss full scale
+(SENSORS.md 4d) over the weakest geomagnetic field on Earth (about 220 mGauss) is 3.4, plus 25 % margin."""
+TEMPERATURE_LIMITS_C = (-55.0, 125.0)
+"""Plausible internal temperature, deg C: the usual limits of an on-board silicon temperature sensor."""
+ORIENTATION_STEP_RAD = math.sqrt(3.0) * math.radians(1200.0)
+"""Largest rotation rate the orientation output can follow, rad/s: every gyroscope axis at its +-1200 deg/s full
+scale at once. Between two samples ``dt`` apart the on-board orientation turns by at most this times ``dt``."""
+ORIENTATION_CORRECTION_RAD = math.radians(5.0)
+"""Largest correction the on-board filter may add in one sample on top of the integrated rate, rad: the MTx's
+dynamic accuracy is 2 deg RMS (SENSORS.md 4a), so a step of more than 5 deg beyond what the rate allows is not
+a filter update."""
 # how often GoToConfig is repeated while waiting for its ack
 _GO_TO_CONFIG_RESEND_S = 0.1
 # the longest single transport read inside the dialogue (keeps deadlines accurate)
@@ -264,6 +291,51 @@ def _unit_quaternion(quaternion) -> bool:
     return quaternion is None or abs(math.fsum(q * q for q in quaternion) - 1.0) <= QUATERNION_NORM_TOLERANCE
 
 
+def _within(values, limit: float) -> bool:
+    """Every value finite and within +-limit (NaN fails the comparison)."""
+    return values is None or all(-limit <= v <= limit for v in values)
+
+
+def plausible_mtdata(sample: xsens.MTDataSample) -> bool:
+    """Whether one MT's decoded MTData could have come from an MTx: every calibrated channel finite and within
+    the sensor's full scale with a margin (:data:`ACC_LIMIT_MPS2`, :data:`GYR_LIMIT_RAD_S`, :data:`MAG_LIMIT`,
+    :data:`TEMPERATURE_LIMITS_C`), the quaternion of unit norm (:data:`QUATERNION_NORM_TOLERANCE`), Euler
+    angles within +-180 deg (pitch +-90) and a rotation matrix's entries within +-1.
+
+    Raw ADC counts (output mode 0x4000) are unsigned 16-bit words: every value is one the ADC can give, so raw
+    mode has no range to check (corruption is then caught only by the checksum and the counter).
+    """
+    if not (_within(sample.acc_mps2, ACC_LIMIT_MPS2) and _within(sample.gyr_rad_s, GYR_LIMIT_RAD_S)
+            and _within(sample.mag, MAG_LIMIT)):
+        return False
+    if sample.temperature_c is not None:
+        low, high = TEMPERATURE_LIMITS_C
+        if not low <= sample.temperature_c <= high:
+            return False
+    if sample.quaternion is not None and not (_within(sample.quaternion, 1.0 + QUATERNION_NORM_TOLERANCE)
+                                              and _unit_quaternion(sample.quaternion)):
+        return False
+    if sample.euler_deg is not None:
+        roll, pitch, yaw = sample.euler_deg
+        if not (-180.0 <= roll <= 180.0 and -90.0 <= pitch <= 90.0 and -180.0 <= yaw <= 180.0):
+            return False
+    if sample.matrix is not None and not _within(sample.matrix, 1.0 + QUATERNION_NORM_TOLERANCE):
+        return False
+    return True
+
+
+def _rotation_angle(q1, q2) -> float:
+    """Angle in rad of the rotation between two unit quaternions (either sign)."""
+    dot = abs(sum(a * b for a, b in zip(q1, q2)))
+    return 2.0 * math.acos(min(dot, 1.0))
+
+
+def orientation_step_allowed(steps: int, period_s: float) -> float:
+    """Largest plausible rotation of the on-board orientation over ``steps`` sample periods, rad (see
+    :data:`ORIENTATION_STEP_RAD` and :data:`ORIENTATION_CORRECTION_RAD`); pi (anything) when it exceeds that."""
+    return min(math.pi, steps * (ORIENTATION_STEP_RAD * period_s + ORIENTATION_CORRECTION_RAD))
+
+
 # ----------------------------------------------------------------------------------------------------------
 # the shared reader: dialogue steps and the MTData stream
 # ----------------------------------------------------------------------------------------------------------
@@ -289,7 +361,10 @@ class _XbusReader(Reader):
         self._mtdata_corrupt = 0
         self._ignored = 0
         self._previous_counter: int | None = None
-        self._held: Sample | None = None  # a sample after a counter skip, waiting for its successor
+        self._held: Sample | None = None  # a sample after a counter skip or a jump, waiting for its successor
+        self._held_quaternions: list = []
+        self._held_for_jump = False  # the held sample jumped from its predecessor (not only a counter skip)
+        self._previous_quaternions: list | None = None  # of the last accepted sample
         self._disconnect: DeviceDisconnected | None = None
 
     # -- dialogue --------------------------------------------------------------------------------------------
@@ -388,6 +463,9 @@ class _XbusReader(Reader):
         self._mtdata_corrupt = 0
         self._previous_counter = None
         self._held = None
+        self._held_quaternions = []
+        self._held_for_jump = False
+        self._previous_quaternions = None
         self._disconnect = None
         self.stats = type(self.stats)()
 
@@ -396,7 +474,8 @@ class _XbusReader(Reader):
     def _decode_data(self, data: bytes) -> tuple[dict, int | None, list]:
         """An MTData payload as (values by channel key, sample counter or None, quaternions to check).
 
-        Raises DecodeError for a payload that does not fit the configured layout.
+        Raises DecodeError for a payload that does not fit the configured layout or whose values no MTx could
+        send (:func:`plausible_mtdata`).
         """
         raise NotImplementedError
 
@@ -427,10 +506,15 @@ class _XbusReader(Reader):
             except DeviceDisconnected as error:
                 if self._held is None:
                     raise
-                # the sample held back for its successor has none: it is genuine as far as anyone can tell
                 self._disconnect = error
                 held, self._held = self._held, None
-                self._accept(held)
+                if self._held_for_jump:
+                    # it jumped from its predecessor and no successor can vouch for it
+                    self._mtdata_corrupt += 1
+                    self._update_stats()
+                    raise
+                # the sample held back for its counter has no successor: genuine as far as anyone can tell
+                self._accept(held, self._held_quaternions)
                 self.stats.samples += 1
                 return [held]
             stamp = _reader.now()
@@ -445,11 +529,25 @@ class _XbusReader(Reader):
     def _samples_of(self, frame: xsens.XbusFrame, stamp: float) -> list[Sample]:
         """The samples one frame settles: none, itself, or a sample held back and then itself.
 
-        An 8-bit checksum passes one corrupted frame in 256 whose errors happen to cancel, and a sample counter
-        corrupted that way would claim thousands of lost samples. So a sample whose counter skips is held back
-        until the next one: it is genuine if the next counter follows it at least as closely as it follows
-        the last accepted one, and otherwise it is counted corrupt and dropped. A quaternion (of any MT) that
-        is not of unit norm is corrupt at once.
+        An 8-bit checksum passes one corrupted frame in 256 whose errors happen to cancel, so a frame that
+        passes it is still checked before it becomes a sample, and one that fails is dropped and counted in
+        ``stats.corrupt``:
+
+        * its values must be ones an MTx can send (:func:`plausible_mtdata`: each channel within full scale
+          with a margin, a unit quaternion);
+        * its counter: a sample whose counter skips (a corrupted counter would claim thousands of lost
+          samples) is held back until the next one, and is genuine if its counter lies between the last
+          accepted one and the next one (a repeat of the last counter does not);
+        * continuity: a sample whose orientation turned further since the last accepted one than the fastest
+          rotation the gyroscopes can measure allows (:func:`orientation_step_allowed`) is held back too, and
+          kept only if its successor is continuous with it (then the jump was real, e.g. an orientation
+          reset) -- otherwise it is dropped. The accelerations, rates of turn and field get no such test: at
+          100 Hz the sensors' bandwidths (30, 40 and 10 Hz) let a full-scale signal cross its whole range
+          between two samples, so any step within range is physically possible.
+
+        What no check can see: errors that cancel in the checksum and change only the low mantissa bytes of a
+        float (a relative change below 2^-15) leave a plausible value; such a sample is recorded as sent
+        apart from that change (see ``benchmarks/corruption.py`` for how often and how large).
         """
         if frame.mid != xsens.MID.MTDATA:
             self._ignored += 1
@@ -459,33 +557,64 @@ class _XbusReader(Reader):
         except DecodeError:
             self._mtdata_corrupt += 1
             return []
-        if not all(_unit_quaternion(q) for q in quaternions):
-            self._mtdata_corrupt += 1
-            return []
         sample = Sample(host_time_s=stamp, values=values, counter=counter)
         settled = []
-        if self._held is not None and sample.counter is not None:
+        if self._held is not None:
             held, self._held = self._held, None
-            if xsens.missed_samples(held.counter, sample.counter) <= \
-                    xsens.missed_samples(self._previous_counter, sample.counter):
-                self._accept(held)
+            if self._confirms(held, self._held_quaternions, sample, quaternions, self._held_for_jump):
+                self._accept(held, self._held_quaternions)
                 settled.append(held)
             else:
                 self._mtdata_corrupt += 1
-        if sample.counter is not None and self._previous_counter is not None and \
-                xsens.missed_samples(self._previous_counter, sample.counter) > 0:
-            self._held = sample
+        skips = sample.counter is not None and self._previous_counter is not None and \
+            xsens.missed_samples(self._previous_counter, sample.counter) > 0
+        jumps = self._jumps(self._previous_quaternions, quaternions, self._steps_since_previous(sample))
+        if skips or jumps:
+            self._held, self._held_quaternions, self._held_for_jump = sample, quaternions, jumps
             return settled
-        self._accept(sample)
+        self._accept(sample, quaternions)
         settled.append(sample)
         return settled
 
-    def _accept(self, sample: Sample) -> None:
+    def _steps_since_previous(self, sample: Sample) -> int:
+        if sample.counter is None or self._previous_counter is None:
+            return 1
+        return xsens.missed_samples(self._previous_counter, sample.counter) + 1
+
+    def _jumps(self, before: list | None, after: list, steps: int) -> bool:
+        """Whether any MT's orientation turned further in ``steps`` sample periods than it can."""
+        if before is None:
+            return False
+        period_s = 1.0 / self.rate_hz if self.rate_hz > 0 else 0.01
+        allowed = orientation_step_allowed(steps, period_s)
+        return any(q0 is not None and q1 is not None and _rotation_angle(q0, q1) > allowed
+                   for q0, q1 in zip(before, after))
+
+    def _confirms(self, held: Sample, held_quaternions: list, sample: Sample, quaternions: list,
+                  jumped: bool) -> bool:
+        """Whether ``sample``, the successor of the held sample, vouches for it: the held counter lies between
+        the last accepted one and the successor's, and, when the held sample was held for a jump of its
+        orientation, the successor's orientation is continuous with it (a real jump, such as an orientation
+        reset, persists; a corrupted value does not)."""
+        steps = 1
+        if held.counter is not None and sample.counter is not None:
+            steps = xsens.missed_samples(held.counter, sample.counter) + 1
+            if self._previous_counter is not None:
+                # the held counter must lie on the way from the last accepted one to the successor's (a counter
+                # corrupted into a repeat of the last one, or one from the future, does not)
+                before = xsens.missed_samples(self._previous_counter, held.counter) + 1
+                if before + steps != xsens.missed_samples(self._previous_counter, sample.counter) + 1:
+                    return False
+        return not jumped or not self._jumps(held_quaternions, quaternions, steps)
+
+    def _accept(self, sample: Sample, quaternions: list | None = None) -> None:
         if sample.counter is not None:
             if self._previous_counter is not None:
                 sample.missed = xsens.missed_samples(self._previous_counter, sample.counter)
             self._previous_counter = sample.counter
             self.stats.missed += sample.missed
+        if quaternions is not None and any(q is not None for q in quaternions):
+            self._previous_quaternions = quaternions
 
     def _update_stats(self) -> None:
         frames0, bad0, skipped0 = self._baseline
@@ -587,6 +716,8 @@ class MTxReader(_XbusReader):
 
     def _decode_data(self, data: bytes) -> tuple[dict, int | None, list]:
         decoded = xsens.decode_mtdata(data, self.layout)
+        if not plausible_mtdata(decoded):
+            raise DecodeError("MTx MTData: a value outside what the sensors can measure")
         return self._values(decoded), decoded.sample_counter, [decoded.quaternion]
 
     # ------------------------------------------------------------------------------------------------------
@@ -736,9 +867,11 @@ class XbusMasterReader(_XbusReader):
     def __init__(self, transport: Transport, *, output_mode: int = 0x0006, output_settings: int = 0x00000001,
                  rate_hz: float = 100.0, baudrate: int | None = None, skip_factor: int | None = 0,
                  mts: int | None = None, step_timeout_s: float = 1.0, retries: int = 3) -> None:
-        # during the dialogue the MTs answer through the master under their own bus ids (1..254)
+        # during the dialogue the MTs answer through the master under their own bus ids (1..254); with the number
+        # of MTs given, poll() may read a measurement stream without the dialogue, where only the master speaks
+        # (configure() widens the bus ids again for its dialogue)
         super().__init__(transport, baudrate=baudrate, step_timeout_s=step_timeout_s, retries=retries,
-                         bids=range(1, 256))
+                         bids=range(1, 256) if mts is None else (xsens.BID_MASTER,))
         _checked_layout(output_mode, output_settings, "XbusMasterReader")
         # one MT's block inside the master's MTData: the layout without a counter of its own
         self.mt_layout = xsens.mtdata_layout(output_mode, output_settings, sample_counter=False)
@@ -776,6 +909,10 @@ class XbusMasterReader(_XbusReader):
         if not self._layouts:
             raise DecodeError("Xbus Master MTData: the number of MTs is not known (configure() not run)")
         message = xsens.decode_master_mtdata(data, self._layouts)
+        for bus_id, sample in enumerate(message.samples, start=1):
+            if not plausible_mtdata(sample):
+                raise DecodeError(f"Xbus Master MTData: MT {bus_id} has a value outside what the sensors can "
+                                  "measure")
         values: dict = {}
         for bus_id, sample in enumerate(message.samples, start=1):
             values.update(_sensor_values(sample, self._raw, f"mtx{bus_id}_"))
@@ -921,4 +1058,5 @@ def _summarise(seen: list[str]) -> str:
 
 
 __all__ = ["MTxReader", "XbusMasterReader", "find_baudrate", "BAUDRATE_CANDIDATES", "ERROR_CODES", "MT_ADDRESSING",
-           "describe_frame", "mid_name"]
+           "describe_frame", "mid_name", "plausible_mtdata", "orientation_step_allowed", "QUATERNION_NORM_TOLERANCE",
+           "ACC_LIMIT_MPS2", "GYR_LIMIT_RAD_S", "MAG_LIMIT", "TEMPERATURE_LIMITS_C"]
