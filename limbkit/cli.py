@@ -329,6 +329,16 @@ def _repair(args: argparse.Namespace) -> int:
     return 0
 
 
+def _restamp(args: argparse.Namespace) -> int:
+    from limbkit.recording import restamp_recording
+
+    for motion in args.motion:
+        # every format check still applies: only a well-formed recording gets a new digest
+        sidecar = restamp_recording(Path(motion))
+        print(f"{motion}: its present content is recorded as its digest in {sidecar}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="limbkit", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -426,6 +436,11 @@ def build_parser() -> argparse.ArgumentParser:
     fix = sub.add_parser("repair", help="close recordings that a crash or kill interrupted")
     fix.add_argument("root", help="dataset folder written by 'limbkit record'")
     fix.set_defaults(run=_repair)
+
+    stamp = sub.add_parser("restamp", help="accept a recording edited on purpose: record its present content as its "
+                                           "digest")
+    stamp.add_argument("motion", nargs="+", help="*_motion.tsv file(s) of the edited recording(s)")
+    stamp.set_defaults(run=_restamp)
     return parser
 
 

@@ -1392,8 +1392,8 @@ def _check_content_digest(files: _RecordingFiles) -> None:
         return
     folder = files.motion_path.parent
     what_now = (f"if its acquisition was interrupted, 'limbkit repair {folder}' closes it and records its content "
-                f"again; after an edit on purpose, limbkit.recording.restamp_recording('{files.motion_path}') "
-                f"records the new content; otherwise restore the recording from a copy")
+                f"again; after an edit on purpose, 'limbkit restamp {files.motion_path}' records the new content; "
+                f"otherwise restore the recording from a copy")
     if stamped is None:
         # A damaged key must not pass for a file that never had a digest: the field's name, or a digest left
         # under another key of limbkit's object, betray it.

@@ -189,6 +189,58 @@ def test_repair_lists_a_killed_recording_in_scans_tsv_with_its_acq_time(tmp_path
     assert any(a.what.startswith("listed motion/") for a in actions)
     assert _scans(out) == {f"motion/{motion.name}": {"filename": f"motion/{motion.name}", "acq_time": acq_time[:19]}}
     assert repair(out) == []  # listed once
+    # closed by repair, the recording carries the digest of what it now holds, and reads with it checked
+    assert len(json.loads(sidecar.read_text())["limbkit"]["content_sha256"]) == 64
+    assert read_recording(motion).n_samples == motion.read_bytes().count(b"\n")
+
+
+# --- the recorder's content digest --------------------------------------------------------------------------
+
+
+def _recorded(tmp_path):
+    out = tmp_path / "rec"
+    record(["sim-psmove"], 1.0, out)
+    return out, out / MOTION / "sub-01_task-recording_tracksys-psmove1_run-1_motion.tsv"
+
+
+def _change_one_digit(motion):
+    lines = motion.read_text().splitlines(keepends=True)
+    cells = lines[5].split("\t")
+    cells[-1] = str(int(cells[-1]) + 1) + "\n" if cells[-1].strip().lstrip("-").isdigit() else "0\n"
+    lines[5] = "\t".join(cells)
+    motion.write_text("".join(lines))
+
+
+def test_a_recording_made_by_record_is_stamped_and_a_later_change_is_refused_until_restamped(tmp_path, capsys):
+    from limbkit.recording import RecordingChangedError
+
+    out, motion = _recorded(tmp_path)
+    sidecar = json.loads(motion.with_name(motion.name.replace("_motion.tsv", "_motion.json")).read_text())
+    assert sidecar["limbkit"]["acquisition"]["complete"] is True
+    original = read_recording(motion)  # flushed several times, then closed: the digest covers every flush
+    assert original.n_samples > 50
+    _change_one_digit(motion)
+    with pytest.raises(RecordingChangedError, match="limbkit restamp"):
+        read_recording(motion)
+    assert cli.main(["restamp", str(motion)]) == 0
+    edited = read_recording(motion)
+    assert edited.n_samples == original.n_samples
+    assert not edited.samples.equals(original.samples)  # the edit is what is read now
+
+
+def test_repair_removes_a_cut_last_line_of_a_finished_recording_and_restamps_it(tmp_path):
+    out, motion = _recorded(tmp_path)
+    original = read_recording(motion)
+    with open(motion, "r+b") as handle:  # cut inside the last cell, as a full disk during a copy would
+        handle.truncate(motion.stat().st_size - 2)
+    with pytest.raises(ValueError, match="limbkit repair"):
+        read_recording(motion)
+    actions = repair(out)
+    assert [a.what.split(" (")[0] for a in actions if a.path == motion] == [
+        "removed an incomplete last line", "content digest re-stamped after removing the incomplete line"]
+    repaired = read_recording(motion)
+    assert repaired.n_samples == original.n_samples - 1
+    assert repaired.samples.equals(original.samples.iloc[:-1])
 
 
 # --- 6. repair of a path that is no dataset ----------------------------------------------------------------

@@ -431,10 +431,19 @@ class IncrementalRecording:
                          tracksys=self.tracksys, events_sidecar=self.events_sidecar)
 
     def flush(self, *, acquisition: dict) -> None:
-        """Append the queued rows in one write, sync them, and refresh the sidecars."""
+        """Append the queued rows in one write, sync them, and refresh the sidecars.
+
+        The motion sidecar is rewritten last, with the content digest of everything written so far
+        (:func:`limbkit.recording.recording_content_digest`): a running SHA-256 of the motion file's bytes and the
+        texts of the other files. A crash between the append and the sidecar leaves a recording marked
+        incomplete, whose digest is not checked until ``limbkit repair`` closes it.
+        """
+        import hashlib
+
         from limbkit._io import atomic_write_text
         from limbkit.recording import (_dump_json, _events_columns, _join_tsv, format_motion_rows,
-                                       motion_sidecar, write_recording)
+                                       motion_sidecar, recording_content_digest, with_content_digest,
+                                       write_recording)
 
         self.meta.setdefault("limbkit", {})["acquisition"] = acquisition
         rows, self._pending = self._pending, []
@@ -450,6 +459,9 @@ class IncrementalRecording:
                 raise RecordError(f"{self.motion_path} exists: another recording has this run; nothing was written "
                                   f"over it") from None
             write_recording(self._recording(samples), self.folder, self.stem)
+            self._motion_sha = hashlib.sha256(self.motion_path.read_bytes())
+            self._texts = {suffix: self._text_of(suffix) for suffix in ("channels.tsv", "channels.json",
+                                                                         "events.tsv", "events.json")}
             self._file = open(self.motion_path, "ab", buffering=0)
             self._times.extend(times.tolist())
             self.samples_written += len(rows)
@@ -458,25 +470,37 @@ class IncrementalRecording:
         if rows:
             times, samples = self._samples_frame(rows)
             text = format_motion_rows(times, samples, self.motion_path)
-            data = memoryview(text.encode())
+            encoded = text.encode()
+            data = memoryview(encoded)
             while data:  # unbuffered: one write call of whole lines, unless the disk takes only part of them
                 data = data[self._file.write(data):]
             os.fsync(self._file.fileno())
+            self._motion_sha.update(encoded)
             self._times.extend(times.tolist())
             self.samples_written += len(rows)
         # the sidecar's duration and counts follow the data
         np = self._np
         index = self._pd.Index(np.asarray(self._times, dtype=np.float64), name="time")
         shell = self._recording(self._pd.DataFrame(index=index))
-        json_path = self.folder / f"{self.stem}_motion.json"
-        atomic_write_text(json_path, _dump_json(motion_sidecar(shell), json_path))
         if self._events_dirty:
             events_path = self.folder / f"{self.stem}_events.tsv"
             header, cells = _events_columns(shell.events, events_path)
-            atomic_write_text(events_path, _join_tsv(cells, header))
+            self._texts["events.tsv"] = atomic_write_text(events_path, _join_tsv(cells, header)).read_text("utf-8")
             events_json = self.folder / f"{self.stem}_events.json"
-            atomic_write_text(events_json, _dump_json(self.events_sidecar, events_json))
+            self._texts["events.json"] = atomic_write_text(
+                events_json, _dump_json(self.events_sidecar, events_json)).read_text("utf-8")
             self._events_dirty = False
+        json_path = self.folder / f"{self.stem}_motion.json"
+        sidecar = json.loads(_dump_json(motion_sidecar(shell), json_path))
+        digest = recording_content_digest(self._motion_sha.hexdigest(), self._texts["channels.tsv"],
+                                          self._texts["events.tsv"], sidecar,
+                                          channels_json_text=self._texts["channels.json"],
+                                          events_json_text=self._texts["events.json"])
+        atomic_write_text(json_path, _dump_json(with_content_digest(sidecar, digest), json_path))
+
+    def _text_of(self, suffix: str) -> str | None:
+        path = self.folder / f"{self.stem}_{suffix}"
+        return path.read_text(encoding="utf-8") if path.exists() else None
 
     def close(self) -> None:
         if self._file is not None:
@@ -1037,8 +1061,9 @@ def repair(root: str | os.PathLike) -> list[RepairAction]:
     ``RecordingDuration`` and the effective rate, add a ``recording_interrupted`` event at the last sample and
     mark the sidecar complete. Capture files (``sourcedata/**/*.lkcap``) lose an incomplete last record. Every
     recording made by ``limbkit record`` that the subject's (or session's) ``*_scans.tsv`` does not list yet (an
-    interrupted one never reached it) is added to it, with the ``acq_time`` of its sidecar. Recordings already
-    complete are left alone. Returns what was done, file by file.
+    interrupted one never reached it) is added to it, with the ``acq_time`` of its sidecar. A recording already
+    complete whose motion file was cut later (no line end after its last line) loses that incomplete line, and its
+    content digest is re-stamped; other complete recordings are left alone. Returns what was done, file by file.
 
     ``root`` is the dataset folder, or a folder inside it (then only what is below it is repaired).
 
@@ -1099,28 +1124,32 @@ def _repair_motion(root: Path, motion_path: Path, actions: list[RepairAction],
                    scans: dict[Path, dict[str, str]]) -> None:
     import pandas as pd
 
-    from limbkit.recording import read_recording, write_recording
+    from limbkit._io import read_json_checked
+    from limbkit.recording import CONTENT_DIGEST_FIELD, read_recording, restamp_recording, write_recording
 
     json_path = motion_path.with_name(motion_path.name[:-len("_motion.tsv")] + "_motion.json")
     try:
-        meta = json.loads(json_path.read_text(encoding="utf-8"))
+        meta = read_json_checked(json_path, what="motion sidecar")
     except (OSError, ValueError):
         return
     limbkit_meta = meta.get("limbkit") if isinstance(meta, dict) else None
     acquisition = limbkit_meta.get("acquisition") if isinstance(limbkit_meta, dict) else None
+    interrupted = isinstance(acquisition, dict) and not acquisition.get("complete", True)
+    if not interrupted and _cut_last_line(motion_path, actions) and isinstance(limbkit_meta, dict) \
+            and CONTENT_DIGEST_FIELD in limbkit_meta:
+        # the file was cut after it was closed (a full disk, a crash while copying it): what is left is what
+        # was written, less the incomplete line just removed
+        restamp_recording(motion_path)
+        actions.append(RepairAction(motion_path, "content digest re-stamped after removing the incomplete line"))
     if not isinstance(acquisition, dict):
         return  # not written by 'limbkit record'
-    if not acquisition.get("complete", True):
-        data = motion_path.read_bytes()
-        if data and not data.endswith(b"\n"):
-            cut = data.rfind(b"\n") + 1
-            with open(motion_path, "r+b") as handle:
-                handle.truncate(cut)
-            actions.append(RepairAction(motion_path, f"removed an incomplete last line ({len(data) - cut} bytes)"))
-        if not motion_path.read_bytes():
+    if interrupted:
+        _cut_last_line(motion_path, actions)
+        if not motion_path.stat().st_size:
             actions.append(RepairAction(motion_path, "no complete sample: the recording is empty; left as it is"))
             return
-        recording = read_recording(motion_path)
+        # the sidecar's digest is of an earlier flush (or none yet): the recording is re-stamped when written below
+        recording = read_recording(motion_path, check_content_digest=False)
         last = float(recording.time[-1])
         event = pd.DataFrame([{"onset": last, "duration": 0.0, "trial_type": "recording_interrupted",
                                "missed": None}])
@@ -1144,6 +1173,32 @@ def _repair_motion(root: Path, motion_path: Path, actions: list[RepairAction],
     elif not motion_path.stat().st_size:
         return
     _scans_entry(root, motion_path, limbkit_meta.get("acq_time"), scans)
+
+
+def _cut_last_line(motion_path: Path, actions: list[RepairAction]) -> bool:
+    """Remove an incomplete last line (no line end) from ``motion_path``; True when there was one."""
+    size = motion_path.stat().st_size
+    if not size:
+        return False
+    with open(motion_path, "r+b") as handle:
+        handle.seek(size - 1)
+        if handle.read(1) == b"\n":
+            return False
+        # the incomplete line is at most one line long: look back in blocks for the line end before it
+        cut, block = 0, 1 << 16
+        position = size
+        while position > 0:
+            start = max(0, position - block)
+            handle.seek(start)
+            chunk = handle.read(position - start)
+            newline = chunk.rfind(b"\n")
+            if newline >= 0:
+                cut = start + newline + 1
+                break
+            position = start
+        handle.truncate(cut)
+    actions.append(RepairAction(motion_path, f"removed an incomplete last line ({size - cut} bytes)"))
+    return True
 
 
 def _scans_entry(root: Path, motion_path: Path, acq_time, scans: dict[Path, dict[str, str]]) -> None:

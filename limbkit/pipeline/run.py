@@ -172,19 +172,21 @@ def _calibration_files(source: Path, files: list[Path]) -> list[Path]:
 # ----------------------------------------------------------------------------------------------------------------
 
 def _calibration_info(source: Path, recording) -> dict:
+    from limbkit.calibration import Calibration, CalibrationError
     from limbkit.calibration.dataset import FACTORY_CALIBRATED
 
     own = recording.meta.get("limbkit") or {}
     info = {"calibration_id": own.get("calibration_id"), "calibration_file": own.get("calibration_file")}
     if own.get("calibration_file"):
         path = source / own["calibration_file"]
-        try:
-            document = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, json.JSONDecodeError) as error:
+        try:  # loaded, not just parsed: an edited or damaged calibration file is refused here too
+            calibration = Calibration.load(path)
+        except (OSError, CalibrationError) as error:
             raise PipelineError(f"{path}: calibration file named by {recording.tracksys}'s motion.json "
-                                f"(limbkit.calibration_file) cannot be read: {error}") from None
-        info.update(calibration_date=document.get("date"), calibration_method=document.get("method"),
-                    calibration_source=f"calibration {document.get('calibration_id')} ({document.get('method')})")
+                                f"(limbkit.calibration_file) cannot be used: {error}") from None
+        info.update(calibration_date=calibration.date, calibration_method=calibration.method,
+                    calibration_source=f"calibration {own.get('calibration_id') or calibration.calibration_id} "
+                                       f"({calibration.method})")
     elif own.get("device") in FACTORY_CALIBRATED or recording.meta.get("Manufacturer") == "Xsens":
         info["calibration_source"] = "factory calibration of the device (date not recorded)"
     else:
