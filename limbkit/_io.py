@@ -133,6 +133,29 @@ def _current_umask() -> int:
 _UMASK = _current_umask()
 
 
+class FolderLock:
+    """An exclusive ``flock`` on a folder while the ``with`` block runs: processes that take it on one folder take
+    turns (a run number chosen and claimed, a download into a dataset folder). A no-op where ``fcntl`` does not
+    exist; the callers also create their files with ``O_EXCL``, which refuses a taken name everywhere."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder, self._fd = Path(folder), None
+
+    def __enter__(self) -> "FolderLock":
+        try:
+            import fcntl
+        except ImportError:
+            return self
+        self._fd = os.open(self.folder, os.O_RDONLY)
+        fcntl.flock(self._fd, fcntl.LOCK_EX)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing the descriptor releases the lock
+            self._fd = None
+
+
 def temporary_beside(path: Path, suffix: str = ".tmp") -> tuple[int, str]:
     """An open descriptor and name of a new temporary file in ``path``'s folder, with ordinary permissions.
 

@@ -45,6 +45,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
+from limbkit._io import FolderLock
 from limbkit.manifest import sha256_file
 
 DATA_ENV_VAR = "LIMBKIT_DATA"
@@ -1202,28 +1203,6 @@ def _download(info: DatasetInfo, entry: DatasetFile, target: Path, url: str, ope
             temporary.unlink()
 
 
-class _FolderLock:
-    """An exclusive ``flock`` on a folder for the length of a fetch: concurrent fetches into one folder take
-    turns (the second finds the files verified). A no-op where ``fcntl`` does not exist."""
-
-    def __init__(self, folder: Path) -> None:
-        self.folder, self._fd = folder, None
-
-    def __enter__(self) -> "_FolderLock":
-        try:
-            import fcntl
-        except ImportError:
-            return self
-        self._fd = os.open(self.folder, os.O_RDONLY)
-        fcntl.flock(self._fd, fcntl.LOCK_EX)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self._fd is not None:
-            os.close(self._fd)  # releases the lock
-            self._fd = None
-
-
 def _remove_stale_parts(info: DatasetInfo, dest: Path) -> list[Path]:
     """Remove the temporary ``.<name>.*.part`` files of this dataset's files that a killed fetch left.
 
@@ -1301,7 +1280,7 @@ def fetch(name: str, dest: Path | str | None = None, *, progress: bool = True,
 
     from tqdm import tqdm
 
-    with _FolderLock(dest):
+    with FolderLock(dest):
         _remove_stale_parts(info, dest)
         todo = [entry for entry in info.files if _problem(dest, entry) is not None]
         with tqdm(total=sum(e.size_bytes for e in todo), unit="B", unit_scale=True, unit_divisor=1024,

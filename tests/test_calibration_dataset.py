@@ -27,7 +27,7 @@ from limbkit.calibration.transitions import (
     quantisation_step,
 )
 from limbkit.frames import GRAVITY_MPS2
-from limbkit.recording import read_recording
+from limbkit.recording import read_recording, restamp_recording
 
 RAW = Path(__file__).resolve().parents[1] / "data" / "raw"
 MOTION = RAW / "sub-bench" / "motion"
@@ -167,6 +167,7 @@ def test_a_rerun_skips_what_is_unchanged_and_redoes_what_changed(tmp_path):
     meta = json.loads(sidecar.read_text())
     meta["InstitutionName"] = "bench"
     sidecar.write_text(json.dumps(meta, indent=2))
+    restamp_recording(motion(raw, "task-goniometerRoll_tracksys-psmove1"))  # an edit on purpose
     third = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
     assert third.computed == [] and third.written == ["sub-bench/motion/sub-bench_task-goniometerRoll_tracksys-"
                                                       "psmove1_motion.tsv"]
@@ -176,6 +177,7 @@ def test_a_rerun_skips_what_is_unchanged_and_redoes_what_changed(tmp_path):
     events.write_text(events.read_text().replace("pose_x_up", "pose_x_up"))  # same text: nothing to redo
     assert ds.calibrate_dataset(raw, out, jobs=1, progress=False).computed == []
     events.write_text(events.read_text().replace("8.0\t10.0\tpose_x_up", "8.5\t9.0\tpose_x_up"))
+    restamp_recording(motion(raw, "task-sixpos_tracksys-wiimote1"))
     fourth = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
     assert fourth.computed == ["simulated-wiimote1"]
     assert "sub-bench/motion/sub-bench_task-turntable45_tracksys-wiimote1_run-1_motion.tsv" in fourth.written

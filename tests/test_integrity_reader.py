@@ -201,7 +201,7 @@ def test_a_changed_value_is_refused_as_changed_after_writing(written):
     with pytest.raises(RecordingChangedError,
                        match=rf"{re.escape(str(motion))}: the recording changed after it was written: .* "
                              rf"'limbkit\.content_sha256' in {STEM}_motion\.json; if its acquisition was interrupted, "
-                             rf"'limbkit repair .*restamp_recording"):
+                             rf"'limbkit repair .*'limbkit restamp "):
         read_recording(motion)
     # A researcher who meant the edit records it, and the edited value is read.
     restamp_recording(motion)

@@ -31,7 +31,7 @@ from limbkit.devices.guide import ProtocolGuide
 from limbkit.devices.reader import Reader, Sample
 from limbkit.devices.recorder import OpenDevice, RecordError, record
 from limbkit.frames import GRAVITY_MPS2
-from limbkit.recording import read_recording
+from limbkit.recording import read_recording, restamp_recording
 
 SPEED = 25.0
 """How much faster than the host's clock the test clock runs."""
@@ -211,6 +211,13 @@ def test_the_guided_session_calibrates_to_g_and_zero_rate_at_every_rest(session,
 def _strip_events(root: Path) -> None:
     for path in root.glob("sub-*/motion/*_events.*"):
         path.unlink()
+    _restamp(root)
+
+
+def _restamp(root: Path) -> None:
+    """Record the edited files as the recordings' content (the edits here are on purpose)."""
+    for path in root.glob("sub-*/motion/*_motion.tsv"):
+        restamp_recording(path)
 
 
 def test_calibration_without_events_detects_the_faces(session, tmp_path):
@@ -241,6 +248,7 @@ def test_a_six_position_recording_missing_a_face_is_named_with_its_file(session,
     events = recording.events.set_index("trial_type")
     last = max((p for p in events.index if p.startswith("pose_")), key=lambda p: events.loc[p, "onset"])
     _truncate(path, float(events.loc[last, "onset"]) - 1.0)  # the last face is never reached
+    restamp_recording(path)
     for other in raw.glob("sub-*/motion/*wiimote1*"):
         other.unlink()
     with pytest.raises(CalibrationError) as error:
@@ -270,6 +278,7 @@ def test_factory_fallback_gives_g_within_the_factory_tolerance(session, tmp_path
             meta = json.loads(target.read_text())
             meta["TaskName"] = "reach"
             target.write_text(json.dumps(meta))
+    _restamp(raw)
     scans = next(raw.glob("sub-*/*_scans.tsv"))
     scans.write_text(scans.read_text().replace("task-sixpos", "task-reach"))
     out = tmp_path / "calibrated"
@@ -312,6 +321,7 @@ def test_a_factory_blob_that_does_not_decode_is_refused(session, tmp_path):
     meta = json.loads(sidecar.read_text())
     meta["limbkit"]["device_info"]["calibration_blob"] = "20" + meta["limbkit"]["device_info"]["calibration_blob"][2:]
     sidecar.write_text(json.dumps(meta))
+    restamp_recording(motion)
     with pytest.raises(CalibrationError) as error:
         ds.calibrate_dataset(raw, tmp_path / "out", jobs=1, progress=False)
     message = str(error.value)

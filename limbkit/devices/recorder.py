@@ -54,8 +54,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+from limbkit._io import FolderLock
+
 FLUSH_INTERVAL_S = 0.5
-"""Longest time between two flushes of a device's files (the issue asks for at least one a second)."""
+"""Longest time between two flushes of a device's files (a crash loses at most this much of a recording)."""
 POLL_TIMEOUT_S = 0.05
 RECENT_SAMPLES = 4096
 """Samples per device kept in memory for a live view (about 40 s at 100 Hz)."""
@@ -593,27 +595,6 @@ def _next_run(folder: Path, subject: str, task: str, session: str | None, *other
     return max(runs, default=0) + 1
 
 
-class _DirectoryLock:
-    """An exclusive ``flock`` on a folder, held while a run number is chosen and claimed (no-op without fcntl)."""
-
-    def __init__(self, folder: Path) -> None:
-        self.folder, self._fd = folder, None
-
-    def __enter__(self):
-        try:
-            import fcntl
-        except ImportError:  # not POSIX: the O_EXCL creation of every file still refuses a taken run
-            return self
-        self._fd = os.open(self.folder, os.O_RDONLY)
-        fcntl.flock(self._fd, fcntl.LOCK_EX)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self._fd is not None:
-            os.close(self._fd)  # closing releases the lock
-            self._fd = None
-
-
 def _make_folders(folders: list[Path], created: list[Path]) -> None:
     """Create ``folders`` (and parents), appending each folder this call created to ``created``."""
     for folder in folders:
@@ -650,7 +631,7 @@ def _claim_run(runs: list, folder: Path, capture_folder: Path, subject: str, tas
     from limbkit.devices.transport import CaptureWriter
     from limbkit.recording import bids_stem
 
-    with _DirectoryLock(capture_folder):
+    with FolderLock(capture_folder):
         number = run if run is not None else _next_run(folder, subject, task, session, capture_folder)
         for _ in range(1000):
             stems = {r.tracksys: bids_stem(subject, task, r.tracksys, session, number) for r in runs}
