@@ -37,6 +37,7 @@ import struct
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
+from limbkit import device_facts
 from limbkit.devices.errors import DecodeError
 
 VENDOR_ID = 0x054C
@@ -71,12 +72,7 @@ BATTERY_CHARGED = 0xEF
 
 SEQUENCE_MODULUS = 16
 
-CHANNEL_DESCRIPTIONS = {
-    "acc": "accelerometer, signed 16-bit word (0x8000 removed)",
-    "gyr": "gyroscope, signed 16-bit word (0x8000 removed)",
-    "mag": "magnetometer, 12-bit signed, y axis negated as the controller reports it",
-}
-"""What each raw channel of a PS Move recording is: one text for the simulated dataset and for recordings."""
+CHANNEL_DESCRIPTIONS = device_facts.PSMOVE_CHANNEL_DESCRIPTIONS
 
 SENSOR_FROM_RAW = ((0, 1, 0), (0, 0, 1), (1, 0, 0))
 """Rows map raw (x, y, z) to the limbkit sensor frame: ``v_S = SENSOR_FROM_RAW @ v_raw``. Unverified on

@@ -47,6 +47,7 @@ from __future__ import annotations
 import math
 from typing import Callable
 
+from limbkit import device_facts
 from limbkit.devices import psmove
 from limbkit.devices import reader as reader_module
 from limbkit.devices.errors import DecodeError, DeviceDisconnected, DeviceProtocolError, TransportError
@@ -254,10 +255,8 @@ class PSMoveReader(Reader):
             self.rate_hz = float(self._nominal_rate_hz)
             rate_source = "given by the caller"
         else:
-            from limbkit.sim import sensors
-
-            self.rate_hz = float(sensors.sample_rate_hz("psmove", 1))
-            rate_source = ("nominal: limbkit.sim.sensors.sample_rate_hz('psmove', 1) (paper: 60/N Hz per "
+            self.rate_hz = device_facts.PSMOVE_SAMPLE_RATE_ONE_CONTROLLER_HZ
+            rate_source = ("nominal: limbkit.device_facts.PSMOVE_SAMPLE_RATE_ONE_CONTROLLER_HZ (paper: 60/N Hz per "
                            "controller) [unverified on hardware; psmoveapi assumes >= 120 samples/s]")
         conversion = self.conversion
         self.info.update({

@@ -36,6 +36,7 @@ import zlib
 from dataclasses import dataclass
 from typing import Iterable
 
+from limbkit import device_facts
 from limbkit.devices.errors import DecodeError
 
 VENDOR_ID = 0x057E
@@ -83,14 +84,7 @@ _INPUT_LENGTH = {
 """Minimum length (report id included) of each supported input report."""
 
 
-CHANNEL_DESCRIPTIONS = {
-    "acc": "ADXL330 accelerometer, 10-bit counts (zero about 512; Y and Z have LSB 0)",
-    "gyr": "MotionPlus gyroscope, 14-bit counts (zero about 8192), range per the flag channel",
-    "flag": "MotionPlus range of the gyro axis: 1 = fast (8192/2000 counts per deg/s), 0 = slow "
-            "(8192/440 counts per deg/s); the report's 'slow' bit is its complement",
-}
-"""What each raw channel of a Wii Remote + MotionPlus recording is: one text for the simulated dataset and for
-recordings."""
+CHANNEL_DESCRIPTIONS = device_facts.WIIMOTE_CHANNEL_DESCRIPTIONS
 
 
 class Button(enum.IntFlag):

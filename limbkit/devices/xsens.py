@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
 
+from limbkit import device_facts
 from limbkit.devices.errors import DecodeError
 
 PREAMBLE = 0xFA
@@ -53,13 +54,7 @@ PERIOD_CLOCK_HZ = 115200
 DEFAULT_PERIOD = 1152
 COUNTER_MODULUS = 65536
 
-CHANNEL_DESCRIPTIONS = {
-    "acc": "calibrated acceleration (specific force)",
-    "gyr": "calibrated rate of turn",
-    "mag": "calibrated magnetic field normalised to the local Earth field (|B| = 1)",
-    "ori": "orientation of the on-board Xsens filter, R_GS (NWU)",
-}
-"""What each channel of a calibrated-mode MTx recording is: one text for the simulated dataset and recordings."""
+CHANNEL_DESCRIPTIONS = device_facts.XSENS_CHANNEL_DESCRIPTIONS
 
 
 class MID(enum.IntEnum):

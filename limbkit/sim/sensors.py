@@ -53,8 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from limbkit import frames
-from limbkit.devices import psmove, wiimote, xsens
+from limbkit import device_facts, frames
 
 DEG = np.pi / 180.0
 G = frames.GRAVITY_MPS2
@@ -157,7 +156,7 @@ WIIMOTE_GYR_FAST_COUNTS_PER_DEG_S = 8192.0 / 2000.0
 
 ERROR_MODEL: tuple[ErrorParameter, ...] = (
     # ------------------------------------------------------------------ Sony PlayStation Move (CECH-ZCM1)
-    _p("psmove", "device", "sample_rate_one_controller", 60.0, "Hz",
+    _p("psmove", "device", "sample_rate_one_controller", device_facts.PSMOVE_SAMPLE_RATE_ONE_CONTROLLER_HZ, "Hz",
        "paper: 60/N Hz per controller for N controllers (30 Hz with two) (SENSORS.md §1)"),
     _p("psmove", "device", "mount_misalignment", 0.0, "deg",
        "not modelled: no housing-alignment figure for the Move in SENSORS.md §1"),
@@ -821,7 +820,7 @@ def _simulate_psmove(truth, gyro_true, fs_hz, unit, power_up, rng, point, option
         units={"acc": "n/a", "gyr": "n/a", "mag": "n/a"},
         raw_units={"acc": "count", "gyr": "count", "mag": "count"},
         reference_frame={"acc": "local", "gyr": "local", "mag": "local"},
-        descriptions=dict(psmove.CHANNEL_DESCRIPTIONS),
+        descriptions=dict(device_facts.PSMOVE_CHANNEL_DESCRIPTIONS),
         true_parameters=true_parameters,
         manufacturer="Sony",
         model_name="PlayStation Move motion controller CECH-ZCM1 (simulated)",
@@ -864,7 +863,7 @@ def _simulate_wiimote(truth, gyro_true, fs_hz, unit, power_up, rng, point, optio
         units={"acc": "n/a", "gyr": "n/a", "flag": "n/a"},
         raw_units={"acc": "count", "gyr": "count", "flag": "boolean"},
         reference_frame={"acc": "local", "gyr": "local", "flag": "local"},
-        descriptions=dict(wiimote.CHANNEL_DESCRIPTIONS),
+        descriptions=dict(device_facts.WIIMOTE_CHANNEL_DESCRIPTIONS),
         true_parameters=true_parameters,
         manufacturer="Nintendo",
         model_name="Wii Remote RVL-CNT-01 with Wii MotionPlus RVL-035 (simulated)",
@@ -992,7 +991,7 @@ def _simulate_mtx(truth, gyro_true, fs_hz, unit, power_up, rng, point, options, 
         units={"acc": "m/s^2", "gyr": "rad/s", "mag": "n/a", "ori": "n/a"},
         raw_units={"mag": "a.u."},
         reference_frame={"acc": "local", "gyr": "local", "mag": "local", "ori": "global"},
-        descriptions=dict(xsens.CHANNEL_DESCRIPTIONS),
+        descriptions=dict(device_facts.XSENS_CHANNEL_DESCRIPTIONS),
         true_parameters=true_parameters,
         manufacturer="Xsens",
         model_name="MTx (simulated)",
