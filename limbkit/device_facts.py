@@ -33,3 +33,19 @@ XSENS_CHANNEL_DESCRIPTIONS = {
 PSMOVE_SAMPLE_RATE_ONE_CONTROLLER_HZ = 60.0
 """Samples per second of one PS Move controller streaming alone; N controllers share it (60/N Hz each). Bai et
 al. 2020, section on the PS Move (unverified on hardware; psmoveapi assumes at least 120 samples/s)."""
+
+# Raw ranges: the first and last count each ADC word can carry (what a saturated axis reads). The decoders' tests
+# check these against what the decoders produce from all-0x00 and all-0xFF reports.
+PSMOVE_RAW_RANGE = (-32768, 32767)
+"""PS Move accelerometer and gyro: signed 16-bit words (offset binary 0x8000 removed)."""
+WIIMOTE_ACC_RAW_RANGE = (0, 1023)
+"""Wii Remote accelerometer: 10-bit counts (Y and Z carry their LSB as 0, so they top out at 1022)."""
+MOTIONPLUS_RAW_RANGE = (0, 16383)
+"""MotionPlus gyro: 14-bit unsigned counts."""
+
+MOTIONPLUS_ZERO_COUNTS = 8192.0
+"""Nominal MotionPlus zero rate, counts (Linux hid-wiimote)."""
+MOTIONPLUS_SLOW_COUNTS_PER_DEG_S = 8192.0 / 440.0
+"""Nominal MotionPlus sensitivity in the slow range, full scale ±440 deg/s (Linux hid-wiimote)."""
+MOTIONPLUS_FAST_COUNTS_PER_DEG_S = 8192.0 / 2000.0
+"""Nominal MotionPlus sensitivity in the fast range, full scale ±2000 deg/s (Linux hid-wiimote)."""

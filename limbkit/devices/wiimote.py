@@ -732,8 +732,12 @@ class MotionPlusScale:
     @classmethod
     def kernel(cls) -> "MotionPlusScale":
         return cls(
-            slow=MotionPlusRange((8192.0,) * 3, (8192.0 / 440.0,) * 3),
-            fast=MotionPlusRange((8192.0,) * 3, (8192.0 / 2000.0,) * 3),
+            slow=MotionPlusRange(
+                (device_facts.MOTIONPLUS_ZERO_COUNTS,) * 3, (device_facts.MOTIONPLUS_SLOW_COUNTS_PER_DEG_S,) * 3
+            ),
+            fast=MotionPlusRange(
+                (device_facts.MOTIONPLUS_ZERO_COUNTS,) * 3, (device_facts.MOTIONPLUS_FAST_COUNTS_PER_DEG_S,) * 3
+            ),
             source="linux hid-wiimote constants (+-440 deg/s slow, +-2000 deg/s fast)",
         )
 

@@ -151,8 +151,8 @@ PSMOVE_ACC_COUNTS_PER_MPS2 = 32768.0 / (6.0 * G)
 PSMOVE_GYR_COUNTS_PER_RAD_S = 32768.0 / (2000.0 * DEG)
 PSMOVE_MAG_UT_PER_COUNT = 1200.0 / 2048.0
 WIIMOTE_ACC_COUNTS_PER_G = 102.4
-WIIMOTE_GYR_SLOW_COUNTS_PER_DEG_S = 8192.0 / 440.0
-WIIMOTE_GYR_FAST_COUNTS_PER_DEG_S = 8192.0 / 2000.0
+WIIMOTE_GYR_SLOW_COUNTS_PER_DEG_S = device_facts.MOTIONPLUS_SLOW_COUNTS_PER_DEG_S
+WIIMOTE_GYR_FAST_COUNTS_PER_DEG_S = device_facts.MOTIONPLUS_FAST_COUNTS_PER_DEG_S
 
 ERROR_MODEL: tuple[ErrorParameter, ...] = (
     # ------------------------------------------------------------------ Sony PlayStation Move (CECH-ZCM1)
@@ -799,8 +799,8 @@ def _simulate_psmove(truth, gyro_true, fs_hz, unit, power_up, rng, point, option
                              clip_sensed=_value("psmove", "gyr", "range"))
     mag_y, mag_used = _triad(truth.field_s_ut, "psmove", "mag", fs_hz, unit, power_up, rng["mag"], options,
                              clip_sensed=_value("psmove", "mag", "range"))
-    acc = _round_counts(acc_y * PSMOVE_ACC_COUNTS_PER_MPS2, options, -32768, 32767)
-    gyr = _round_counts(gyr_y * PSMOVE_GYR_COUNTS_PER_RAD_S, options, -32768, 32767)
+    acc = _round_counts(acc_y * PSMOVE_ACC_COUNTS_PER_MPS2, options, *device_facts.PSMOVE_RAW_RANGE)
+    gyr = _round_counts(gyr_y * PSMOVE_GYR_COUNTS_PER_RAD_S, options, *device_facts.PSMOVE_RAW_RANGE)
     mag_counts = mag_y / PSMOVE_MAG_UT_PER_COUNT * np.array([1.0, -1.0, 1.0])  # raw y is flipped (§1.3)
     mag = _round_counts(mag_counts, options, -2048, 2047)
     true_parameters = {
@@ -833,7 +833,7 @@ def _simulate_wiimote(truth, gyro_true, fs_hz, unit, power_up, rng, point, optio
                              options, clip_sensed=acc_range)
     counts_per_mps2 = _value("wiimote", "acc", "counts_per_unit")
     zero = _value("wiimote", "acc", "zero_counts")
-    acc = _round_counts(zero + acc_y * counts_per_mps2, options, 0, 1023,
+    acc = _round_counts(zero + acc_y * counts_per_mps2, options, *device_facts.WIIMOTE_ACC_RAW_RANGE,
                         step=_value("wiimote", "acc", "quantisation_step"))
     if options.quantize:
         acc[:, 1:] = np.minimum(acc[:, 1:], 1022)  # Y and Z words have LSB 0
@@ -844,9 +844,9 @@ def _simulate_wiimote(truth, gyro_true, fs_hz, unit, power_up, rng, point, optio
     fast = _value("wiimote", "gyr", "counts_per_unit_fast")
     gyr_zero = _value("wiimote", "gyr", "zero_counts")
     slow_counts = gyr_zero + gyr_y * slow
-    in_slow = (slow_counts >= 0.0) & (slow_counts <= 16383.0)
+    in_slow = (slow_counts >= device_facts.MOTIONPLUS_RAW_RANGE[0]) & (slow_counts <= device_facts.MOTIONPLUS_RAW_RANGE[1])
     raw = np.where(in_slow, slow_counts, gyr_zero + gyr_y * fast)
-    gyr = _round_counts(raw, options, 0, 16383)
+    gyr = _round_counts(raw, options, *device_facts.MOTIONPLUS_RAW_RANGE)
     fast_flag = (~in_slow).astype(np.int64)
     true_parameters = {
         **common,
