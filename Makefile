@@ -9,7 +9,7 @@ export PATH := $(BIN):$(PATH)
 export OMP_NUM_THREADS ?= 1
 export MPLBACKEND ?= Agg
 
-.PHONY: all setup data test test-fast reproduce lab bench clean-venv
+.PHONY: all setup data lint test test-fast reproduce lab bench clean-venv
 
 all: test
 
@@ -21,6 +21,8 @@ $(STAMP): environment.txt pyproject.toml
 	$(BIN)/python -m pip install --quiet --require-virtualenv -r environment.txt
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	$(BIN)/python -m ipykernel install --sys-prefix --name limbkit --display-name "Python (limbkit)" >/dev/null
+	# Compile the estimators' numba kernels into numba's cache now, so a fresh process's first call loads them.
+	$(BIN)/python -m limbkit.orientation.warmup
 	@touch $(STAMP)
 
 # data/raw is what 'limbkit simulate' produces, data/calibrated what 'limbkit calibrate' makes of it; the bulk of
@@ -32,7 +34,16 @@ data: $(STAMP)
 # Two workers (pytest-xdist); a notebook's cells share one kernel, so each file stays on one worker.
 PYTEST := $(BIN)/python -m pytest -p no:cacheprovider -n 2 --dist loadfile
 
-test: data
+# The rules the build enforces: lint and format (ruff), the layers and no cycles (import-linter, .importlinter),
+# types on the agreed scope (mypy; the files are listed in pyproject.toml).
+LINTED := limbkit tests benchmarks conftest.py
+lint: $(STAMP)
+	$(BIN)/ruff check $(LINTED)
+	$(BIN)/ruff format --check $(LINTED)
+	$(BIN)/lint-imports
+	$(BIN)/mypy
+
+test: data lint
 	$(PYTEST) tests notebooks --nbval-lax
 
 # The edit loop: every test not marked slow, no notebooks (no kernels to keep together: work stealing balances).
