@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.1.0"
+from limbkit._version import __version__
 
 _EXPORTS = {
     # Recordings and sessions (the one data model, BIDS-motion on disk).
@@ -47,9 +47,9 @@ _EXPORTS = {
     "list_sessions": "limbkit.recording",
     "validate_dataset": "limbkit.recording",
     # Calibration: compute one per device, apply it to its raw recordings.
-    "calibrate_dataset": "limbkit.calibration.dataset",
-    "calibrate_device": ("limbkit.calibration.dataset", "calibrate_unit"),
-    "apply_calibration": "limbkit.calibration.dataset",
+    "calibrate_dataset": "limbkit.pipeline.calibrate",
+    "calibrate_device": ("limbkit.calibration.unit", "calibrate_unit"),
+    "apply_calibration": "limbkit.calibration.unit",
     "Calibration": "limbkit.calibration.model",
     # Orientation.
     "ESTIMATORS": "limbkit.orientation",

@@ -4,6 +4,7 @@ depth), with errors that name the file."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import stat
@@ -37,12 +38,20 @@ def check_regular_file(path: Path, *, max_bytes: int, what: str = "file") -> int
     """
     info = os.stat(path)
     if not stat.S_ISREG(info.st_mode):
-        kind = ("a FIFO" if stat.S_ISFIFO(info.st_mode) else "a device" if stat.S_ISCHR(info.st_mode)
-                or stat.S_ISBLK(info.st_mode) else "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file")
+        kind = (
+            "a FIFO"
+            if stat.S_ISFIFO(info.st_mode)
+            else "a device"
+            if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode)
+            else "a folder"
+            if stat.S_ISDIR(info.st_mode)
+            else "not a regular file"
+        )
         raise UnreadableFileError(f"{path}: the {what} is {kind}; only regular files are read")
     if info.st_size > max_bytes:
-        raise UnreadableFileError(f"{path}: the {what} is {info.st_size} bytes, more than the {max_bytes} bytes "
-                                  f"limbkit reads for it")
+        raise UnreadableFileError(
+            f"{path}: the {what} is {info.st_size} bytes, more than the {max_bytes} bytes limbkit reads for it"
+        )
     return info.st_size
 
 
@@ -66,8 +75,9 @@ def read_text_checked(path: Path, *, max_bytes: int = MAX_SIDECAR_BYTES, what: s
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
-        raise UnreadableFileError(f"{path}, line {line}, column {column}: the {what} is not UTF-8 text "
-                                  f"(byte 0x{data[exc.start]:02x})") from None
+        raise UnreadableFileError(
+            f"{path}, line {line}, column {column}: the {what} is not UTF-8 text (byte 0x{data[exc.start]:02x})"
+        ) from None
 
 
 def _json_depth(text: str) -> int:
@@ -112,8 +122,9 @@ def parse_json_text(text: str, source: str | Path, *, what: str = "JSON file") -
     try:
         return json.loads(text, parse_constant=_reject_constant)
     except json.JSONDecodeError as exc:
-        raise UnreadableFileError(f"{source}, line {exc.lineno}, column {exc.colno}: invalid JSON in the {what}: "
-                                  f"{exc.msg}") from None
+        raise UnreadableFileError(
+            f"{source}, line {exc.lineno}, column {exc.colno}: invalid JSON in the {what}: {exc.msg}"
+        ) from None
     except ValueError as exc:
         raise UnreadableFileError(f"{source}: invalid JSON in the {what}: {exc}") from None
 
@@ -141,9 +152,9 @@ class FolderLock:
     def __init__(self, folder: Path) -> None:
         self.folder, self._fd = Path(folder), None
 
-    def __enter__(self) -> "FolderLock":
+    def __enter__(self) -> FolderLock:
         try:
-            import fcntl
+            import fcntl  # POSIX only: imported where the lock is taken, so that importing this module works everywhere
         except ImportError:
             return self
         self._fd = os.open(self.folder, os.O_RDONLY)
@@ -183,18 +194,23 @@ def atomic_write_text(path: Path, text: str) -> Path:
     return path
 
 
+def sha256_file(path: Path, chunk_bytes: int = 1 << 20) -> str:
+    """Hex SHA-256 of a file, read in chunks."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        while chunk := handle.read(chunk_bytes):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
 def write_text_digest(path: Path, text: str) -> str:
     """:func:`atomic_write_text`, returning the SHA-256 of what was written (for a rerun's state file)."""
-    import hashlib
-
     atomic_write_text(path, text)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 def read_state(path: Path, version: int) -> dict:
     """A rerun state file (JSON with ``state_version``): its contents, or {} when absent, unreadable or older."""
-    import json
-
     try:
         state = json.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, ValueError):
@@ -204,6 +220,4 @@ def read_state(path: Path, version: int) -> dict:
 
 def outputs_intact(root: Path, files) -> bool:
     """True when every ``relative path -> SHA-256`` of ``files`` is there under ``root`` with that digest."""
-    from limbkit.manifest import sha256_file
-
     return bool(files) and all((root / rel).is_file() and sha256_file(root / rel) == sha for rel, sha in files.items())

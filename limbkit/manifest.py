@@ -38,7 +38,9 @@ a kept sidecar whose digest describes other bytes would make the recording unrea
 
 from __future__ import annotations
 
+import csv
 import hashlib
+import io
 import json
 import os
 import re
@@ -46,6 +48,8 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+from limbkit._io import sha256_file
 
 if TYPE_CHECKING:
     import numpy as np
@@ -72,17 +76,10 @@ _CONTENT_DIGEST = re.compile(r',\s*"content_sha256"\s*:\s*"[0-9a-f]{64}"|"conten
 _CONTENT_DIGEST_KEY = b'"content_sha256"'
 
 
-def sha256_file(path: Path, chunk_bytes: int = 1 << 20) -> str:
-    """Hex SHA-256 of a file, read in chunks."""
-    digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        while chunk := handle.read(chunk_bytes):
-            digest.update(chunk)
-    return digest.hexdigest()
-
-
 @dataclass(frozen=True)
 class ManifestEntry:
+    """One line of a manifest: a file's relative path, size in bytes, SHA-256 and value fingerprint."""
+
     path: str
     size: int
     sha256: str
@@ -97,7 +94,7 @@ class ManifestEntry:
 
 def _weights(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Three weight vectors of magnitude in [1, 2), the same bits on every machine (integer hashing only)."""
-    import numpy as np
+    import numpy as np  # not at the top: limbkit.datasets imports this module and stays free of numpy
 
     index = np.arange(n, dtype=np.uint64)
     with np.errstate(over="ignore"):
@@ -113,7 +110,7 @@ def _weights(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def group_fingerprint(values: np.ndarray) -> list:
     """``[n, largest magnitude, min, max, sum_1, sum_2, sum_3]`` of a float vector (see the module text)."""
-    import numpy as np
+    import numpy as np  # not at the top: limbkit.datasets imports this module and stays free of numpy
 
     values = np.asarray(values, dtype=np.float64)
     if values.size == 0:
@@ -142,8 +139,10 @@ def _compare_groups(expected: list, actual: list, where: str) -> str | None:
     bound = 2.0 * n * tol
     for k in (4, 5, 6):
         if abs(expected[k] - actual[k]) > bound:
-            return (f"{where}: weighted sum {k - 3} differs by {abs(expected[k] - actual[k]):.3g}, more than "
-                    f"{n} values within tolerance {tol:.3g} allow")
+            return (
+                f"{where}: weighted sum {k - 3} differs by {abs(expected[k] - actual[k]):.3g}, more than "
+                f"{n} values within tolerance {tol:.3g} allow"
+            )
     return None
 
 
@@ -178,16 +177,20 @@ def _table_fingerprint(text: str) -> dict | None:
     Integer and text columns go into the skeleton as their text; a float column contributes its ``n/a`` and
     non-finite cells to the skeleton and its finite values to its fingerprint.
     """
-    import csv
-    import io
-
-    import numpy as np
+    import numpy as np  # not at the top: limbkit.datasets imports this module and stays free of numpy
     import pandas as pd
 
     lines = text.count("\n")
     try:
-        table = pd.read_csv(io.StringIO(text), sep="\t", header=None, keep_default_na=False, na_values=["n/a"],
-                            quoting=csv.QUOTE_NONE, low_memory=False)
+        table = pd.read_csv(
+            io.StringIO(text),
+            sep="\t",
+            header=None,
+            keep_default_na=False,
+            na_values=["n/a"],
+            quoting=csv.QUOTE_NONE,
+            low_memory=False,
+        )
     except (pd.errors.ParserError, pd.errors.EmptyDataError):
         return _text_fingerprint(text)  # ragged or empty: not a table; compare it as text
     skeleton = hashlib.sha256(f"{lines} lines, {table.shape[0]}x{table.shape[1]}".encode())
@@ -210,7 +213,8 @@ def _table_fingerprint(text: str) -> dict | None:
 
 def fingerprint_bytes(content: bytes, relative: str) -> dict | None:
     """The value fingerprint of a file's content (None when it holds no float literal or is not UTF-8 text);
-    ``relative`` is the file's name or path, which says whether it is a motion table."""
+    ``relative`` is the file's name or path, which says whether it is a motion table.
+    """
     try:
         text = content.decode("utf-8")
     except UnicodeDecodeError:
@@ -242,7 +246,7 @@ def compare_fingerprints(expected: dict, actual: dict | None) -> str | None:
         wanted, found = expected.get("floats"), actual.get("floats")
         if wanted is None or found is None or len(wanted) != len(found):
             return "the number of float values differs"
-        for index, (a, b) in enumerate(zip(wanted, found)):
+        for index, (a, b) in enumerate(zip(wanted, found, strict=True)):
             if not floats_agree(a, b):
                 return f"float value {index + 1} is {b!r} instead of {a!r}"
         return None
@@ -276,6 +280,7 @@ def _files(root: Path, exclude: frozenset[str]) -> list[Path]:
 
 
 def manifest_entry(path: Path, relative: str) -> ManifestEntry:
+    """The manifest entry of the file at ``path``, listed as ``relative``."""
     fingerprint = fingerprint_file(path, relative)
     values = json.dumps(fingerprint, separators=(",", ":")) if fingerprint is not None else None
     return ManifestEntry(relative, path.stat().st_size, sha256_file(path), values)
@@ -291,6 +296,7 @@ def build_manifest(root: Path, exclude: frozenset[str] = frozenset()) -> list[Ma
 
 
 def write_manifest(entries: list[ManifestEntry], path: Path) -> Path:
+    """Write ``entries`` as a manifest file at ``path`` (header first, one line per entry)."""
     path = Path(path)
     lines = ["\t".join(MANIFEST_HEADER)]
     lines += [f"{e.path}\t{e.size}\t{e.sha256}\t{e.values if e.values is not None else '-'}" for e in entries]
@@ -359,15 +365,19 @@ def install_tree(staging: Path, target: Path, exclude: frozenset[str] = frozense
     target.mkdir(parents=True, exist_ok=True)
     new = {p.relative_to(staging).as_posix(): p for p in _files(staging, frozenset())}
     # Recordings whose sidecar carries a content digest: their files are kept only when identical.
-    digested = tuple(relative[: -len("motion.json")] for relative, source in new.items()
-                     if relative.endswith("_motion.json") and _CONTENT_DIGEST_KEY in source.read_bytes())
+    digested = tuple(
+        relative[: -len("motion.json")]
+        for relative, source in new.items()
+        if relative.endswith("_motion.json") and _CONTENT_DIGEST_KEY in source.read_bytes()
+    )
     changed = []
     for relative, source in new.items():
         destination = target / relative
         if destination.is_file() and relative not in exclude:
             if relative.startswith(digested):
                 if destination.stat().st_size == source.stat().st_size and sha256_file(destination) == sha256_file(
-                        source):
+                    source
+                ):
                     continue
             elif files_agree(destination, source, relative):
                 continue

@@ -27,7 +27,6 @@ from limbkit.recording import (
     RecordingChangedError,
     RecordingFormatError,
     Session,
-    _numbers_screen,
     list_sessions,
     read_recording,
     read_session,
@@ -37,6 +36,7 @@ from limbkit.recording import (
     write_recording,
     write_session,
 )
+from limbkit.recording.number_grammar import numbers_screen
 
 STEM = "sub-01_task-calib_tracksys-psmove1"
 N = 12
@@ -52,10 +52,17 @@ def _recording() -> Recording:
     }
     arrays[("hand", "gyr")][4, 1] = np.nan
     events = pd.DataFrame({"onset": [0.0, 0.05], "duration": [0.05, 0.03], "trial_type": ["pose_x_up", "rest"]})
-    return Recording.from_arrays("psmove1", 100.0, np.arange(N) / 100.0, arrays,
-                                 units={"acc": "n/a", "gyr": "rad/s", "counter": "n/a"},
-                                 raw_units={"acc": "count"}, task_name="calib", events=events,
-                                 meta={"limbkit": {"synthetic": True, "generator": "test", "seed": 1}})
+    return Recording.from_arrays(
+        "psmove1",
+        100.0,
+        np.arange(N) / 100.0,
+        arrays,
+        units={"acc": "n/a", "gyr": "rad/s", "counter": "n/a"},
+        raw_units={"acc": "count"},
+        task_name="calib",
+        events=events,
+        meta={"limbkit": {"synthetic": True, "generator": "test", "seed": 1}},
+    )
 
 
 @pytest.fixture
@@ -95,14 +102,17 @@ def _channels_lines(folder: Path) -> list[str]:
 # 1. A motion file cut inside its last cell
 # ---------------------------------------------------------------------------------------------------------------
 
+
 def test_truncated_last_cell_is_an_error_pointing_to_repair(written):
     folder, motion = written
     data = motion.read_bytes()
     assert data.endswith(b"\n")
     motion.write_bytes(data[:-2])  # "...\t119\n" -> "...\t11": a counter that reads as another number
-    with pytest.raises(RecordingFormatError,
-                       match=rf"_motion\.tsv, line {N}: the last line has no line end: the recording was cut short.*"
-                             rf"'limbkit repair {re.escape(str(folder))}'"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=rf"_motion\.tsv, line {N}: the last line has no line end: the recording was cut short.*"
+        rf"'limbkit repair {re.escape(str(folder))}'",
+    ):
         read_recording(motion)
 
 
@@ -119,21 +129,25 @@ def test_truncated_last_cell_is_reported_by_validate(dataset):
 # 2. One number grammar
 # ---------------------------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize(("cell", "column", "message"), [
-    ("1e400", 5, r"'1e400' is not a number"),  # the writer's exponent always has a sign
-    ("1e+400", 5, r"'1e\+400' is beyond the float64 range"),
-    ("1e-400", 5, r"'1e-400' is below the float64 range"),
-    ("\u0661\u0662\u0663", 2, r"'\u0661\u0662\u0663' is not a number"),  # Arabic-Indic 123, which int() takes
-    ("1_000", 2, r"'1_000' is not a number"),
-    (" 5", 2, r"' 5' is not a number"),
-    ("5 ", 5, r"'5 ' is not a number"),
-    ("+5", 2, r"'\+5' is not a number"),
-    ("007", 2, r"'007' is not a number"),
-    ("nan", 5, r"'nan' is not a number"),
-    ("Infinity", 5, r"'Infinity' is not a number"),
-    (".5", 5, r"'\.5' is not a number"),
-    ("", 5, r"empty value"),
-])
+
+@pytest.mark.parametrize(
+    ("cell", "column", "message"),
+    [
+        ("1e400", 5, r"'1e400' is not a number"),  # the writer's exponent always has a sign
+        ("1e+400", 5, r"'1e\+400' is beyond the float64 range"),
+        ("1e-400", 5, r"'1e-400' is below the float64 range"),
+        ("\u0661\u0662\u0663", 2, r"'\u0661\u0662\u0663' is not a number"),  # Arabic-Indic 123, which int() takes
+        ("1_000", 2, r"'1_000' is not a number"),
+        (" 5", 2, r"' 5' is not a number"),
+        ("5 ", 5, r"'5 ' is not a number"),
+        ("+5", 2, r"'\+5' is not a number"),
+        ("007", 2, r"'007' is not a number"),
+        ("nan", 5, r"'nan' is not a number"),
+        ("Infinity", 5, r"'Infinity' is not a number"),
+        (".5", 5, r"'\.5' is not a number"),
+        ("", 5, r"empty value"),
+    ],
+)
 def test_numbers_outside_the_writer_grammar_are_errors_naming_line_and_column(written, cell, column, message):
     _, motion = written
     _set_cell(motion, 3, column, cell)
@@ -144,9 +158,11 @@ def test_numbers_outside_the_writer_grammar_are_errors_naming_line_and_column(wr
 def test_a_5000_digit_integer_is_an_error_not_a_float(written):
     _, motion = written
     _set_cell(motion, 6, 8, "9" * 5000)  # the counter column: integer counts
-    with pytest.raises(RecordingFormatError,
-                       match=r"_motion\.tsv, line 6, column 8 \('hand_counter'\): the integer '9{30}'\.\.\. is "
-                             r"beyond the int64 range"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=r"_motion\.tsv, line 6, column 8 \('hand_counter'\): the integer '9{30}'\.\.\. is "
+        r"beyond the int64 range",
+    ):
         read_recording(motion)
     _set_cell(motion, 6, 8, str(2**63))
     with pytest.raises(RecordingFormatError, match=r"line 6, column 8 \('hand_counter'\): .* beyond the int64 range"):
@@ -161,19 +177,22 @@ def test_numbers_outside_the_grammar_in_events_and_channels_are_errors(written):
     with pytest.raises(RecordingFormatError, match=r"_events\.tsv, line 3, column 'duration': .* is not a number"):
         read_recording(motion)
     events.write_text(original.replace("0.05\t0.03", "inf\t0.03"))
-    with pytest.raises(RecordingFormatError, match=r"_events\.tsv, line 3, column 'onset': 'inf': the value must "
-                                                   r"be finite"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=r"_events\.tsv, line 3, column 'onset': 'inf': the value must "
+        r"be finite",
+    ):
         read_recording(motion)
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.floats(allow_nan=True, allow_infinity=True, width=64), st.integers(-2**63, 2**63 - 1))
+@given(st.floats(allow_nan=True, allow_infinity=True, width=64), st.integers(-(2**63), 2**63 - 1))
 def test_every_cell_the_writer_writes_is_in_the_grammar(value, integer):
     """The other direction: what the writer writes is read, so the grammar refuses nothing of limbkit's."""
     float_cell = "n/a" if value != value else repr(value)
     for cell in (float_cell, str(integer)):
         assert re.fullmatch(NUMBER_GRAMMAR, cell)
-        assert _numbers_screen(f"0.0\t{cell}\n".encode())
+        assert numbers_screen(f"0.0\t{cell}\n".encode())
 
 
 @settings(max_examples=400, deadline=None)
@@ -184,12 +203,13 @@ def test_the_fast_screen_is_the_grammar(cell):
         parses = cell == "n/a" or (float(cell), True)[1]
     except ValueError:
         parses = False
-    assert (_numbers_screen(cell.encode()) and parses) == bool(re.fullmatch(NUMBER_GRAMMAR, cell))
+    assert (numbers_screen(cell.encode()) and parses) == bool(re.fullmatch(NUMBER_GRAMMAR, cell))
 
 
 # ---------------------------------------------------------------------------------------------------------------
 # 3. A changed value is never accepted silently
 # ---------------------------------------------------------------------------------------------------------------
+
 
 def test_a_changed_value_is_refused_as_changed_after_writing(written):
     folder, motion = written
@@ -198,10 +218,12 @@ def test_a_changed_value_is_refused_as_changed_after_writing(written):
     cell = motion.read_text().split("\n")[2].split("\t")[4]  # a gyro value in its shortest form
     changed = cell[:-1] + ("1" if cell[-1] != "1" else "2")
     _set_cell(motion, 3, 5, changed)  # still a valid number: only the digest can tell
-    with pytest.raises(RecordingChangedError,
-                       match=rf"{re.escape(str(motion))}: the recording changed after it was written: .* "
-                             rf"'limbkit\.content_sha256' in {STEM}_motion\.json; if its acquisition was interrupted, "
-                             rf"'limbkit repair .*'limbkit restamp "):
+    with pytest.raises(
+        RecordingChangedError,
+        match=rf"{re.escape(str(motion))}: the recording changed after it was written: .* "
+        rf"'limbkit\.content_sha256' in {STEM}_motion\.json; if its acquisition was interrupted, "
+        rf"'limbkit repair .*'limbkit restamp ",
+    ):
         read_recording(motion)
     # A researcher who meant the edit records it, and the edited value is read.
     restamp_recording(motion)
@@ -217,9 +239,13 @@ def test_a_changed_sidecar_is_refused_as_changed_after_writing(tmp_path, suffix)
     write_recording(recording, folder, STEM)
     path = _file(folder, suffix)
     text = path.read_text()
-    edits = {"channels.tsv": ("rad/s", "deg/s"), "events.tsv": ("rest", "pose"),
-             "motion.json": ('"seed": 1', '"seed": 2'),
-             "channels.json": ("Raw device units", "Raw units"), "events.json": ("resting", "at rest")}
+    edits = {
+        "channels.tsv": ("rad/s", "deg/s"),
+        "events.tsv": ("rest", "pose"),
+        "motion.json": ('"seed": 1', '"seed": 2'),
+        "channels.json": ("Raw device units", "Raw units"),
+        "events.json": ("resting", "at rest"),
+    }
     old, new = edits[suffix]
     assert old in text
     path.write_text(text.replace(old, new))
@@ -233,8 +259,9 @@ def test_a_damaged_digest_key_is_not_taken_for_a_file_without_digest(written):
     text = sidecar.read_text()
     for old, new in (('"limbkit":', '"limbkat":'), (f'"{CONTENT_DIGEST_FIELD}"', '"content_sha257"')):
         sidecar.write_text(text.replace(old, new))
-        with pytest.raises(RecordingChangedError,
-                           match=r"_motion\.json: the content digest .* is damaged or misplaced"):
+        with pytest.raises(
+            RecordingChangedError, match=r"_motion\.json: the content digest .* is damaged or misplaced"
+        ):
             read_recording(motion)
 
 
@@ -254,9 +281,13 @@ def test_the_digest_is_one_equation_for_writer_and_incremental_writers(written):
     import hashlib
 
     expected = recording_content_digest(
-        hashlib.sha256(motion.read_bytes()).hexdigest(), _file(folder, "channels.tsv").read_text(),
-        _file(folder, "events.tsv").read_text(), sidecar,  # a digest field in the sidecar is ignored
-        channels_json_text=_file(folder, "channels.json").read_text(), events_json_text=None)
+        hashlib.sha256(motion.read_bytes()).hexdigest(),
+        _file(folder, "channels.tsv").read_text(),
+        _file(folder, "events.tsv").read_text(),
+        sidecar,  # a digest field in the sidecar is ignored
+        channels_json_text=_file(folder, "channels.json").read_text(),
+        events_json_text=None,
+    )
     assert sidecar["limbkit"][CONTENT_DIGEST_FIELD] == expected
 
 
@@ -281,11 +312,15 @@ def test_a_round_trip_keeps_meta_without_the_digest(written):
 # 4. Finite, non-decreasing time
 # ---------------------------------------------------------------------------------------------------------------
 
+
 def test_inf_time_is_an_error_naming_line_and_column(written):
     _, motion = written
     _set_cell(motion, N, 1, "inf")
-    with pytest.raises(RecordingFormatError, match=rf"_motion\.tsv, line {N}, column 1 \('time'\): 'inf': the value "
-                                                   rf"must be finite"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=rf"_motion\.tsv, line {N}, column 1 \('time'\): 'inf': the value "
+        rf"must be finite",
+    ):
         read_recording(motion)
     _set_cell(motion, N, 1, "n/a")
     with pytest.raises(RecordingFormatError, match=rf"line {N}, column 1 \('time'\): time is missing"):
@@ -301,14 +336,16 @@ def test_equal_consecutive_times_are_accepted_and_backwards_time_refused(tmp_pat
     motion = tmp_path / f"{STEM}_motion.tsv"
     np.testing.assert_array_equal(read_recording(motion).time, time_s)
     _set_cell(motion, 7, 1, "0.01")
-    with pytest.raises(RecordingFormatError,
-                       match=r"_motion\.tsv, line 7: time goes backwards \(0\.01 s after 0\.04 s\)"):
+    with pytest.raises(
+        RecordingFormatError, match=r"_motion\.tsv, line 7: time goes backwards \(0\.01 s after 0\.04 s\)"
+    ):
         read_recording(motion)
 
 
 # ---------------------------------------------------------------------------------------------------------------
 # 5. The time channel is where BIDS puts it
 # ---------------------------------------------------------------------------------------------------------------
+
 
 def _swap_motion_columns(motion: Path, a: int, b: int) -> None:
     lines = motion.read_text().split("\n")[:-1]
@@ -326,9 +363,11 @@ def test_time_row_not_first_is_an_error_naming_the_channels_line(written):
     lines[1], lines[2] = lines[2], lines[1]  # the time row moved below the first data channel
     _file(folder, "channels.tsv").write_text("\n".join(lines) + "\n")
     _swap_motion_columns(motion, 0, 1)
-    with pytest.raises(RecordingFormatError,
-                       match=r"_channels\.tsv, line 3, column 'type': channel 'time' is a LATENCY time base but not "
-                             r"the first channel"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=r"_channels\.tsv, line 3, column 'type': channel 'time' is a LATENCY time base but not "
+        r"the first channel",
+    ):
         read_recording(motion)
 
 
@@ -337,9 +376,11 @@ def test_misc_time_is_an_error_naming_the_channels_line(written):
     lines = _channels_lines(folder)
     lines[1] = lines[1].replace("LATENCY", "MISC")
     _file(folder, "channels.tsv").write_text("\n".join(lines) + "\n")
-    with pytest.raises(RecordingFormatError,
-                       match=r"_channels\.tsv, line 2, column 'type': channel 'time' \(units 's'\) looks like the time "
-                             r"base but is of type MISC"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=r"_channels\.tsv, line 2, column 'type': channel 'time' \(units 's'\) looks like the time "
+        r"base but is of type MISC",
+    ):
         read_recording(motion)
 
 
@@ -357,14 +398,17 @@ def test_a_recording_without_time_channel_gets_times_from_the_rate(written):
 # 6. Sizes bounded and checked before reading; no devices, FIFOs or links out of the dataset
 # ---------------------------------------------------------------------------------------------------------------
 
+
 def test_a_1_gib_channels_file_is_refused_by_its_size_before_reading(written):
     folder, motion = written
     channels = _file(folder, "channels.tsv")
     subprocess.run(["truncate", "-s", "1G", str(channels)], check=True)  # sparse: nothing is written
     assert channels.stat().st_size == 1024**3 > MAX_SIDECAR_BYTES
-    with pytest.raises(RecordingFormatError,
-                       match=rf"_channels\.tsv: the channels file is {1024**3} bytes, more than the "
-                             rf"{MAX_SIDECAR_BYTES} bytes limbkit reads for it"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=rf"_channels\.tsv: the channels file is {1024**3} bytes, more than the "
+        rf"{MAX_SIDECAR_BYTES} bytes limbkit reads for it",
+    ):
         read_recording(motion)
 
 
@@ -395,8 +439,11 @@ def test_a_link_out_of_the_dataset_is_refused(dataset, tmp_path):
     channels.unlink()
     channels.symlink_to(outside)
     assert read_recording(motion).n_samples == N  # without a root the link is followed
-    with pytest.raises(RecordingFormatError, match=r"_channels\.tsv: a symbolic link to .*elsewhere_channels\.tsv, "
-                                                   r"outside the dataset"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=r"_channels\.tsv: a symbolic link to .*elsewhere_channels\.tsv, "
+        r"outside the dataset",
+    ):
         read_session(root, "01", "calib")
     report = validate_dataset(root, bids_validator=False)
     assert any("outside the dataset" in i.message and i.location.endswith("_motion.tsv") for i in report.errors)
@@ -413,14 +460,18 @@ def test_a_link_out_of_the_dataset_is_refused(dataset, tmp_path):
 # 7. Every decoding problem names the file and the place
 # ---------------------------------------------------------------------------------------------------------------
 
+
 def test_bad_utf8_names_file_line_and_column(written):
     folder, motion = written
     channels = _file(folder, "channels.tsv")
     data = channels.read_bytes().split(b"\n")
     data[3] = b"\xff" + data[3]
     channels.write_bytes(b"\n".join(data))
-    with pytest.raises(RecordingFormatError, match=r"_channels\.tsv, line 4, column 1: the channels file is not UTF-8 "
-                                                   r"text \(byte 0xff\)"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=r"_channels\.tsv, line 4, column 1: the channels file is not UTF-8 "
+        r"text \(byte 0xff\)",
+    ):
         read_recording(motion)
     data = motion.read_bytes().split(b"\n")
     data[1] = data[1][:3] + b"\xc3" + data[1][3:]
@@ -438,8 +489,11 @@ def test_deep_json_names_the_file_without_recursion_error(written):
     _file(folder, "events.json").write_text('{"onset": {"Description": NaN}}')
     write_recording(_recording(), folder, STEM)  # a fresh sidecar; removes the stray events.json too
     _file(folder, "channels.json").write_text('{"onset": NaN}')
-    with pytest.raises(RecordingFormatError, match=r"_channels\.json: invalid JSON in the JSON sidecar: NaN is not "
-                                                   r"JSON"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=r"_channels\.json: invalid JSON in the JSON sidecar: NaN is not "
+        r"JSON",
+    ):
         read_recording(motion)
 
 
@@ -459,8 +513,9 @@ def test_a_dataset_regenerated_on_another_processor_stays_readable_and_agrees_by
     assert manifest.compare_manifest(staging, entries) == []  # the same dataset by value, digest aside
     manifest.install_tree(staging, target)
     motion = target / "sub-01" / "motion" / f"{STEM}_motion.tsv"
-    np.testing.assert_array_equal(read_recording(motion).samples["hand_gyr_x"].to_numpy(),
-                                  other.samples["hand_gyr_x"].to_numpy())
+    np.testing.assert_array_equal(
+        read_recording(motion).samples["hand_gyr_x"].to_numpy(), other.samples["hand_gyr_x"].to_numpy()
+    )
 
 
 def test_a_recording_still_being_acquired_is_read_without_its_digest_and_checked_once_complete(written):
