@@ -18,6 +18,7 @@ from limbkit.datasets import (
     DatasetInfo,
     DatasetNotFound,
     fetch,
+    resolution,
     resolve,
     verify,
 )
@@ -38,9 +39,16 @@ def sha(data):
 @pytest.fixture
 def toy(monkeypatch):
     files = tuple(DatasetFile(path, len(data), sha(data), f"upstream/{path}") for path, data in TOY_CONTENT.items())
-    info = DatasetInfo(name="toy", repository="someone/toy", commit="0123456789abcdef0123456789abcdef01234567",
-                       upstream_folder="upstream", licence="MIT", citation="Someone, Toy data, 2026",
-                       description="toy", files=files)
+    info = DatasetInfo(
+        name="toy",
+        repository="someone/toy",
+        commit="0123456789abcdef0123456789abcdef01234567",
+        upstream_folder="upstream",
+        licence="MIT",
+        citation="Someone, Toy data, 2026",
+        description="toy",
+        files=files,
+    )
     monkeypatch.setitem(DATASETS, "toy", info)
     monkeypatch.delenv(datasets.DATA_ENV_VAR, raising=False)
     return info
@@ -60,8 +68,14 @@ def write_copy(folder, content=TOY_CONTENT):
 def test_registry_names_and_terms():
     assert set(DATASETS) == {"broad", "imucal", "tyrex", "wise", "xsens-mtmanager", "xsens-xbus"}
     licences = {name: info.licence for name, info in DATASETS.items()}
-    assert licences == {"broad": "CC-BY-4.0", "imucal": "MIT", "tyrex": "CeCILL-2.1", "wise": "Apache-2.0",
-                        "xsens-mtmanager": "BSD-3-Clause", "xsens-xbus": "MIT"}
+    assert licences == {
+        "broad": "CC-BY-4.0",
+        "imucal": "MIT",
+        "tyrex": "CeCILL-2.1",
+        "wise": "Apache-2.0",
+        "xsens-mtmanager": "BSD-3-Clause",
+        "xsens-xbus": "MIT",
+    }
     for name, info in DATASETS.items():
         assert info.name == name
         assert info.citation and info.description
@@ -74,11 +88,13 @@ def test_upstream_urls_follow_the_raw_pattern():
     broad = DATASETS["broad"]
     assert broad.url(broad.file("01_undisturbed_slow_rotation_A.mat")) == (
         "https://raw.githubusercontent.com/dlaidig/broad/7e2f8189bb4a3ac91eae32c69b6bc87f08a6e2ad/"
-        "data_mat/01_undisturbed_slow_rotation_A.mat")
+        "data_mat/01_undisturbed_slow_rotation_A.mat"
+    )
     xbus = DATASETS["xsens-xbus"]
     assert xbus.url(xbus.file("1/output.bin")) == (
         "https://raw.githubusercontent.com/einride/xsens-go/cab43081c6079641d7196dcb298e6c5a9fd09689/"
-        "testdata/1/output.bin")
+        "testdata/1/output.bin"
+    )
     wise = DATASETS["wise"]
     url = wise.url(wise.file("2064/2064_true.txt"))
     assert url.endswith("/matlab/kinect%2Bimudata/2064/2064_true.txt")
@@ -86,7 +102,8 @@ def test_upstream_urls_follow_the_raw_pattern():
     spaced = next(f for f in wise.files if " " in f.path)
     assert " " not in wise.url(spaced) and "%20" in wise.url(spaced)
     assert DATASETS["tyrex"].file("qualisys/Guillaume_Nexus5_NoDist_AR.mat").upstream_path == (
-        "datasets/qualisys/Guillaume_Nexus5_NoDist_AR.mat")
+        "datasets/qualisys/Guillaume_Nexus5_NoDist_AR.mat"
+    )
 
 
 # --- resolution ---------------------------------------------------------------------------------------------
@@ -135,10 +152,16 @@ def test_not_found_message_says_where_it_looked_and_how_to_get_it(toy, tmp_path,
         resolve("toy", repo=repo)
     assert isinstance(info.value, FileNotFoundError)
     message = str(info.value)
-    for expected in (str(tmp_path / "nowhere" / "toy"),
-                     str(repo / "data" / "external" / "toy"), str(partial), "2 of 3 files missing",
-                     "limbkit fetch-data toy", "https://github.com/someone/toy/tree/", "MIT",
-                     "Someone, Toy data, 2026"):
+    for expected in (
+        str(tmp_path / "nowhere" / "toy"),
+        str(repo / "data" / "external" / "toy"),
+        str(partial),
+        "2 of 3 files missing",
+        "limbkit fetch-data toy",
+        "https://github.com/someone/toy/tree/",
+        "MIT",
+        "Someone, Toy data, 2026",
+    ):
         assert expected in message, f"{expected!r} not in the message:\n{message}"
 
 
@@ -148,7 +171,7 @@ def test_unknown_dataset_name_lists_known_ones():
 
 
 def test_missing_dataset_skips_a_test_with_the_message(toy, tmp_path, monkeypatch):
-    monkeypatch.setattr(datasets, "_repo_roots", lambda: [tmp_path])
+    monkeypatch.setattr(resolution, "repo_roots", lambda: [tmp_path])
     with pytest.raises(pytest.skip.Exception, match="limbkit fetch-data toy"):
         datasets.pytest_skip_if_missing("toy")
     with pytest.raises(DatasetNotFound):
@@ -268,7 +291,9 @@ def test_fetch_from_a_file_url_mirror_with_the_standard_opener(tmp_path):
 
 def test_importing_the_registry_modules_stays_light():
     heavy = ("numpy", "pandas", "scipy", "matplotlib", "nbclient", "nbconvert", "tqdm")
-    code = ("import sys, limbkit, limbkit.datasets, limbkit.paper, limbkit.reports; "
-            f"print(','.join(m for m in {heavy!r} if m in sys.modules))")
+    code = (
+        "import sys, limbkit, limbkit.datasets, limbkit.paper, limbkit.results; "
+        f"print(','.join(m for m in {heavy!r} if m in sys.modules))"
+    )
     loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert loaded == "", f"importing limbkit's registry modules pulled in {loaded}"

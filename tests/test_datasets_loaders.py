@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.io import loadmat, savemat
 
 from limbkit import datasets, frames
 
@@ -22,7 +23,6 @@ def real(name: str, *parts: str) -> Path:
 
 def test_broad_trial_loads_as_a_session_with_the_optical_reference_in_nwu():
     trial = real("broad", BROAD_TRIAL)
-    from scipy.io import loadmat
 
     session = datasets.load_broad_trial(trial)
     raw = loadmat(trial)
@@ -69,8 +69,6 @@ def test_a_truncated_or_incomplete_broad_file_is_named_with_what_is_missing(tmp_
     with pytest.raises(FileNotFoundError, match="BROAD trial file not found"):
         datasets.load_broad_trial(tmp_path / "nope.mat")
 
-    from scipy.io import loadmat, savemat
-
     content = {k: v for k, v in loadmat(trial).items() if not k.startswith("__")}
     del content["opt_quat"]
     incomplete = tmp_path / "25_incomplete.mat"
@@ -88,7 +86,6 @@ def test_a_truncated_or_incomplete_broad_file_is_named_with_what_is_missing(tmp_
 def test_broad_hdf5_form_reads_the_same_variables(tmp_path):
     trial = real("broad", BROAD_TRIAL)
     h5py = pytest.importorskip("h5py", reason="h5py is needed for the .hdf5 form of BROAD")
-    from scipy.io import loadmat
 
     raw = {k: v for k, v in loadmat(trial).items() if not k.startswith("__") and k != "info"}
     path = tmp_path / "24_disturbed_tapping_A.hdf5"
@@ -97,8 +94,9 @@ def test_broad_hdf5_form_reads_the_same_variables(tmp_path):
             handle[name] = value
     from_hdf5 = datasets.load_broad_trial(path)
     from_mat = datasets.load_broad_trial(trial)
-    np.testing.assert_array_equal(from_hdf5.recordings["omc"].samples.to_numpy(),
-                                  from_mat.recordings["omc"].samples.to_numpy())
+    np.testing.assert_array_equal(
+        from_hdf5.recordings["omc"].samples.to_numpy(), from_mat.recordings["omc"].samples.to_numpy()
+    )
 
 
 def test_an_unknown_file_type_is_refused(tmp_path):

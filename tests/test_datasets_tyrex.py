@@ -8,8 +8,15 @@ import pytest
 
 from limbkit import benchmark, datasets, frames
 
-SENSOR_FILES = ("accelerometer.txt", "gyroscope-calibrated.txt", "gyroscope.txt", "magnetometer-calibrated.txt",
-                "magnetometer.txt", "rotation-vector.txt", "record.properties")
+SENSOR_FILES = (
+    "accelerometer.txt",
+    "gyroscope-calibrated.txt",
+    "gyroscope.txt",
+    "magnetometer-calibrated.txt",
+    "magnetometer.txt",
+    "rotation-vector.txt",
+    "record.properties",
+)
 
 
 def _layout(root, folders):
@@ -23,15 +30,19 @@ def _layout(root, folders):
 
 @pytest.fixture
 def copy(tmp_path):
-    return _layout(tmp_path / "tyrex", {
-        "android/Anna_Nexus5_NoDist_AR": (*SENSOR_FILES, "timeAlignment.txt"),
-        "android/Bert_Nexus5_Dist_AR": (*SENSOR_FILES, "timeAlignment.txt"),  # no Qualisys export
-        "android/calib_acc_Nexus5_d1": SENSOR_FILES,  # calibration session: no time alignment, no export
-        "android/Carl_Nexus5_NoDist_AR": [f for f in (*SENSOR_FILES, "timeAlignment.txt")
-                                          if f != "rotation-vector.txt"],
-        "ios/Anna_iPhone4S_NoDist_AR": ("accelerometer.txt", "attitude.txt", "gyroscope.txt", "timeAlignment.txt"),
-        "qualisys": ("Anna_Nexus5_NoDist_AR.mat", "Carl_Nexus5_NoDist_AR.mat", "Anna_iPhone4S_NoDist_AR.mat"),
-    })
+    return _layout(
+        tmp_path / "tyrex",
+        {
+            "android/Anna_Nexus5_NoDist_AR": (*SENSOR_FILES, "timeAlignment.txt"),
+            "android/Bert_Nexus5_Dist_AR": (*SENSOR_FILES, "timeAlignment.txt"),  # no Qualisys export
+            "android/calib_acc_Nexus5_d1": SENSOR_FILES,  # calibration session: no time alignment, no export
+            "android/Carl_Nexus5_NoDist_AR": [
+                f for f in (*SENSOR_FILES, "timeAlignment.txt") if f != "rotation-vector.txt"
+            ],
+            "ios/Anna_iPhone4S_NoDist_AR": ("accelerometer.txt", "attitude.txt", "gyroscope.txt", "timeAlignment.txt"),
+            "qualisys": ("Anna_Nexus5_NoDist_AR.mat", "Carl_Nexus5_NoDist_AR.mat", "Anna_iPhone4S_NoDist_AR.mat"),
+        },
+    )
 
 
 def test_only_loadable_recordings_are_listed_and_the_rest_is_named_with_the_reason(copy, caplog):
@@ -40,8 +51,12 @@ def test_only_loadable_recordings_are_listed_and_the_rest_is_named_with_the_reas
         listed = datasets.tyrex_recordings(copy, log=notes.append)
     assert [p.name for p in listed] == ["Anna_Nexus5_NoDist_AR"]
     skipped = dict(datasets.tyrex_survey(copy).skipped)
-    assert list(skipped) == ["android/Bert_Nexus5_Dist_AR", "android/Carl_Nexus5_NoDist_AR",
-                             "android/calib_acc_Nexus5_d1", "ios/Anna_iPhone4S_NoDist_AR"]
+    assert list(skipped) == [
+        "android/Bert_Nexus5_Dist_AR",
+        "android/Carl_Nexus5_NoDist_AR",
+        "android/calib_acc_Nexus5_d1",
+        "ios/Anna_iPhone4S_NoDist_AR",
+    ]
     assert "no Qualisys export qualisys/Bert_Nexus5_Dist_AR.mat" in skipped["android/Bert_Nexus5_Dist_AR"]
     assert skipped["android/Carl_Nexus5_NoDist_AR"] == "no rotation-vector.txt"
     assert "calibration session" in skipped["android/calib_acc_Nexus5_d1"]
@@ -52,8 +67,13 @@ def test_only_loadable_recordings_are_listed_and_the_rest_is_named_with_the_reas
 
 
 def test_nothing_skipped_says_nothing(tmp_path):
-    root = _layout(tmp_path / "tyrex", {"android/Anna_Nexus5_NoDist_AR": (*SENSOR_FILES, "timeAlignment.txt"),
-                                        "qualisys": ("Anna_Nexus5_NoDist_AR.mat",)})
+    root = _layout(
+        tmp_path / "tyrex",
+        {
+            "android/Anna_Nexus5_NoDist_AR": (*SENSOR_FILES, "timeAlignment.txt"),
+            "qualisys": ("Anna_Nexus5_NoDist_AR.mat",),
+        },
+    )
     notes = []
     assert [p.name for p in datasets.tyrex_recordings(root, log=notes.append)] == ["Anna_Nexus5_NoDist_AR"]
     assert notes == [] and datasets.tyrex_survey(root).note() == ""
@@ -66,8 +86,9 @@ def test_a_copy_without_android_folder_is_an_error(tmp_path):
 
 def test_the_benchmark_refuses_a_recording_it_cannot_load_and_says_why(copy):
     with pytest.raises(FileNotFoundError, match=r"calib_acc_Nexus5_d1 \(a sensor calibration session"):
-        benchmark.run_tyrex_benchmark(copy, copy / "out", broad_tuned={}, recordings=["calib_acc_Nexus5_d1"],
-                                      log=lambda text: None)
+        benchmark.run_tyrex_benchmark(
+            copy, copy / "out", broad_tuned={}, recordings=["calib_acc_Nexus5_d1"], log=lambda text: None
+        )
     with pytest.raises(FileNotFoundError, match=r"Guillaume_Nexus5_Dist_AR \(not in the copy\)"):
         benchmark.run_tyrex_benchmark(copy, copy / "out", broad_tuned={}, log=lambda text: None)
 
@@ -118,11 +139,11 @@ def test_ios_recordings_are_listed_as_loadable_and_calibration_sessions_are_not(
 
 
 def test_ios_channels_units_and_frames(ios_sessions):
-    for name, session in ios_sessions.items():
+    for session in ios_sessions.values():
         phone = session.recordings["phone"]
-        units = dict(zip(phone.channels["name"], phone.channels["units"]))
+        units = dict(zip(phone.channels["name"], phone.channels["units"], strict=True))
         assert units["phone_acc_x"] == "m/s^2" and units["phone_gyr_x"] == "rad/s" and units["phone_mag_x"] == "uT"
-        frame = dict(zip(phone.channels["name"], phone.channels["reference_frame"]))
+        frame = dict(zip(phone.channels["name"], phone.channels["reference_frame"], strict=True))
         assert frame["phone_acc_x"] == "local" and frame["phone_ori_w"] == "global"
         meta = phone.meta["limbkit"]
         assert meta["platform"] == "ios" and "Core Motion" in meta["own_fusion"]
@@ -184,7 +205,9 @@ def test_an_ios_file_with_a_bad_line_is_named(tmp_path):
     lines[4] = lines[4].replace(" ", " x", 1)
     (folder / "gyroscope.txt").write_text("\n".join(lines) + "\n")
     (tmp_path / "qualisys").mkdir()
-    (tmp_path / "qualisys" / f"{IOS_RECORDINGS[0]}.mat").write_bytes((root / "qualisys" / f"{IOS_RECORDINGS[0]}.mat").read_bytes())
+    (tmp_path / "qualisys" / f"{IOS_RECORDINGS[0]}.mat").write_bytes(
+        (root / "qualisys" / f"{IOS_RECORDINGS[0]}.mat").read_bytes()
+    )
     with pytest.raises(ValueError, match=r"gyroscope\.txt, line 5: 'x"):
         datasets.load_tyrex_recording(folder)
     (folder / "description.txt").unlink()
@@ -199,9 +222,14 @@ def test_notebook_10_runs_on_the_ios_recordings(tmp_path):
     if not all((root / "ios" / name).is_dir() for name in IOS_RECORDINGS):
         pytest.skip(f"{root} has no ios/ recordings")
     notebooks = Path(__file__).resolve().parents[1] / "notebooks"
-    out = papermill.execute_notebook(str(notebooks / "10_smartphone_benchmark.ipynb"), str(tmp_path / "10.ipynb"),
-                                     parameters={"TYREX_RECORDINGS": list(IOS_RECORDINGS)}, kernel_name="limbkit",
-                                     cwd=str(notebooks), progress_bar=False)
+    out = papermill.execute_notebook(
+        str(notebooks / "10_smartphone_benchmark.ipynb"),
+        str(tmp_path / "10.ipynb"),
+        parameters={"TYREX_RECORDINGS": list(IOS_RECORDINGS)},
+        kernel_name="limbkit",
+        cwd=str(notebooks),
+        progress_bar=False,
+    )
     text = "\n".join("".join(o.get("text", "")) for c in out["cells"] for o in c.get("outputs", []))
     assert "ios_core_motion" in text and "Guillaume_iPhone4S_Dist_AR" in text
     assert "E6 comparison left out" in text

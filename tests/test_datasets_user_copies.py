@@ -13,8 +13,9 @@ from limbkit import datasets, tasks
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 
 
-def _copy_subject(source_root: Path, subject: str, dest_root: Path, new_id: str | None = None,
-                  drop: tuple[str, ...] = ()) -> Path:
+def _copy_subject(
+    source_root: Path, subject: str, dest_root: Path, new_id: str | None = None, drop: tuple[str, ...] = ()
+) -> Path:
     """Copy one WISE subject folder, renamed to ``new_id`` (folder and file-name prefixes), without the trials
     of the exercises in ``drop``."""
     new_id = new_id or subject
@@ -23,7 +24,7 @@ def _copy_subject(source_root: Path, subject: str, dest_root: Path, new_id: str 
     for file in sorted((source_root / subject).iterdir()):
         if file.stem.rsplit("_", 1)[-1] in drop and "_WISE+KINECT_testing_" in file.name:
             continue
-        name = new_id + file.name[len(subject):] if file.name.startswith(subject) else file.name
+        name = new_id + file.name[len(subject) :] if file.name.startswith(subject) else file.name
         shutil.copyfile(file, target / name)
     return target
 
@@ -89,7 +90,9 @@ def test_a_folder_without_the_layout_is_an_error_naming_the_layout(tmp_path):
     folder = tmp_path / "not-wise"
     folder.mkdir()
     (folder / "data.csv").write_text("a,b\n1,2\n")
-    with pytest.raises(datasets.DatasetNotFound, match=r"holds none of the wise files.*<subject>_WISE\+KINECT_testing_"):
+    with pytest.raises(
+        datasets.DatasetNotFound, match=r"holds none of the wise files.*<subject>_WISE\+KINECT_testing_"
+    ):
         datasets.resolve("wise", folder)
     with pytest.raises(datasets.DatasetNotFound, match="does not exist"):
         datasets.resolve("wise", tmp_path / "typo")
@@ -153,10 +156,15 @@ def test_peak_table_rows_without_a_trial_are_named_and_left_out(user_wise):
     assert set(tables) == {"312", "11111", "22222"}
     assert "ref" not in set(tables["11111"]["exercise"]) and "ref" in set(tables["312"]["exercise"])
     # The copies are the shared subjects: their peaks are reproduced like the originals'.
-    samples, _ = datasets.load_wise_trial(trials.loc[(trials.subject == "22222") & (trials.exercise == "lbd"),
-                                                     "path"].iloc[0])
-    result = tasks.wise_repetition_peaks(samples.index.to_numpy(), samples["kinect_left_shoulder_abduction"].to_numpy(),
-                                         samples["imu_left_shoulder_abduction"].to_numpy(), joint="shoulder_abduction")
+    samples, _ = datasets.load_wise_trial(
+        trials.loc[(trials.subject == "22222") & (trials.exercise == "lbd"), "path"].iloc[0]
+    )
+    result = tasks.wise_repetition_peaks(
+        samples.index.to_numpy(),
+        samples["kinect_left_shoulder_abduction"].to_numpy(),
+        samples["imu_left_shoulder_abduction"].to_numpy(),
+        joint="shoulder_abduction",
+    )
     rows = tables["22222"][tables["22222"]["exercise"] == "lbd"]
     j = rows["repetition"].to_numpy() - 1
     assert result.kinect_peak_deg[j] == pytest.approx(rows["kinect_peak_deg"].to_numpy(), abs=1e-3)
@@ -167,16 +175,23 @@ def test_peak_table_rows_without_a_trial_are_named_and_left_out(user_wise):
 
 def _run_notebook(name: str, out: Path, **parameters):
     papermill = pytest.importorskip("papermill")
-    return papermill.execute_notebook(str(NOTEBOOKS / name), str(out), parameters=parameters, kernel_name="limbkit",
-                                      cwd=str(NOTEBOOKS), progress_bar=False)
+    return papermill.execute_notebook(
+        str(NOTEBOOKS / name),
+        str(out),
+        parameters=parameters,
+        kernel_name="limbkit",
+        cwd=str(NOTEBOOKS),
+        progress_bar=False,
+    )
 
 
 def _text(notebook) -> str:
     chunks = []
     for cell in notebook["cells"]:
         for output in cell.get("outputs", []):
-            chunks.append(output.get("text", "") if isinstance(output.get("text", ""), str)
-                          else "".join(output["text"]))
+            chunks.append(
+                output.get("text", "") if isinstance(output.get("text", ""), str) else "".join(output["text"])
+            )
     return "\n".join(chunks)
 
 

@@ -22,8 +22,15 @@ def test_rows_are_read_by_the_true_mapping_and_defects_reported(tmp_path):
     good = [float(i) for i in range(1, 17)]  # field f (1-based after time) holds the value f
     with_666 = list(good)
     with_666[4] = 666.0  # field 5: Kinect left shoulder rotation
-    lines = [HEADER, _row(0.0, good), _row(0.25, with_666), "0.50,1.00,2.00,3.00", "",
-             _row(0.75, good).replace("9.00", "n/a"), _row(1.0, good)]
+    lines = [
+        HEADER,
+        _row(0.0, good),
+        _row(0.25, with_666),
+        "0.50,1.00,2.00,3.00",
+        "",
+        _row(0.75, good).replace("9.00", "n/a"),
+        _row(1.0, good),
+    ]
     path = tmp_path / "9999_WISE+KINECT_testing_01-01-2020 10-00_lbd.txt"
     path.write_text("\n".join(lines) + "\n")
     samples, report = datasets.load_wise_trial(path)
@@ -73,8 +80,9 @@ def test_a_file_that_is_not_a_wise_trial_is_refused_at_line_1(tmp_path):
 
 def test_peak_tables_in_both_formats(tmp_path):
     true_table = tmp_path / "9999_true.txt"
-    true_table.write_text("lef,P1,160.5,150.25,2.5\nlef,P2,158,149,-3\nlef,R1,7.5\n"
-                          "lef,RMSE signal: ,7.4,RMSE peaks: ,5.5\nrubbish\n")
+    true_table.write_text(
+        "lef,P1,160.5,150.25,2.5\nlef,P2,158,149,-3\nlef,R1,7.5\nlef,RMSE signal: ,7.4,RMSE peaks: ,5.5\nrubbish\n"
+    )
     peaks, report = datasets.load_wise_peaks(true_table)
     assert peaks["repetition"].tolist() == [1, 2]
     assert peaks["kinect_peak_deg"].tolist() == [160.5, 158.0]
@@ -85,10 +93,14 @@ def test_peak_tables_in_both_formats(tmp_path):
     plain = tmp_path / "9999.txt"
     plain.write_text("relb,1,142.6,120.5,9.0354\n")
     peaks, _ = datasets.load_wise_peaks(plain)
-    assert peaks.iloc[0].to_dict() == {"exercise": "relb", "repetition": 1, "kinect_peak_deg": 142.6,
-                                       "imu_peak_deg": 120.5, "kinect_trough_deg": pytest.approx(np.nan,
-                                                                                                nan_ok=True),
-                                       "signal_rmse_deg": 9.0354}
+    assert peaks.iloc[0].to_dict() == {
+        "exercise": "relb",
+        "repetition": 1,
+        "kinect_peak_deg": 142.6,
+        "imu_peak_deg": 120.5,
+        "kinect_trough_deg": pytest.approx(np.nan, nan_ok=True),
+        "signal_rmse_deg": 9.0354,
+    }
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -129,6 +141,7 @@ def test_the_protocol_keeps_what_the_start_rule_keeps():
 # The real recordings.
 # ---------------------------------------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def wise():
     """Every trial (loaded) and every `_true` table of the real data."""
@@ -144,15 +157,16 @@ def wise():
 
 
 def _peaks(samples, kinect_column, imu_column, joint):
-    return tasks.wise_repetition_peaks(samples.index.to_numpy(), samples[kinect_column].to_numpy(),
-                                       samples[imu_column].to_numpy(), joint=joint)
+    return tasks.wise_repetition_peaks(
+        samples.index.to_numpy(), samples[kinect_column].to_numpy(), samples[imu_column].to_numpy(), joint=joint
+    )
 
 
 def test_every_real_trial_loads_whole_and_666_only_in_the_rotation_columns(wise):
     trials, loaded, _ = wise
     assert len(trials) == 96
     rotation = {c for c in datasets.WISE_COLUMNS if c.endswith("shoulder_rotation")}
-    for (subject, exercise), (samples, report) in loaded.items():
+    for (subject, exercise), (_, report) in loaded.items():
         assert report.dropped == () and report.row_fields == 17, (subject, exercise)
         assert report.rows_loaded == report.lines_read
         assert {c for c, n in report.missing_values.items() if n} <= rotation, (subject, exercise)
@@ -187,8 +201,11 @@ def test_reading_rows_by_the_headers_names_does_not_reproduce_the_tables(wise):
     # place to its left in the true mapping (the header has an extra left pronation/supination name).
     _, loaded, tables = wise
     by_header = {name: datasets.WISE_COLUMNS[i] for i, name in enumerate(datasets.WISE_HEADER[:17])}
-    header_names = {"ref": "RightShoulder_Ext.-Flex.", "rbd": "RightShoulder_Abd.-Add.",
-                    "rie": "RightShoulder_Int.-Ext."}
+    header_names = {
+        "ref": "RightShoulder_Ext.-Flex.",
+        "rbd": "RightShoulder_Abd.-Add.",
+        "rie": "RightShoulder_Int.-Ext.",
+    }
     total = matched = refused = 0
     for subject, (table, _) in tables.items():
         for exercise, name in header_names.items():
@@ -197,16 +214,17 @@ def test_reading_rows_by_the_headers_names_does_not_reproduce_the_tables(wise):
             samples, _ = loaded[(subject, exercise)]
             total += len(rows)
             try:
-                result = _peaks(samples, by_header[f"Kinect_{name}"], by_header[f"IMU_{name}"],
-                                stem.split("_", 1)[1])
+                result = _peaks(samples, by_header[f"Kinect_{name}"], by_header[f"IMU_{name}"], stem.split("_", 1)[1])
             except ValueError:  # e.g. no sample near neutral to re-zero a rotation
                 refused += 1
                 continue
             for r in rows.itertuples():
                 j = r.repetition - 1
-                matched += int(j < len(result.repetitions)
-                               and abs(result.kinect_peak_deg[j] - r.kinect_peak_deg) <= 1
-                               and abs(result.imu_peak_deg[j] - r.imu_peak_deg) <= 1)
+                matched += int(
+                    j < len(result.repetitions)
+                    and abs(result.kinect_peak_deg[j] - r.kinect_peak_deg) <= 1
+                    and abs(result.imu_peak_deg[j] - r.imu_peak_deg) <= 1
+                )
     assert total == 184 and matched == 0
 
 
