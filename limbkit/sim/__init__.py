@@ -4,8 +4,14 @@ Submodules (imported on demand, so ``import limbkit.sim`` stays cheap):
 
 * :mod:`limbkit.sim.motion`: exact ground-truth trajectories (static poses, minimum-jerk moves, turntable runs).
 * :mod:`limbkit.sim.site`: the Earth's magnetic field and rotation at the calibration site (IGRF).
-* :mod:`limbkit.sim.sensors`: the sourced error-model table and the raw outputs of each device.
-* :mod:`limbkit.sim.experiments`: the protocols as Sessions and :func:`simulate_dataset`.
+* :mod:`limbkit.sim.error_model`: the sourced error-model table of the devices.
+* :mod:`limbkit.sim.sensors`: random streams, per-unit draws and the raw outputs of each device.
+* :mod:`limbkit.sim.mtx_filter`: the MTx's on-board orientation filter (a model of XKF-3);
+  :mod:`limbkit.sim.mtx_onboard`: its checks against the datasheet.
+* :mod:`limbkit.sim.protocol`: the :class:`~limbkit.sim.protocol.Protocol` base every session shares.
+* :mod:`limbkit.sim.truth`: what a device's sensor frame experiences (:func:`~limbkit.sim.truth.device_truth`).
+* :mod:`limbkit.sim.bench`: the bench protocols; :mod:`limbkit.sim.arm`: the arm tasks.
+* :mod:`limbkit.sim.experiments`: every protocol in writing order, as Sessions, and :func:`simulate_dataset`.
 """
 
 __all__ = ["simulate_dataset"]
@@ -13,6 +19,7 @@ __all__ = ["simulate_dataset"]
 
 def simulate_dataset(out_dir, seed: int = 0, progress: bool = True):
     """Write the whole simulated BIDS dataset; see :func:`limbkit.sim.experiments.simulate_dataset`."""
+    # Imported here so that ``import limbkit.sim`` does not load the simulator (numba, scipy, pandas).
     from limbkit.sim.experiments import simulate_dataset as _simulate_dataset
 
     return _simulate_dataset(out_dir, seed=seed, progress=progress)

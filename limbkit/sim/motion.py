@@ -37,6 +37,7 @@ IDENTITY_QUAT = np.array([1.0, 0.0, 0.0, 0.0])
 # Scalar profiles
 # ----------------------------------------------------------------------------------------------------------------
 
+
 def minimum_jerk(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Minimum-jerk blend ``s(x) = 10x^3 - 15x^4 + 6x^5`` on ``x`` in [0, 1] and its first two derivatives.
 
@@ -113,6 +114,7 @@ class Phase:
 # Trajectory
 # ----------------------------------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Trajectory:
     """Exact kinematics of one body (a rig or a sensor) on a time base.
@@ -154,7 +156,7 @@ class Trajectory:
         """(N, 3) a constant global field vector (e.g. the Earth's, in uT) seen in body axes."""
         return frames.rotate_to_sensor(self.q_gb, np.broadcast_to(np.asarray(field_g, float), (len(self), 3)))
 
-    def at_point(self, lever_arm_b_m=(0.0, 0.0, 0.0), q_bs=IDENTITY_QUAT) -> "Trajectory":
+    def at_point(self, lever_arm_b_m=(0.0, 0.0, 0.0), q_bs=IDENTITY_QUAT) -> Trajectory:
         """The trajectory of a sensor frame S fixed to this body.
 
         Parameters
@@ -196,8 +198,14 @@ def static_trajectory(time_s: np.ndarray, q_gb=IDENTITY_QUAT, pos_g_m=(0.0, 0.0,
     time_s = np.asarray(time_s, dtype=float)
     n = len(time_s)
     zeros = np.zeros((n, 3))
-    return Trajectory(time_s, np.tile(np.asarray(q_gb, float), (n, 1)), zeros, zeros.copy(),
-                      np.tile(np.asarray(pos_g_m, float), (n, 1)), zeros.copy())
+    return Trajectory(
+        time_s,
+        np.tile(np.asarray(q_gb, float), (n, 1)),
+        zeros,
+        zeros.copy(),
+        np.tile(np.asarray(pos_g_m, float), (n, 1)),
+        zeros.copy(),
+    )
 
 
 def sample_times(duration_s: float, fs_hz: float) -> np.ndarray:
@@ -254,7 +262,7 @@ def tumble_orientations(count: int) -> np.ndarray:
     azimuth = np.arange(count) * golden
     spin = np.arange(count) * golden * 1.5
     quats = []
-    for az, el, sp in zip(azimuth, pitch, spin):
+    for az, el, sp in zip(azimuth, pitch, spin, strict=True):
         z_dir = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
         to_dir = _minimal_rotation(np.array([0.0, 0.0, 1.0]), z_dir)
         quats.append(frames.quat_multiply(to_dir, frames.quat_from_axis_angle([0.0, 0.0, 1.0], sp)))
@@ -321,8 +329,17 @@ class MotionPlan:
     def hold(self, duration_s: float, label: str | None = None) -> None:
         """Stay still for ``duration_s``."""
         self._require_rest("hold")
-        self._append(_Segment(self._t_end, float(duration_s), np.array([0.0, 0.0, 1.0]), self._q_end, "minjerk",
-                              angle_rad=0.0, label=label))
+        self._append(
+            _Segment(
+                self._t_end,
+                float(duration_s),
+                np.array([0.0, 0.0, 1.0]),
+                self._q_end,
+                "minjerk",
+                angle_rad=0.0,
+                label=label,
+            )
+        )
 
     def hold_until(self, total_s: float, label: str | None = None) -> None:
         """Hold still until the plan lasts ``total_s`` (pads a final rest to a whole-second duration)."""
@@ -337,8 +354,11 @@ class MotionPlan:
         self._require_rest("rotate_about")
         axis = np.asarray(axis_g, dtype=float)
         axis = axis / np.linalg.norm(axis)
-        self._append(_Segment(self._t_end, float(duration_s), axis, self._q_end, "minjerk",
-                              angle_rad=float(angle_rad), label=label))
+        self._append(
+            _Segment(
+                self._t_end, float(duration_s), axis, self._q_end, "minjerk", angle_rad=float(angle_rad), label=label
+            )
+        )
 
     def rotate_about_body(self, axis_b, angle_rad: float, duration_s: float, label: str | None = None) -> None:
         """Minimum-jerk rotation about an axis given in the rig's current body frame (e.g. a goniometer axis)."""
@@ -348,16 +368,32 @@ class MotionPlan:
     def rotate_to(self, q_target, duration_s: float, label: str | None = None) -> None:
         """Minimum-jerk move along the shortest single-axis rotation to orientation ``q_target``."""
         self._require_rest("rotate_to")
-        delta = frames.quat_canonical(frames.quat_multiply(np.asarray(q_target, float),
-                                                           frames.quat_conjugate(self._q_end)))
+        delta = frames.quat_canonical(
+            frames.quat_multiply(np.asarray(q_target, float), frames.quat_conjugate(self._q_end))
+        )
         vector_norm = float(np.linalg.norm(delta[1:]))
         angle = 2.0 * np.arctan2(vector_norm, delta[0])
         axis = delta[1:] / vector_norm if vector_norm > 1e-15 else np.array([0.0, 0.0, 1.0])
-        self._append(_Segment(self._t_end, float(duration_s), axis, self._q_end, "minjerk",
-                              angle_rad=float(angle) if vector_norm > 1e-15 else 0.0, label=label))
+        self._append(
+            _Segment(
+                self._t_end,
+                float(duration_s),
+                axis,
+                self._q_end,
+                "minjerk",
+                angle_rad=float(angle) if vector_norm > 1e-15 else 0.0,
+                label=label,
+            )
+        )
 
-    def spin(self, axis_g, rate_rad_s: float, at_speed_s: float, ramp_s: float,
-             labels: tuple[str | None, str | None, str | None] = (None, None, None)) -> None:
+    def spin(
+        self,
+        axis_g,
+        rate_rad_s: float,
+        at_speed_s: float,
+        ramp_s: float,
+        labels: tuple[str | None, str | None, str | None] = (None, None, None),
+    ) -> None:
         """Turntable run: smooth spin-up to ``rate_rad_s``, constant rate for ``at_speed_s``, smooth spin-down.
 
         The rate follows a minimum-jerk blend during the ramps, so the angular acceleration is continuous.
@@ -366,12 +402,41 @@ class MotionPlan:
         axis = np.asarray(axis_g, dtype=float)
         axis = axis / np.linalg.norm(axis)
         up, steady, down = labels
-        self._append(_Segment(self._t_end, float(ramp_s), axis, self._q_end, "ramp",
-                              rate_from_rad_s=0.0, rate_to_rad_s=float(rate_rad_s), label=up))
-        self._append(_Segment(self._t_end, float(at_speed_s), axis, self._q_end, "constant",
-                              rate_from_rad_s=float(rate_rad_s), label=steady))
-        self._append(_Segment(self._t_end, float(ramp_s), axis, self._q_end, "ramp",
-                              rate_from_rad_s=float(rate_rad_s), rate_to_rad_s=0.0, label=down))
+        self._append(
+            _Segment(
+                self._t_end,
+                float(ramp_s),
+                axis,
+                self._q_end,
+                "ramp",
+                rate_from_rad_s=0.0,
+                rate_to_rad_s=float(rate_rad_s),
+                label=up,
+            )
+        )
+        self._append(
+            _Segment(
+                self._t_end,
+                float(at_speed_s),
+                axis,
+                self._q_end,
+                "constant",
+                rate_from_rad_s=float(rate_rad_s),
+                label=steady,
+            )
+        )
+        self._append(
+            _Segment(
+                self._t_end,
+                float(ramp_s),
+                axis,
+                self._q_end,
+                "ramp",
+                rate_from_rad_s=float(rate_rad_s),
+                rate_to_rad_s=0.0,
+                label=down,
+            )
+        )
 
     # -- output ------------------------------------------------------------------------------------------------
     def phases(self) -> tuple[Phase, ...]:
@@ -380,8 +445,11 @@ class MotionPlan:
         for segment in self._segments:
             if segment.label is None:
                 continue
-            if out and out[-1].label == segment.label and abs(out[-1].onset_s + out[-1].duration_s
-                                                              - segment.start_s) < 1e-9:
+            if (
+                out
+                and out[-1].label == segment.label
+                and abs(out[-1].onset_s + out[-1].duration_s - segment.start_s) < 1e-9
+            ):
                 last = out.pop()
                 out.append(Phase(last.label, last.onset_s, segment.start_s + segment.duration_s - last.onset_s))
             else:

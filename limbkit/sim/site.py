@@ -115,7 +115,7 @@ class SiteField:
 
 def igrf_east_north_up_nt(site: Site = DEFAULT_SITE) -> tuple[float, float, float]:
     """IGRF field components (east, north, up) in nT at ``site`` (geodetic), straight from ``ppigrf``."""
-    import ppigrf
+    import ppigrf  # a peer library that reads its coefficient tables on import: loaded only when a field is computed
 
     when = _dt.datetime(site.date.year, site.date.month, site.date.day)
     east, north, up = ppigrf.igrf(site.longitude_deg, site.latitude_deg, site.height_m / 1000.0, when)
