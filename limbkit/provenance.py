@@ -14,8 +14,12 @@ from __future__ import annotations
 import os
 import platform
 import subprocess
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
+
+import numpy as np
+
+import limbkit
 
 UNKNOWN = "unknown"
 """The commit (and any other field) that could not be determined."""
@@ -49,14 +53,12 @@ def git_state(root: Path | str | None = None) -> tuple[str, bool | None]:
 
 
 def numpy_simd() -> dict:
-    """numpy's SIMD support on this CPU: ``{"baseline": [...], "dispatch": [...], "highest": "X86_V4"}``.
+    """Numpy's SIMD support on this CPU: ``{"baseline": [...], "dispatch": [...], "highest": "X86_V4"}``.
 
     ``baseline`` is what numpy was compiled to require, ``dispatch`` the optional targets this CPU enables
     (in numpy's order, lowest first; those switched off by ``NPY_DISABLE_CPU_FEATURES`` are not enabled), and
     ``highest`` the last of them, else the last baseline target.
     """
-    import numpy as np
-
     try:
         simd = np.show_config(mode="dicts").get("SIMD Extensions", {})
     except Exception:  # a numpy build without the configuration record
@@ -69,7 +71,7 @@ def numpy_simd() -> dict:
 
 def numba_cpu() -> tuple[str, str]:
     """``(numba version, CPU name numba compiles for)``; ``"unknown"`` for what cannot be found."""
-    try:
+    try:  # numba and llvmlite are heavy and may be absent (the fields then say "unknown")
         import numba
         from llvmlite import binding
     except ImportError:
@@ -101,12 +103,8 @@ def provenance(root: Path | str | None = None, *, now: datetime | None = None) -
         (:func:`numpy_simd`), ``numpy_cpu_env`` (those of :data:`NUMPY_CPU_ENV_VARS` that are set), ``numba``,
         ``numba_cpu``, ``machine`` (``platform.machine()``).
     """
-    import numpy as np
-
-    import limbkit
-
-    now = now or datetime.now(timezone.utc)
-    now = now.replace(tzinfo=timezone.utc) if now.tzinfo is None else now.astimezone(timezone.utc)
+    now = now or datetime.now(UTC)
+    now = now.replace(tzinfo=UTC) if now.tzinfo is None else now.astimezone(UTC)
     commit, dirty = git_state(root)
     numba_version, cpu = numba_cpu()
     return {
@@ -126,7 +124,8 @@ def provenance(root: Path | str | None = None, *, now: datetime | None = None) -
 
 def provenance_line(record: dict) -> str:
     """One line for a page footer, e.g. ``limbkit 0.1.0, commit d063053 (uncommitted changes),
-    2026-05-10T09:12:44+00:00, Python 3.11.7, numpy 2.4.6 (SIMD X86_V4), numba 0.68.1 (CPU skylake-avx512)``."""
+    2026-05-10T09:12:44+00:00, Python 3.11.7, numpy 2.4.6 (SIMD X86_V4), numba 0.68.1 (CPU skylake-avx512)``.
+    """
     commit = record.get("git_commit", UNKNOWN)
     if record.get("git_dirty"):
         commit += " (uncommitted changes)"
@@ -135,6 +134,8 @@ def provenance_line(record: dict) -> str:
     for name, value in sorted((record.get("numpy_cpu_env") or {}).items()):
         numpy_text += f"; {name}={value}"
     numpy_text += ")"
-    return (f"limbkit {record.get('limbkit', UNKNOWN)}, commit {commit}, {record.get('date_utc', UNKNOWN)}, "
-            f"Python {record.get('python', UNKNOWN)}, {numpy_text}, numba {record.get('numba', UNKNOWN)} "
-            f"(CPU {record.get('numba_cpu', UNKNOWN)})")
+    return (
+        f"limbkit {record.get('limbkit', UNKNOWN)}, commit {commit}, {record.get('date_utc', UNKNOWN)}, "
+        f"Python {record.get('python', UNKNOWN)}, {numpy_text}, numba {record.get('numba', UNKNOWN)} "
+        f"(CPU {record.get('numba_cpu', UNKNOWN)})"
+    )

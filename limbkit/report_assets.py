@@ -22,14 +22,17 @@ from __future__ import annotations
 
 import argparse
 import fnmatch
+import importlib.util
 import os
 import re
 import shutil
 import sys
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from html.parser import HTMLParser
 from pathlib import Path
-from typing import Iterable, Sequence
+
+from limbkit.results import output_path
 
 ALLOWED_EXTERNAL_URLS: tuple[str, ...] = ()
 """URL prefixes a report page may load from the network: none."""
@@ -88,8 +91,15 @@ _TEMPLATE = (
 diagram; :func:`check_pages` fails a page that has one), and with MathJax told about its fonts."""
 
 CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ("--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync")
+CHROMIUM_ARGS = (
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+)
 """Headless Chromium as root, with nothing of its own going to the network (the user data folder is a new empty
 one of the driver's)."""
 
@@ -102,13 +112,16 @@ _LOCAL_SCHEMES = ("file:", "data:", "blob:", "about:")
 
 
 def html_exporter():
-    """nbconvert's ``HTMLExporter`` (lab template) for an offline page: images embedded, MathJax from
-    :data:`MATHJAX_URL`, no require.js, mermaid or widget loader."""
+    """Nbconvert's ``HTMLExporter`` (lab template) for an offline page: images embedded, MathJax from
+    :data:`MATHJAX_URL`, no require.js, mermaid or widget loader.
+    """
+    # nbconvert is heavy and only rendering needs it.
     from jinja2 import DictLoader
     from nbconvert import HTMLExporter
 
-    exporter = HTMLExporter(mathjax_url=MATHJAX_URL, extra_loaders=[DictLoader({_TEMPLATE_NAME: _TEMPLATE})],
-                            template_file=_TEMPLATE_NAME)
+    exporter = HTMLExporter(
+        mathjax_url=MATHJAX_URL, extra_loaders=[DictLoader({_TEMPLATE_NAME: _TEMPLATE})], template_file=_TEMPLATE_NAME
+    )
     exporter.embed_images = True  # markdown images become data: URIs, so the page stands alone
     return exporter
 
@@ -117,8 +130,10 @@ def _svg(path: str, mirror: bool) -> str:
     shape = f'<path d="{path}"/>'
     if mirror:
         shape = f'<g transform="matrix(-1 0 0 1 16 0)">{shape}</g>'
-    return ('<svg class="limbkit-icon" viewBox="0 0 16 16" width="1em" height="1em" fill="currentColor" '
-            f'aria-hidden="true" focusable="false" style="vertical-align:-0.125em">{shape}</svg>')
+    return (
+        '<svg class="limbkit-icon" viewBox="0 0 16 16" width="1em" height="1em" fill="currentColor" '
+        f'aria-hidden="true" focusable="false" style="vertical-align:-0.125em">{shape}</svg>'
+    )
 
 
 _PLAY = "M3 1.5l11 6.5-11 6.5z"
@@ -142,7 +157,7 @@ _FA_LINK = re.compile(r'<link\b[^>]*\bhref="(?:https?:)?//[^"]*font-awesome[^"]*
 
 
 def _icon(match: re.Match) -> str:
-    names = [name[len("fa-"):] for name in match.group(1).split()]
+    names = [name[len("fa-") :] for name in match.group(1).split()]
     mirror = "flip-horizontal" in names
     shapes = [ICON_PATHS[name] for name in names if name in ICON_PATHS]
     if len(shapes) != 1:
@@ -153,19 +168,19 @@ def _icon(match: re.Match) -> str:
 
 def make_offline(page: str) -> str:
     """A rendered page without font-awesome: the CDN stylesheet link dropped, each ``<i class="fa fa-…">`` icon of
-    :data:`ICON_PATHS` replaced by an inline SVG (no font needed; an unknown one is left as it is)."""
+    :data:`ICON_PATHS` replaced by an inline SVG (no font needed; an unknown one is left as it is).
+    """
     return _FA_ICON.sub(_icon, _FA_LINK.sub("", page))
 
 
 def mathjax_source() -> Path:
     """The MathJax distribution of the installed ``jupyter-server-mathjax``."""
-    import importlib.util
-
     spec = importlib.util.find_spec(MATHJAX_PACKAGE)
     if spec is None or not spec.submodule_search_locations:
         raise ModuleNotFoundError(
-            f"the reports need MathJax from the package jupyter-server-mathjax (pinned in environment.txt); "
-            f"it is not installed: pip install -r environment.txt")
+            "the reports need MathJax from the package jupyter-server-mathjax (pinned in environment.txt); "
+            "it is not installed: pip install -r environment.txt"
+        )
     static = Path(next(iter(spec.submodule_search_locations))) / "static"
     if not (static / "MathJax.js").is_file():
         raise FileNotFoundError(f"{static}: no MathJax.js in the installed {MATHJAX_PACKAGE}")
@@ -181,8 +196,11 @@ def _matches(relative: str, pattern: str) -> bool:
 def mathjax_files(source: Path | None = None) -> list[str]:
     """The files (relative, forward slashes, sorted) of :data:`MATHJAX_FILES` in the MathJax distribution."""
     source = mathjax_source() if source is None else Path(source)
-    found = sorted(relative for relative in (p.relative_to(source).as_posix() for p in source.rglob("*"))
-                   if (source / relative).is_file() and any(_matches(relative, pattern) for pattern in MATHJAX_FILES))
+    found = sorted(
+        relative
+        for relative in (p.relative_to(source).as_posix() for p in source.rglob("*"))
+        if (source / relative).is_file() and any(_matches(relative, pattern) for pattern in MATHJAX_FILES)
+    )
     missing = [p for p in MATHJAX_FILES if "*" not in p and p not in found]
     if missing:
         raise FileNotFoundError(f"{source}: MathJax file(s) missing: {', '.join(missing)}")
@@ -191,13 +209,11 @@ def mathjax_files(source: Path | None = None) -> list[str]:
 
 def copy_assets(reports_dir: Path | str) -> Path:
     """Put the pages' assets into ``<reports_dir>/assets/`` (a published reports folder only while publishing, see
-    :func:`limbkit.reports.output_path`) and return that folder.
+    :func:`limbkit.results.output_path`) and return that folder.
 
     A file is written only when its bytes differ; files in ``assets/mathjax/`` that are not in
     :data:`MATHJAX_FILES` are removed, so the folder holds exactly what the pages use.
     """
-    from limbkit.reports import output_path
-
     target = output_path(Path(reports_dir) / MATHJAX_DIR)
     source = mathjax_source()
     wanted = mathjax_files(source)
@@ -230,7 +246,8 @@ def assets_size(reports_dir: Path | str) -> int:
 @dataclass
 class PageReport:
     """What a check found in one page: ``errors`` (empty when it is fine) and, in a browser, ``formulas`` (how
-    many MathJax typeset; None when not checked in a browser)."""
+    many MathJax typeset; None when not checked in a browser).
+    """
 
     page: Path
     errors: list[str] = field(default_factory=list)
@@ -238,20 +255,33 @@ class PageReport:
 
     @property
     def ok(self) -> bool:
+        """Whether the page has no error."""
         return not self.errors
 
 
 def _is_external(url: str) -> bool:
     url = url.strip().lower()
     return url.startswith(("http:", "https:", "//", "ftp:", "ws:", "wss:")) and not any(
-        url.startswith(allowed.lower()) for allowed in ALLOWED_EXTERNAL_URLS)
+        url.startswith(allowed.lower()) for allowed in ALLOWED_EXTERNAL_URLS
+    )
 
 
 class _Loads(HTMLParser):
     """The URLs a page's tags load (``script src``, ``link href``, ``img``/``iframe``/``source`` ... ``src``)."""
 
-    _ATTRIBUTES = {"script": "src", "link": "href", "img": "src", "iframe": "src", "source": "src",
-                   "audio": "src", "video": "src", "embed": "src", "object": "data", "track": "src", "input": "src"}
+    _ATTRIBUTES = {
+        "script": "src",
+        "link": "href",
+        "img": "src",
+        "iframe": "src",
+        "source": "src",
+        "audio": "src",
+        "video": "src",
+        "embed": "src",
+        "object": "data",
+        "track": "src",
+        "input": "src",
+    }
 
     def __init__(self):
         super().__init__(convert_charrefs=True)
@@ -279,7 +309,8 @@ _JS_IMPORT = re.compile(r"""\bimport\(\s*['"]([^'"]+)['"]""")
 def check_page(page: Path | str) -> PageReport:
     """Check one page by its text: nothing loaded from http(s) (tags, CSS ``url()`` and ``@import``, a script's
     ``import()``), no ``cdn.`` (nor ``cdnjs.``) anywhere, every relative asset present, no font-awesome icon,
-    mermaid diagram or widget (which would need a script from elsewhere)."""
+    mermaid diagram or widget (which would need a script from elsewhere).
+    """
     page = Path(page)
     report = PageReport(page)
     text = page.read_text(encoding="utf-8")
@@ -299,7 +330,7 @@ def check_page(page: Path | str) -> PageReport:
                 report.errors.append(f"{what} loads {url}, which is not there")
     match = re.search(r"cdn\w*\.", text, re.IGNORECASE)  # cdn., cdnjs., maxcdn.
     if match:
-        around = " ".join(text[max(match.start() - 40, 0):match.end() + 40].split())
+        around = " ".join(text[max(match.start() - 40, 0) : match.end() + 40].split())
         report.errors.append(f"mentions a CDN: ...{around}...")
     mathjax = [url for tag, url in parser.urls if tag == "script" and "MathJax.js" in url]
     for url in mathjax:
@@ -392,6 +423,7 @@ def _check_in_browser(browser, page_path: Path, timeout_s: float) -> PageReport:
         page.on("console", on_console)
         page.on("pageerror", lambda error: report.errors.append(f"script error: {error}"))
         page.on("requestfailed", on_failed)
+
         def on_response(response):
             if response.status >= 400:
                 report.errors.append(f"HTTP {response.status}: {response.url}")
@@ -408,8 +440,7 @@ def _check_in_browser(browser, page_path: Path, timeout_s: float) -> PageReport:
                 page.wait_for_function(_WAIT_FOR_MATHJAX, timeout=timeout_ms)
                 report.formulas = page.evaluate(_AFTER_MATHJAX)
             except Exception as exc:  # the driver's TimeoutError, or MathJax itself broken
-                report.errors.append(f"MathJax did not start or finish within {timeout_s:g} s "
-                                     f"({type(exc).__name__})")
+                report.errors.append(f"MathJax did not start or finish within {timeout_s:g} s ({type(exc).__name__})")
         else:
             report.formulas = 0
         found = page.evaluate(_INSPECT)
@@ -423,8 +454,9 @@ def _check_in_browser(browser, page_path: Path, timeout_s: float) -> PageReport:
     return report
 
 
-def check_pages_in_browser(pages: Sequence[Path | str], *, chromium: Path | str | None = None,
-                           timeout_s: float = 20) -> list[PageReport]:
+def check_pages_in_browser(
+    pages: Sequence[Path | str], *, chromium: Path | str | None = None, timeout_s: float = 20
+) -> list[PageReport]:
     """Open each page from disk in headless Chromium with the network off (the context offline, any request
     other than ``file:``/``data:``/``blob:`` aborted and reported) and report what went wrong.
 
@@ -437,7 +469,7 @@ def check_pages_in_browser(pages: Sequence[Path | str], *, chromium: Path | str 
     FileNotFoundError
         When there is no Chromium (see :func:`find_chromium`).
     """
-    from playwright.sync_api import sync_playwright
+    from playwright.sync_api import sync_playwright  # optional: only the browser check drives Chromium
 
     executable = Path(chromium) if chromium is not None else find_chromium()
     if executable is None or not executable.is_file():
@@ -460,7 +492,8 @@ def check_pages_in_browser(pages: Sequence[Path | str], *, chromium: Path | str 
 
 def check_folder(folder: Path | str, *, browser: bool = True, out=None) -> bool:
     """Check every page of a reports folder (by text, then in Chromium when ``browser`` and Chromium is there),
-    printing one line per page (``OK`` or its errors); True when all are fine."""
+    printing one line per page (``OK`` or its errors); True when all are fine.
+    """
     out = sys.stdout if out is None else out
     pages = report_pages(folder)
     if not pages:
@@ -469,8 +502,7 @@ def check_folder(folder: Path | str, *, browser: bool = True, out=None) -> bool:
     reports = {r.page: r for r in check_pages(pages)}
     if browser:
         if find_chromium() is None:
-            print("browser check skipped: no Chromium (install Debian's chromium, or set $LIMBKIT_CHROMIUM)",
-                  file=out)
+            print("browser check skipped: no Chromium (install Debian's chromium, or set $LIMBKIT_CHROMIUM)", file=out)
         else:
             for found in check_pages_in_browser(pages):
                 reports[found.page].errors += found.errors
@@ -487,10 +519,12 @@ def check_folder(folder: Path | str, *, browser: bool = True, out=None) -> bool:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m limbkit.report_assets --check FOLDER [--no-browser]``; 0 when every page is fine."""
     parser = argparse.ArgumentParser(
         prog="python -m limbkit.report_assets",
         description="Check that rendered report pages load nothing from the network (by their text, then in "
-                    "headless Chromium with the network off).")
+        "headless Chromium with the network off).",
+    )
     parser.add_argument("--check", metavar="FOLDER", required=True, type=Path, help="reports folder, e.g. reports")
     parser.add_argument("--no-browser", action="store_true", help="check the pages' text only")
     args = parser.parse_args(argv)

@@ -17,6 +17,7 @@ it. Rows recorded from real data (the same on every seed) are not part of the st
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -24,14 +25,33 @@ import shutil
 import tempfile
 import time
 from collections.abc import Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
+
+from limbkit.provenance import provenance
+from limbkit.results import (
+    PUBLISH_ENV_VAR,
+    REPORTS_ENV_VAR,
+    SCRATCH_ENV_VAR,
+    collect_results,
+    output_path,
+    values_agree,
+    write_json_atomic,
+)
 
 STUDY_NOTEBOOKS = (
-    "01_static_calibration", "02_turntable_gyro", "03_goniometer_accuracy", "04_roll_filter_comparison",
-    "05_range_of_motion", "06_nine_hole_peg", "07_bean_bag", "08_test_retest",
+    "01_static_calibration",
+    "02_turntable_gyro",
+    "03_goniometer_accuracy",
+    "04_roll_filter_comparison",
+    "05_range_of_motion",
+    "06_nine_hole_peg",
+    "07_bean_bag",
+    "08_test_retest",
 )
 """The notebooks whose synthetic rows the study repeats (00 describes the dataset, 09-10 are real data only)."""
 
@@ -48,7 +68,7 @@ _SEEDED = ("05_range_of_motion", "06_nine_hole_peg", "07_bean_bag", "08_test_ret
 
 
 def _parameters(notebook: str, raw: Path, calibrated: Path, seed: int) -> dict:
-    """papermill parameters that point a notebook at one seed's dataset (its twin mode: ``data_dir`` stays None)."""
+    """Papermill parameters that point a notebook at one seed's dataset (its twin mode: ``data_dir`` stays None)."""
     common = {"SEED": seed} if notebook in _SEEDED else {}
     if notebook in ("06_nine_hole_peg", "07_bean_bag"):
         return {**common, "DATA_ROOT": str(raw), "CALIBRATION_DIR": str(calibrated / "calibration")}
@@ -62,26 +82,38 @@ def _synthetic(rows: Iterable[dict]) -> list[dict]:
     return [row for row in rows if row.get("synthetic")]
 
 
-def run_seed(seed: int, notebooks_dir: Path | str, work_dir: Path | str, *,
-             notebooks: Sequence[str] = STUDY_NOTEBOOKS, kernel_name: str = "python3",
-             timeout_s: float = 1800.0) -> dict:
+def run_seed(
+    seed: int,
+    notebooks_dir: Path | str,
+    work_dir: Path | str,
+    *,
+    notebooks: Sequence[str] = STUDY_NOTEBOOKS,
+    kernel_name: str = "python3",
+    timeout_s: float = 1800.0,
+) -> dict:
     """Simulate, calibrate and run the notebooks for one seed; return ``{"seed", "rows", "seconds", "failed"}``.
 
-    ``rows`` are the synthetic rows the notebooks recorded (as :func:`limbkit.reports.record` writes them). A
+    ``rows`` are the synthetic rows the notebooks recorded (as :func:`limbkit.results.record` writes them). A
     notebook that fails is named in ``failed`` with its error's first line; the others still run.
     """
-    import papermill
+    import papermill  # a peer library, needed only to run the study
 
-    from limbkit.calibration.dataset import calibrate_dataset
-    from limbkit.reports import PUBLISH_ENV_VAR, REPORTS_ENV_VAR, SCRATCH_ENV_VAR, collect_results
+    from limbkit.pipeline.calibrate import calibrate_dataset
+
+    # The simulator is heavy and only a seed run needs it; every notebook imports this module through reports.
     from limbkit.sim.experiments import simulate_dataset
 
     started = time.monotonic()
     work = Path(work_dir) / f"seed-{seed}"
     if work.exists():
         shutil.rmtree(work)
-    raw, calibrated, reports, scratch, executed = (work / "raw", work / "calibrated", work / "reports",
-                                                   work / "scratch", work / "executed")
+    raw, calibrated, reports, scratch, executed = (
+        work / "raw",
+        work / "calibrated",
+        work / "reports",
+        work / "scratch",
+        work / "executed",
+    )
     for folder in (reports / "results", scratch, executed):
         folder.mkdir(parents=True)
     simulate_dataset(raw, seed=seed, progress=False)
@@ -102,12 +134,19 @@ def run_seed(seed: int, notebooks_dir: Path | str, work_dir: Path | str, *,
         for name in notebooks:
             try:
                 papermill.execute_notebook(
-                    str(Path(notebooks_dir) / f"{name}.ipynb"), str(executed / f"{name}.ipynb"),
-                    parameters=_parameters(name, raw, calibrated, seed), cwd=str(notebooks_dir),
-                    kernel_name=kernel_name, progress_bar=False, log_output=False, execution_timeout=timeout_s)
+                    str(Path(notebooks_dir) / f"{name}.ipynb"),
+                    str(executed / f"{name}.ipynb"),
+                    parameters=_parameters(name, raw, calibrated, seed),
+                    cwd=str(notebooks_dir),
+                    kernel_name=kernel_name,
+                    progress_bar=False,
+                    log_output=False,
+                    execution_timeout=timeout_s,
+                )
             except Exception as exc:  # one broken notebook must not lose the seed's other rows
-                failed[name] = (f"{exc.ename}: {exc.evalue}" if hasattr(exc, "ename")
-                                else f"{type(exc).__name__}: {exc}")[:500]
+                failed[name] = (
+                    f"{exc.ename}: {exc.evalue}" if hasattr(exc, "ename") else f"{type(exc).__name__}: {exc}"
+                )[:500]
     finally:
         os.dup2(saved_stderr, 2)
         os.close(saved_stderr)
@@ -129,9 +168,8 @@ def has_study_notebooks(notebooks_dir: Path | str) -> bool:
 
 def code_version(repo_root: Path | str) -> str:
     """A digest of what a seed's results depend on: the package's source, the code cells of the study's
-    notebooks and the pinned environment. A stored seed of another digest is recomputed."""
-    import hashlib
-
+    notebooks and the pinned environment. A stored seed of another digest is recomputed.
+    """
     root = Path(repo_root)
     digest = hashlib.sha256()
     for path in sorted((root / "limbkit").rglob("*.py")) + [root / "environment.txt"]:
@@ -146,6 +184,7 @@ def code_version(repo_root: Path | str) -> str:
 
 
 def study_folder(results_dir: Path | str) -> Path:
+    """``<results_dir>/seed_study``: where the seeds' rows are stored."""
     return Path(results_dir) / STUDY_FOLDER
 
 
@@ -165,22 +204,31 @@ def sentinel_agrees(results_dir: Path | str, seed0_rows: Sequence[dict]) -> bool
     exactly the synthetic rows the notebooks find now (``seed0_rows``, within the results' tolerance).
 
     Seed 0 is the sentinel: when the code changed (another digest) but seed 0 still gives the same values for every
-    row, the change does not touch what the study measures, and the stored seeds stand."""
-    from limbkit.reports import values_agree
-
+    row, the change does not touch what the study measures, and the stored seeds stand.
+    """
     path = _seed_file(results_dir, 0)
     if not path.is_file():
         return False
-    stored = {(r["experiment"], r["metric"], r["device"]): r.get("value")
-              for r in json.loads(path.read_text(encoding="utf-8"))["rows"]}
+    stored = {
+        (r["experiment"], r["metric"], r["device"]): r.get("value")
+        for r in json.loads(path.read_text(encoding="utf-8"))["rows"]
+    }
     now = {(r["experiment"], r["metric"], r["device"]): r.get("value") for r in _synthetic(seed0_rows)}
     return stored.keys() == now.keys() and all(values_agree(now[key], stored[key]) for key in now)
 
 
-def run_study(results_dir: Path | str, notebooks_dir: Path | str, *, seeds: Iterable[int] = DEFAULT_SEEDS,
-              jobs: int | None = None, code_version: str = "", force: bool = False,
-              progress: bool = True, kernel_name: str = "python3",
-              seed0_rows: Sequence[dict] | None = None) -> list[dict]:
+def run_study(
+    results_dir: Path | str,
+    notebooks_dir: Path | str,
+    *,
+    seeds: Iterable[int] = DEFAULT_SEEDS,
+    jobs: int | None = None,
+    code_version: str = "",
+    force: bool = False,
+    progress: bool = True,
+    kernel_name: str = "python3",
+    seed0_rows: Sequence[dict] | None = None,
+) -> list[dict]:
     """Run :func:`run_seed` for each seed not yet stored with this ``code_version``, ``jobs`` at a time.
 
     Parameters
@@ -208,13 +256,6 @@ def run_study(results_dir: Path | str, notebooks_dir: Path | str, *, seeds: Iter
     list of dict
         Every seed's document (stored and new), in seed order.
     """
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    from tqdm import tqdm
-
-    from limbkit.provenance import provenance
-    from limbkit.reports import output_path, write_json_atomic
-
     seeds = sorted(set(int(s) for s in seeds))
     trusted = seed0_rows is not None and sentinel_agrees(results_dir, seed0_rows)
     if seed0_rows is not None and not trusted:
@@ -230,14 +271,16 @@ def run_study(results_dir: Path | str, notebooks_dir: Path | str, *, seeds: Iter
             todo.append(seed)
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(todo) or 1))
     commit = provenance(Path(notebooks_dir).resolve().parent).get("git_commit", "unknown")
-    with tempfile.TemporaryDirectory(prefix="limbkit-study-") as work:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {pool.submit(run_seed, seed, Path(notebooks_dir).resolve(), work, kernel_name=kernel_name): seed
-                       for seed in todo}
-            for future in tqdm(as_completed(futures), total=len(futures), desc="seed study", unit="seed",
-                               disable=not progress):
-                document = {**future.result(), "code_version": code_version, "git_commit": commit}
-                write_json_atomic(output_path(_seed_file(results_dir, document["seed"])), document)
+    with tempfile.TemporaryDirectory(prefix="limbkit-study-") as work, ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = {
+            pool.submit(run_seed, seed, Path(notebooks_dir).resolve(), work, kernel_name=kernel_name): seed
+            for seed in todo
+        }
+        for future in tqdm(
+            as_completed(futures), total=len(futures), desc="seed study", unit="seed", disable=not progress
+        ):
+            document = {**future.result(), "code_version": code_version, "git_commit": commit}
+            write_json_atomic(output_path(_seed_file(results_dir, document["seed"])), document)
     return [d for d in load_seed_results(results_dir) if d["seed"] in seeds]
 
 
@@ -264,14 +307,17 @@ class Distribution:
 
     @property
     def n(self) -> int:
+        """Number of seeds."""
         return len(self.values)
 
     @property
     def mean(self) -> float:
+        """Mean over the seeds (NaN without any)."""
         return float(np.mean(self.values)) if self.values else math.nan
 
     @property
     def sd(self) -> float:
+        """Sample SD over the seeds (NaN with fewer than two)."""
         return float(np.std(self.values, ddof=1)) if self.n > 1 else math.nan
 
     @property
@@ -302,6 +348,7 @@ def summarise(documents: Iterable[dict]) -> dict[tuple[str, str, str], Distribut
     out = {}
     for key, entries in values.items():
         entries.sort()
-        out[key] = Distribution(*key, unit=entries[0][2], values=tuple(v for _, v, _ in entries),
-                                seeds=tuple(s for s, _, _ in entries))
+        out[key] = Distribution(
+            *key, unit=entries[0][2], values=tuple(v for _, v, _ in entries), seeds=tuple(s for s, _, _ in entries)
+        )
     return out

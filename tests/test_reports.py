@@ -10,16 +10,23 @@ from pathlib import Path
 
 import pytest
 
-from limbkit import reports
+from limbkit import reports, summary
 from limbkit.paper import PAPER_RESULTS
-from limbkit import summary
 from limbkit.reports import NotebookExecutionError, record, write_summary
 
 
 def turntable_result(reports_dir, **overrides):
-    arguments = dict(experiment="E2", metric="turntable_rate_45rpm", device="psmove", value=4.7131,
-                     unit="rad/s", data_source="limbkit twin, seed 0", paper="auto", synthetic=True,
-                     reports_dir=reports_dir)
+    arguments = dict(
+        experiment="E2",
+        metric="turntable_rate_45rpm",
+        device="psmove",
+        value=4.7131,
+        unit="rad/s",
+        data_source="limbkit twin, seed 0",
+        paper="auto",
+        synthetic=True,
+        reports_dir=reports_dir,
+    )
     arguments.update(overrides)
     return record("02_turntable_gyro", **arguments)
 
@@ -57,13 +64,24 @@ def test_another_data_source_or_device_is_another_row(tmp_path):
     turntable_result(tmp_path, value=4.73, device="wiimote")
     rows = stored_rows(tmp_path)
     assert sorted((r["device"], r["data_source"], r["value"]) for r in rows) == [
-        ("psmove", "limbkit twin, seed 0", 4.70), ("psmove", "my recording", 4.69),
-        ("wiimote", "limbkit twin, seed 0", 4.73)]
+        ("psmove", "limbkit twin, seed 0", 4.70),
+        ("psmove", "my recording", 4.69),
+        ("wiimote", "limbkit twin, seed 0", 4.73),
+    ]
 
 
 def test_result_without_a_paper_value(tmp_path):
-    row = record("10_broad", experiment="V1", metric="total_rmse", device="broad-imu", value=3.21, unit="deg",
-                 data_source="BROAD trials 01-23", synthetic=False, reports_dir=tmp_path)
+    row = record(
+        "10_broad",
+        experiment="V1",
+        metric="total_rmse",
+        device="broad-imu",
+        value=3.21,
+        unit="deg",
+        data_source="BROAD trials 01-23",
+        synthetic=False,
+        reports_dir=tmp_path,
+    )
     assert row["paper_value"] is None and row["synthetic"] is False
 
 
@@ -144,7 +162,7 @@ def test_reading_sees_what_this_process_wrote_in_place_of_a_published_file(tmp_p
 
     from limbkit import benchmark
 
-    benchmark._write_json(stored, {"committed": False, "recomputed": True})
+    benchmark.write_json(stored, {"committed": False, "recomputed": True})
     assert json.loads(stored.read_text()) == {"committed": True}
     assert reports.input_path(stored) == stand_in
     assert json.loads(stand_in.read_text()) == {"committed": False, "recomputed": True}
@@ -170,8 +188,10 @@ def test_malformed_results_file_is_named(tmp_path):
         turntable_result(tmp_path)
 
 
-@pytest.mark.parametrize("value, text", [(3.48791, "3.488"), (140.0, "140"), (0.30, "0.3"), (-0.00231, "-0.00231"),
-                                         (4.71e-5, "0.0000471"), (0.0, "0")])
+@pytest.mark.parametrize(
+    "value, text",
+    [(3.48791, "3.488"), (140.0, "140"), (0.30, "0.3"), (-0.00231, "-0.00231"), (4.71e-5, "0.0000471"), (0.0, "0")],
+)
 def test_display_rounding(value, text):
     assert reports.format_value(value) == text
 
@@ -190,15 +210,26 @@ def test_empty_summary_lists_every_paper_number_as_not_reproduced(tmp_path):
     assert len(rows) == len(PAPER_RESULTS)
     assert all(summary.NOT_REPRODUCED in row for row in rows)
     for result in PAPER_RESULTS:
-        assert any(f"| {result.experiment} | {result.where} | {result.metric} ({result.device}) |" in row
-                   for row in rows)
-    assert index_html.read_text(encoding="utf-8").count("<tr class=\"missing\">") == len(PAPER_RESULTS)
+        assert any(
+            f"| {result.experiment} | {result.where} | {result.metric} ({result.device}) |" in row for row in rows
+        )
+    assert index_html.read_text(encoding="utf-8").count('<tr class="missing">') == len(PAPER_RESULTS)
 
 
 def test_summary_joins_results_and_separates_the_extras(tmp_path):
     turntable_result(tmp_path, value=4.7131)
-    record("10_broad", experiment="V1", metric="total_rmse", device="broad-imu", value=3.21, unit="deg",
-           data_source="BROAD trials 01-23", synthetic=False, note="a | b", reports_dir=tmp_path)
+    record(
+        "10_broad",
+        experiment="V1",
+        metric="total_rmse",
+        device="broad-imu",
+        value=3.21,
+        unit="deg",
+        data_source="BROAD trials 01-23",
+        synthetic=False,
+        note="a | b",
+        reports_dir=tmp_path,
+    )
     (tmp_path / "02_turntable_gyro.html").write_text("<html></html>")
     summary_md, index_html = write_summary(tmp_path / "results", tmp_path)
     markdown = summary_md.read_text(encoding="utf-8")
@@ -289,19 +320,26 @@ def require_kernel():
 
 def tiny_png():
     """A valid 1x1 PNG, built from the format's definition."""
+
     def chunk(kind, data):
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
     header = struct.pack(">IIBBBBB", 1, 1, 8, 2, 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(b"\x00\xff\x00\x00"))
-            + chunk(b"IEND", b""))
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", header)
+        + chunk(b"IDAT", zlib.compress(b"\x00\xff\x00\x00"))
+        + chunk(b"IEND", b"")
+    )
 
 
 def write_notebook(path, cells):
     import nbformat
 
     notebook = nbformat.v4.new_notebook()
-    notebook.cells = [nbformat.v4.new_markdown_cell(c[3:]) if c.startswith("md:") else nbformat.v4.new_code_cell(c)
-                      for c in cells]
+    notebook.cells = [
+        nbformat.v4.new_markdown_cell(c[3:]) if c.startswith("md:") else nbformat.v4.new_code_cell(c) for c in cells
+    ]
     path.parent.mkdir(parents=True, exist_ok=True)
     nbformat.write(notebook, path)
     return path
@@ -314,11 +352,14 @@ def test_execute_in_place_in_the_notebooks_folder_and_render(tmp_path):
     folder = tmp_path / "notebooks"
     folder.mkdir()
     (folder / "pixel.png").write_bytes(tiny_png())
-    path = write_notebook(folder / "01_tiny.ipynb", [
-        "md:# Tiny\n\n![a pixel](pixel.png)",
-        "import os\nopen('cwd.txt', 'w').write(os.getcwd())",
-        "print(6 * 7)",
-    ])
+    path = write_notebook(
+        folder / "01_tiny.ipynb",
+        [
+            "md:# Tiny\n\n![a pixel](pixel.png)",
+            "import os\nopen('cwd.txt', 'w').write(os.getcwd())",
+            "print(6 * 7)",
+        ],
+    )
     assert reports.execute_notebooks([path], progress=False) == [path]
     assert Path((folder / "cwd.txt").read_text()).resolve() == folder.resolve()
     executed = nbformat.read(path, as_version=4)
@@ -355,18 +396,23 @@ def test_reproduce_runs_records_renders_and_summarises(tmp_path, monkeypatch):
     repo = tmp_path / "repo"
     (repo / "pyproject.toml").parent.mkdir(parents=True)
     (repo / "pyproject.toml").write_text("[project]\nname = 'x'\n")
-    write_notebook(repo / "notebooks" / "02_turntable_gyro.ipynb", [
-        "from limbkit import reports\n"
-        "reports.record('02_turntable_gyro', experiment='E2', metric='turntable_rate_45rpm', device='phone',\n"
-        "               value=4.7126, unit='rad/s', data_source='twin', paper='auto', synthetic=True)",
-    ])
+    write_notebook(
+        repo / "notebooks" / "02_turntable_gyro.ipynb",
+        [
+            "from limbkit import reports\n"
+            "reports.record('02_turntable_gyro', experiment='E2', metric='turntable_rate_45rpm', device='phone',\n"
+            "               value=4.7126, unit='rad/s', data_source='twin', paper='auto', synthetic=True)",
+        ],
+    )
     write_notebook(repo / "notebooks" / "scratch.ipynb", ["raise RuntimeError('not a numbered notebook')"])
     result = reports.reproduce(repo, progress=False)
     assert [p.name for p in result.notebooks] == ["02_turntable_gyro.ipynb"]
     assert result.html == (repo / "reports" / "02_turntable_gyro.html",)
     assert result.html[0].is_file()
     markdown = result.summary_md.read_text(encoding="utf-8")
-    phone = [r for r in table_rows(markdown, "Paper vs limbkit") if "| E2 | Sec. IV.B | turntable_rate_45rpm (phone) |" in r]
+    phone = [
+        r for r in table_rows(markdown, "Paper vs limbkit") if "| E2 | Sec. IV.B | turntable_rate_45rpm (phone) |" in r
+    ]
     assert len(phone) == 1 and "4.713" in phone[0]  # 4.7126 to four significant digits
     assert '<a href="02_turntable_gyro.html">' in result.index_html.read_text(encoding="utf-8")
     stamp = reports.load_provenance(repo / "reports" / "results" / "02_turntable_gyro.json")
@@ -388,11 +434,14 @@ def test_reproduce_drops_rows_of_earlier_runs_and_keeps_them_when_a_notebook_fai
         turntable_result(repo / "reports", data_source="an earlier run")
     assert [row["data_source"] for row in stored_rows(repo / "reports")] == ["an earlier run"]
     notebook = repo / "notebooks" / "02_turntable_gyro.ipynb"
-    write_notebook(notebook, [
-        "from limbkit import reports\n"
-        "reports.record('02_turntable_gyro', experiment='E2', metric='turntable_rate_45rpm', device='phone',\n"
-        "               value=4.7126, unit='rad/s', data_source='this run', paper='auto', synthetic=True)",
-    ])
+    write_notebook(
+        notebook,
+        [
+            "from limbkit import reports\n"
+            "reports.record('02_turntable_gyro', experiment='E2', metric='turntable_rate_45rpm', device='phone',\n"
+            "               value=4.7126, unit='rad/s', data_source='this run', paper='auto', synthetic=True)",
+        ],
+    )
     reports.reproduce(repo, progress=False)
     assert [row["data_source"] for row in stored_rows(repo / "reports")] == ["this run"]
 
@@ -420,14 +469,17 @@ def test_a_rerun_that_finds_the_same_numbers_leaves_every_published_file_as_it_w
     repo = make_repo(tmp_path)
     notebook = repo / "notebooks" / "02_turntable_gyro.ipynb"
 
-    write_notebook(notebook, [
-        "import os\n"
-        "from limbkit import reports\n"
-        "value = 4.71238898038469 * (1.0 + float(os.environ.get('LIMBKIT_TEST_LAST_DIGITS', '0')))\n"
-        "reports.record('02_turntable_gyro', experiment='E2', metric='turntable_rate_45rpm', device='phone',\n"
-        "               value=value, unit='rad/s', data_source='twin', paper='auto', synthetic=True)\n"
-        "print(repr(value), 'rad/s')",
-    ])
+    write_notebook(
+        notebook,
+        [
+            "import os\n"
+            "from limbkit import reports\n"
+            "value = 4.71238898038469 * (1.0 + float(os.environ.get('LIMBKIT_TEST_LAST_DIGITS', '0')))\n"
+            "reports.record('02_turntable_gyro', experiment='E2', metric='turntable_rate_45rpm', device='phone',\n"
+            "               value=value, unit='rad/s', data_source='twin', paper='auto', synthetic=True)\n"
+            "print(repr(value), 'rad/s')",
+        ],
+    )
     reports.reproduce(repo, progress=False)
     published = sorted(p for p in (repo / "reports").rglob("*") if p.is_file()) + [notebook]
     first = {p: p.read_bytes() for p in published}

@@ -26,6 +26,7 @@ from typing import Mapping
 
 from limbkit._io import outputs_intact, read_state, write_text_digest
 from limbkit.manifest import sha256_file
+from limbkit.pipeline.report import index_html, session_html
 
 STATE_FILE = ".limbkit-process.json"
 STATE_VERSION = 1
@@ -173,7 +174,7 @@ def _calibration_files(source: Path, files: list[Path]) -> list[Path]:
 
 def _calibration_info(source: Path, recording) -> dict:
     from limbkit.calibration import Calibration, CalibrationError
-    from limbkit.calibration.dataset import FACTORY_CALIBRATED
+    from limbkit.calibration.unit import FACTORY_CALIBRATED
 
     own = recording.meta.get("limbkit") or {}
     info = {"calibration_id": own.get("calibration_id"), "calibration_file": own.get("calibration_file")}
@@ -252,7 +253,6 @@ def session_job(source_root: str, raw_root: str | None, key: tuple, estimator: s
     from limbkit.pipeline.session import SessionError, is_calibration_session, process_session, session_stem
     from limbkit.placement import PlacementError, parse_placement
     from limbkit.recording import RecordingFormatError, bids_stem, read_recording, read_session
-    from limbkit.session_report import session_html
 
     subject, ses, task, run = key
     stem = session_stem(subject, task, ses, run)
@@ -407,9 +407,8 @@ _ALIGNMENT_TEXT = {
 
 def _write_dataset_files(dataset: Path, out: Path, estimator: str, calibrated: bool, state: dict,
                          alignment: str = "pose") -> None:
-    from limbkit import __version__
+    from limbkit._version import __version__
     from limbkit.recording import write_dataset_description
-    from limbkit.session_report import index_html
 
     try:
         source_name = json.loads((dataset / "dataset_description.json").read_text(encoding="utf-8")).get("Name", "")
@@ -459,7 +458,7 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
     Parameters
     ----------
     dataset : path
-        A BIDS-motion dataset, raw (device units: calibrated first with :func:`limbkit.calibration.dataset.
+        A BIDS-motion dataset, raw (device units: calibrated first with :func:`limbkit.pipeline.calibrate.
         calibrate_dataset` into ``OUT/derivatives/calibrated``) or calibrated.
     out : path
         The derivative to write (created if needed; must not be the dataset itself).
@@ -497,7 +496,7 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
         On a folder that is not a BIDS dataset or holds no recording, an unknown estimator, a bad placement, an
         output folder that is not a dataset, or a calibration that fails.
     """
-    from limbkit import __version__
+    from limbkit._version import __version__
     from limbkit.recording import list_sessions
     from limbkit.pipeline.session import CALIBRATION_TASKS, session_stem
 
@@ -538,7 +537,7 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
     source, raw_root = raw, None
     if raw_needed:
         from limbkit.calibration import CalibrationError
-        from limbkit.calibration.dataset import calibrate_dataset
+        from limbkit.pipeline.calibrate import calibrate_dataset
 
         calibrated = out_resolved / CALIBRATED_FOLDER
         try:
