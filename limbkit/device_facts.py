@@ -40,6 +40,8 @@ PSMOVE_RAW_RANGE = (-32768, 32767)
 """PS Move accelerometer and gyro: signed 16-bit words (offset binary 0x8000 removed)."""
 WIIMOTE_ACC_RAW_RANGE = (0, 1023)
 """Wii Remote accelerometer: 10-bit counts (Y and Z carry their LSB as 0, so they top out at 1022)."""
+WIIMOTE_ACC_RAW_RANGES = ((0, 1023), (0, 1022), (0, 1022))
+"""Wii Remote accelerometer per axis x, y, z: Y and Z carry their LSB as 0, so their highest count is 1022."""
 MOTIONPLUS_RAW_RANGE = (0, 16383)
 """MotionPlus gyro: 14-bit unsigned counts."""
 

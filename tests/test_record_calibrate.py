@@ -33,7 +33,7 @@ def _record_session(reader, tracksys, n_samples, folder):
             if k < n_samples:
                 writer.add(k / reader.rate_hz, sample.values)  # the session's clock: the sim file's time base
                 k += 1
-        if len(writer._pending) >= 2000:
+        if writer.samples_added - writer.samples_written >= 2000:
             writer.flush(acquisition={"complete": False})
     writer.flush(acquisition={"complete": True})
     writer.close()

@@ -26,6 +26,7 @@ import pytest
 
 from limbkit.calibration import CalibrationError
 from limbkit.calibration import dataset as ds
+from limbkit.pipeline import calibrate as driver
 from limbkit.calibration.segments import detect_static_segments
 from limbkit.devices.guide import ProtocolGuide
 from limbkit.devices.reader import Reader, Sample
@@ -177,7 +178,7 @@ def test_placement_is_written_and_carried_into_the_calibrated_derivative(session
 
     root, _, _ = session
     out = tmp_path / "calibrated"
-    ds.calibrate_dataset(root, out, jobs=1, progress=False)
+    driver.calibrate_dataset(root, out, jobs=1, progress=False)
     for tracksys, segment in (("psmove1", "forearm"), ("wiimote1", "upperarm")):
         raw = read_recording(motion_files(root)[tracksys])
         assert set(raw.channels.loc[raw.channels["name"] != "time", "placement"]) == {placement_of(raw).text()}
@@ -191,7 +192,7 @@ def test_placement_is_written_and_carried_into_the_calibrated_derivative(session
 def test_the_guided_session_calibrates_to_g_and_zero_rate_at_every_rest(session, tmp_path):
     root, _, _ = session
     out = tmp_path / "calibrated"
-    report = ds.calibrate_dataset(root, out, jobs=1, progress=False)
+    report = driver.calibrate_dataset(root, out, jobs=1, progress=False)
     measured = {}
     for tracksys in ("psmove1", "wiimote1"):
         calibration = json.loads((out / report.calibrations[f"tracksys-{tracksys}"]).read_text())
@@ -226,7 +227,7 @@ def test_calibration_without_events_detects_the_faces(session, tmp_path):
     shutil.copytree(root, raw)
     _strip_events(raw)
     out = tmp_path / "calibrated"
-    ds.calibrate_dataset(raw, out, jobs=1, progress=False)
+    driver.calibrate_dataset(raw, out, jobs=1, progress=False)
     for tracksys in ("psmove1", "wiimote1"):
         calibrated = read_recording(motion_files(out)[tracksys])
         check_rests(calibrated, tracksys, ACC_TOLERANCE_MPS2)
@@ -252,7 +253,7 @@ def test_a_six_position_recording_missing_a_face_is_named_with_its_file(session,
     for other in raw.glob("sub-*/motion/*wiimote1*"):
         other.unlink()
     with pytest.raises(CalibrationError) as error:
-        ds.calibrate_dataset(raw, tmp_path / "out", jobs=1, progress=False)
+        driver.calibrate_dataset(raw, tmp_path / "out", jobs=1, progress=False)
     message = str(error.value)
     assert path.name in message and "task 'sixpos'" in message
     assert f"pose {last[5:]} is missing" in message
@@ -263,7 +264,7 @@ def test_a_six_position_recording_missing_a_face_is_named_with_its_file(session,
 
 def test_factory_fallback_gives_g_within_the_factory_tolerance(session, tmp_path):
     """A recording that is not a calibration session (task 'reach', no events, the faces not all there)."""
-    from limbkit.calibration.factory import FACTORY_TOLERANCE_MPS2
+    from limbkit.devices.factory import FACTORY_TOLERANCE_MPS2
 
     root, _, _ = session
     raw = tmp_path / "raw"
@@ -282,7 +283,7 @@ def test_factory_fallback_gives_g_within_the_factory_tolerance(session, tmp_path
     scans = next(raw.glob("sub-*/*_scans.tsv"))
     scans.write_text(scans.read_text().replace("task-sixpos", "task-reach"))
     out = tmp_path / "calibrated"
-    report = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
+    report = driver.calibrate_dataset(raw, out, jobs=1, progress=False)
     text = report.format()
     measured = {}
     for tracksys in ("psmove1", "wiimote1"):
@@ -323,7 +324,7 @@ def test_a_factory_blob_that_does_not_decode_is_refused(session, tmp_path):
     sidecar.write_text(json.dumps(meta))
     restamp_recording(motion)
     with pytest.raises(CalibrationError) as error:
-        ds.calibrate_dataset(raw, tmp_path / "out", jobs=1, progress=False)
+        driver.calibrate_dataset(raw, tmp_path / "out", jobs=1, progress=False)
     message = str(error.value)
     assert sidecar.name in message and "field limbkit.device_info.calibration_blob does not decode" in message
     assert "expected the block-0 header" in message

@@ -17,7 +17,9 @@ Live acquisition sits on top of them:
 * :mod:`limbkit.devices.reader` -- the reader interface; :mod:`~limbkit.devices.psmove_reader`,
   :mod:`~limbkit.devices.wiimote_reader` and :mod:`~limbkit.devices.xsens_reader` hold each device's dialogue.
 * :mod:`limbkit.devices.twins` -- simulated devices that speak the real protocols (their data are simulated).
-* :mod:`limbkit.devices.recorder` -- ``limbkit record`` and ``limbkit repair``.
+* :mod:`limbkit.devices.recorder` -- ``limbkit record``: the session; :mod:`~limbkit.devices.device_specs` opens
+  the ``--device`` specifications, :mod:`~limbkit.devices.recording_files` writes one device's files as they
+  arrive, :mod:`~limbkit.devices.repair` is ``limbkit repair``.
 
 Every decoder signals malformed input with :class:`DecodeError` (a ``ValueError``) and nothing else.
 The byte layouts, and the reference implementation each comes from, are in the project's PROTOCOLS.md design

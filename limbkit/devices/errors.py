@@ -4,6 +4,8 @@ Every decoder and importer in :mod:`limbkit.devices` reports input that does not
 (wrong length, unknown report id, bad checksum, unreadable line, unsafe archive member) by raising
 :class:`DecodeError`, never ``IndexError``, ``struct.error`` or similar. Callers that read untrusted bytes (a
 serial port, a HID device, a file from a phone) therefore need to catch exactly one exception type.
+:class:`RecordError` is what ``limbkit record`` and ``limbkit repair`` report: a device specification, a start or a
+write that failed.
 """
 
 from __future__ import annotations
@@ -34,4 +36,15 @@ class DeviceProtocolError(TransportError):
     """The device answered, but not as its protocol says (no acknowledge, wrong reply, timeout in a dialogue)."""
 
 
-__all__ = ["DecodeError", "TransportError", "DeviceNotFound", "DeviceDisconnected", "DeviceProtocolError"]
+class RecordError(RuntimeError):
+    """A recording could not start or a device specification is wrong; the message says which and why."""
+
+
+__all__ = [
+    "DecodeError",
+    "TransportError",
+    "DeviceNotFound",
+    "DeviceDisconnected",
+    "DeviceProtocolError",
+    "RecordError",
+]

@@ -55,6 +55,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from limbkit.calibration import CalibrationError
+from limbkit.calibration.raw_channels import decode_range_switched_gyro
+from limbkit.devices.factory import psmove_sensors, wiimote_sensors
+
 POSES = ("x_up", "x_down", "y_up", "y_down", "z_up", "z_down")
 AXES = ("x", "y", "z")
 ACC_REST_FRACTION = 0.02
@@ -88,17 +92,30 @@ def _pose_text(pose: str) -> str:
 
 PROTOCOLS = {
     "six-position": Protocol(
-        "six-position", "sixpos",
+        "six-position",
+        "sixpos",
         "the device laid still on each of its six faces in turn (accelerometer, gyro offset and scale)",
-        {**{f"pose_{pose}": f"static pose: the sensor's {_pose_text(pose)} (found at rest by 'limbkit record "
-                            f"--protocol six-position')" for pose in POSES},
-         }),
+        {
+            **{
+                f"pose_{pose}": f"static pose: the sensor's {_pose_text(pose)} (found at rest by 'limbkit record "
+                f"--protocol six-position')"
+                for pose in POSES
+            },
+        },
+    ),
     "turn360": Protocol(
-        "turn360", "turn360",
+        "turn360",
+        "turn360",
         "one full turn by hand about the vertical on a table, between two rests (gyro scale of the vertical axis)",
-        {"rest": "the device still on the table before or after the turn (its gyro offset)",
-         **{f"turn360_{axis}": f"one full turn (360 deg) about the vertical, sensor {axis} axis vertical, from the "
-                               f"end of one rest to the start of the next" for axis in AXES}}),
+        {
+            "rest": "the device still on the table before or after the turn (its gyro offset)",
+            **{
+                f"turn360_{axis}": f"one full turn (360 deg) about the vertical, sensor {axis} axis vertical, from the "
+                f"end of one rest to the start of the next"
+                for axis in AXES
+            },
+        },
+    ),
 }
 """``--protocol`` names -> :class:`Protocol`."""
 
@@ -119,8 +136,10 @@ def get_protocol(name: str) -> Protocol:
 # Nominal units while recording
 # ----------------------------------------------------------------------------------------------------------------
 
+
 def _nominal_converters(device: str, info: dict, channels, point: str):
     """(acc, gyr, note): functions from the raw (N, 3) acc / gyr (and flags) to nominal units, gyr may be None."""
+
     def units_of(kind):
         row = channels[channels["name"] == f"{point}_{kind}_x"]
         if not len(row):
@@ -132,13 +151,13 @@ def _nominal_converters(device: str, info: dict, channels, point: str):
     factory = {}
     note = ""
     if device in ("psmove", "wiimote") and (acc_units == "count" or gyr_units == "count"):
-        from limbkit.calibration._common import CalibrationError
-        from limbkit.calibration.factory import psmove_sensors, wiimote_sensors
-
         meta = {"limbkit": {"device_info": info}}
         try:
-            factory = (psmove_sensors(meta, where="device") if device == "psmove"
-                       else wiimote_sensors(meta, where="device", with_gyro=gyr_units is not None))
+            factory = (
+                psmove_sensors(meta, where="device")
+                if device == "psmove"
+                else wiimote_sensors(meta, where="device", with_gyro=gyr_units is not None)
+            )
             note = "nominal units from the device's factory calibration"
         except CalibrationError as error:
             note = f"no factory calibration ({error}); gravity from raw counts, rest from the accelerometer only"
@@ -154,8 +173,6 @@ def _nominal_converters(device: str, info: dict, channels, point: str):
         factor = 1.0 if gyr_units == "rad/s" else math.pi / 180.0
         gyr = lambda raw, flags=None: raw * factor  # noqa: E731
     elif gyr_units == "count" and device == "wiimote":
-        from limbkit.calibration.dataset import decode_range_switched_gyro
-
         sensor = factory.get("gyr")
 
         def gyr(raw, flags=None):
@@ -169,6 +186,7 @@ def _nominal_converters(device: str, info: dict, channels, point: str):
 # ----------------------------------------------------------------------------------------------------------------
 # One device
 # ----------------------------------------------------------------------------------------------------------------
+
 
 @dataclass
 class _Rest:
@@ -203,14 +221,16 @@ def _face(mean_acc) -> tuple[str, float]:
 class DeviceGuide:
     """The protocol's state for one device (fed from that device's thread)."""
 
-    def __init__(self, guide: "ProtocolGuide", tracksys: str, names: list[str], channels, device: str, info: dict,
-                 rate_hz: float) -> None:
+    def __init__(
+        self, guide: ProtocolGuide, tracksys: str, names: list[str], channels, device: str, info: dict, rate_hz: float
+    ) -> None:
         self.guide, self.tracksys = guide, tracksys
         self.protocol = guide.protocol
         points = [n[: -len("_acc_x")] for n in names if n.endswith("_acc_x")]
         if not points:
-            raise ProtocolError(f"{tracksys}: --protocol {self.protocol.name} needs an accelerometer; this device "
-                                f"records {names}")
+            raise ProtocolError(
+                f"{tracksys}: --protocol {self.protocol.name} needs an accelerometer; this device records {names}"
+            )
         self.point = points[0]
         index = {n: j for j, n in enumerate(names)}
         self._acc = [index[f"{self.point}_acc_{a}"] for a in AXES]
@@ -247,17 +267,24 @@ class DeviceGuide:
 
     def _next(self) -> str:
         missing = self.missing()
-        return (f"next: {missing[0]} (lay it still with its {_pose_text(missing[0])}); still missing "
-                f"{', '.join(missing)}") if missing else "all six faces recorded"
+        return (
+            (f"next: {missing[0]} (lay it still with its {_pose_text(missing[0])}); still missing {', '.join(missing)}")
+            if missing
+            else "all six faces recorded"
+        )
 
     def _intro(self) -> str:
         hold = f"{self.guide.hold_s:g} s"
         if self.protocol.name == "six-position":
-            return (f"six-position calibration: lay the device still on a table on each of its six faces, {hold} "
-                    f"each, in any order; {self._next()}" + (f" [{self.note}]" if self.note else ""))
-        return (f"360 deg turn: lay the device flat on a table beside a mark and leave it still {hold}; then turn "
-                f"it by hand one full turn about the vertical back to the mark, and leave it still {hold} again"
-                + (f" [{self.note}]" if self.note else ""))
+            return (
+                f"six-position calibration: lay the device still on a table on each of its six faces, {hold} "
+                f"each, in any order; {self._next()}" + (f" [{self.note}]" if self.note else "")
+            )
+        return (
+            f"360 deg turn: lay the device flat on a table beside a mark and leave it still {hold}; then turn "
+            f"it by hand one full turn about the vertical back to the mark, and leave it still {hold} again"
+            + (f" [{self.note}]" if self.note else "")
+        )
 
     # -- samples -----------------------------------------------------------------------------------------------
     def feed(self, batch) -> list[dict]:
@@ -297,8 +324,13 @@ class DeviceGuide:
         self._window.append((t, acc, gyr))
         self._index += 1
         quiet = self._quiet()
-        if self.protocol.name == "turn360" and self._first is not None and self._first.accepted == "first" \
-                and gyr is not None and (self._rest is None or self._rest is not self._first):
+        if (
+            self.protocol.name == "turn360"
+            and self._first is not None
+            and self._first.accepted == "first"
+            and gyr is not None
+            and (self._rest is None or self._rest is not self._first)
+        ):
             self._turn_integral += (gyr - self._first.mean_gyr) / self.rate_hz
         if quiet:
             if self._rest is None:
@@ -325,7 +357,8 @@ class DeviceGuide:
 
     def _span(self, rest: _Rest) -> tuple[float, float]:
         """A rest's event: from TRIM_S after its first quiet sample to a window before its last one (a slow start
-        of the next move stays below the rest threshold for a while, and must not enter a pose's mean)."""
+        of the next move stays below the rest threshold for a while, and must not enter a pose's mean).
+        """
         period = 1.0 / self.rate_hz
         onset = rest.start_s + TRIM_S
         end = rest.last_s + period - max(TRIM_S, self.guide.window_s)
@@ -363,13 +396,17 @@ class DeviceGuide:
             self._first = rest
             self._turn_integral = np.zeros(3)
             self.status = f"resting on {pose}: turn it one full turn about the vertical"
-            self.say(f"rest on {pose} taken; now turn it by hand one full turn (360 deg) about the vertical, flat on "
-                     f"the table, back to the mark, and leave it still")
+            self.say(
+                f"rest on {pose} taken; now turn it by hand one full turn (360 deg) about the vertical, flat on "
+                f"the table, back to the mark, and leave it still"
+            )
             return []
         first_pose, _ = _face(self._first.mean_acc)
         if pose != first_pose:
-            self.say(f"it ended on {pose}, not on {first_pose} where it started: a turn about the vertical keeps the "
-                     f"face; this rest is the new start, turn it again")
+            self.say(
+                f"it ended on {pose}, not on {first_pose} where it started: a turn about the vertical keeps the "
+                f"face; this rest is the new start, turn it again"
+            )
             rest.accepted = "first"
             self._first = rest
             self._turn_integral = np.zeros(3)
@@ -378,8 +415,10 @@ class DeviceGuide:
         if self.to_gyr is not None:
             angle = abs(math.degrees(float(self._turn_integral[axis])))
             if abs(angle - 360.0) > TURN_TOLERANCE_DEG:
-                self.say(f"that turn came to {angle:.0f} deg about the vertical, not 360; this rest is the new "
-                         f"start, turn it one full turn again")
+                self.say(
+                    f"that turn came to {angle:.0f} deg about the vertical, not 360; this rest is the new "
+                    f"start, turn it one full turn again"
+                )
                 rest.accepted = "first"
                 self._first = rest
                 self._turn_integral = np.zeros(3)
@@ -426,8 +465,10 @@ class DeviceGuide:
             events.extend(self._ended(rest))
         if not self.complete:
             if self.protocol.name == "six-position":
-                self.say(f"recording ended with face(s) {', '.join(self.missing())} missing; 'limbkit calibrate' "
-                         f"needs all six: record again")
+                self.say(
+                    f"recording ended with face(s) {', '.join(self.missing())} missing; 'limbkit calibrate' "
+                    f"needs all six: record again"
+                )
             else:
                 self.say("recording ended before a full turn between two rests was taken; record again")
         return events
@@ -442,13 +483,14 @@ class DeviceGuide:
 # The guide and its displays
 # ----------------------------------------------------------------------------------------------------------------
 
+
 class TerminalDisplay:
     """Each new instruction as a printed line (on stderr by default, beside the progress line)."""
 
     def __init__(self, stream=None) -> None:
         self.stream = stream
 
-    def __call__(self, guide: "ProtocolGuide", new_messages: list[str]) -> None:
+    def __call__(self, guide: ProtocolGuide, new_messages: list[str]) -> None:
         stream = self.stream or sys.stderr
         for line in new_messages:
             stream.write(("\n" if stream.isatty() else "") + f"[{guide.protocol.name}] {line}\n")
@@ -464,16 +506,16 @@ class JupyterDisplay:
         self._handle = None
         self.text = ""
 
-    def __call__(self, guide: "ProtocolGuide", new_messages: list[str]) -> None:
+    def __call__(self, guide: ProtocolGuide, new_messages: list[str]) -> None:
         lines = [f"{guide.protocol.name} protocol"]
         lines += [f"  {tracksys}: {device.status}" for tracksys, device in guide.devices.items()]
-        lines += ["", *guide.messages[-self.last:]]
+        lines += ["", *guide.messages[-self.last :]]
         text = "\n".join(lines)
         if text == self.text:
             return
         self.text = text
         try:
-            from IPython.display import Pretty, display
+            from IPython.display import Pretty, display  # present only in a notebook
         except ImportError:
             return
         if self._handle is None:
@@ -485,7 +527,7 @@ class JupyterDisplay:
 def auto_display():
     """:class:`JupyterDisplay` inside an IPython kernel, else :class:`TerminalDisplay`."""
     try:
-        from IPython import get_ipython
+        from IPython import get_ipython  # present only in a notebook
 
         shell = get_ipython()
     except ImportError:
@@ -518,16 +560,29 @@ class ProtocolGuide:
         The recorder ends the recording once every device has completed the protocol.
     """
 
-    def __init__(self, protocol="six-position", *, hold_s: float = 3.0, window_s: float = 0.5,
-                 max_tilt_deg: float = 15.0, turns: int = 1, display=None, stop_when_done: bool = True) -> None:
+    def __init__(
+        self,
+        protocol="six-position",
+        *,
+        hold_s: float = 3.0,
+        window_s: float = 0.5,
+        max_tilt_deg: float = 15.0,
+        turns: int = 1,
+        display=None,
+        stop_when_done: bool = True,
+    ) -> None:
         self.protocol = get_protocol(protocol)
         for name, value in (("hold_s", hold_s), ("window_s", window_s), ("max_tilt_deg", max_tilt_deg)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ProtocolError(f"protocol option {name} must be a positive number, got {value!r}")
         if not isinstance(turns, int) or turns < 1:
             raise ProtocolError(f"protocol option turns must be a positive whole number, got {turns!r}")
-        self.hold_s, self.window_s, self.max_tilt_deg, self.turns = float(hold_s), float(window_s), \
-            float(max_tilt_deg), turns
+        self.hold_s, self.window_s, self.max_tilt_deg, self.turns = (
+            float(hold_s),
+            float(window_s),
+            float(max_tilt_deg),
+            turns,
+        )
         self.display = auto_display() if display is None else display
         self.stop_when_done = stop_when_done
         self.devices: dict[str, DeviceGuide] = {}
@@ -572,11 +627,20 @@ class ProtocolGuide:
     def show(self) -> None:
         """Hand the instructions that are new since the last call to the display."""
         with self._lock:
-            new = self.messages[self._shown:]
+            new = self.messages[self._shown :]
             self._shown = len(self.messages)
         if self.display:
             self.display(self, new)
 
 
-__all__ = ["ProtocolGuide", "Protocol", "PROTOCOLS", "ProtocolError", "get_protocol", "TerminalDisplay",
-           "JupyterDisplay", "auto_display", "DeviceGuide"]
+__all__ = [
+    "ProtocolGuide",
+    "Protocol",
+    "PROTOCOLS",
+    "ProtocolError",
+    "get_protocol",
+    "TerminalDisplay",
+    "JupyterDisplay",
+    "auto_display",
+    "DeviceGuide",
+]

@@ -20,7 +20,8 @@ on, in which case they already follow it.
 
 Zip archives (Sensor Logger) are read member by member in memory, never extracted; an archive with an
 absolute or ``..`` member path, a link, an encrypted member, too many members, or members that decompress
-beyond :class:`ArchiveLimits` is refused with :class:`~limbkit.devices.errors.DecodeError`.
+beyond :class:`ArchiveLimits` is refused with :class:`~limbkit.devices.errors.DecodeError`
+(:mod:`limbkit.devices.archive_safety`). Text and numbers are read by :mod:`limbkit.devices.exported_text`.
 
 The Xsens MT Manager text export is read by :func:`limbkit.devices.xsens.read_mtmanager_txt` into the same
 types.
@@ -29,20 +30,23 @@ types.
 from __future__ import annotations
 
 import configparser
+import contextlib
 import csv
 import io
 import os
 import re
-import stat
 import zipfile
 import zlib
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path, PurePosixPath
-from typing import BinaryIO, Mapping, Sequence
+from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
+from limbkit.devices.archive_safety import ArchiveLimits, check_member_name, read_member, safe_zip_members
 from limbkit.devices.errors import DecodeError
+from limbkit.devices.exported_text import parse_number, read_text
 from limbkit.frames import GRAVITY_MPS2 as STANDARD_GRAVITY_MPS2  # iOS exports accelerations in g
 
 ANDROID_DEVICE_FRAME = "android-device: x right, y up the screen, z out of the screen"
@@ -113,140 +117,25 @@ class SensorExport:
         return name in self.streams
 
 
-def _read_text(path: Path, data: bytes | None = None) -> str:
-    """File contents as text (UTF-8, BOM tolerated); undecodable bytes are a DecodeError naming the file."""
-    if data is None:
-        data = Path(path).read_bytes()
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as error:
-        raise DecodeError(f"{path}: not UTF-8 text ({error})") from None
-
-
-_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
-"""A number as the exports write them: ASCII decimal digits, optional sign, point and exponent. Python's
-``float`` also takes ``inf``, ``nan``, ``1_000`` and non-ASCII digits, which no export writes: such a field is a
-corrupted file, not a value."""
-
-
-def _float(value: str, where: str) -> float:
-    """One number of an export; DecodeError naming ``where`` for anything else, or a number beyond float64."""
-    text = value.strip()
-    if not _NUMBER.fullmatch(text):
-        raise DecodeError(f"{where}: {value[:40]!r} is not a decimal number; the file is damaged or not this "
-                          "export format")
-    number = float(text)
-    if number in (float("inf"), float("-inf")):
-        raise DecodeError(f"{where}: {value[:40]!r} is beyond the float64 range; the file is damaged")
-    return number
-
-
 def _stream(name, kind, time_s, values, components, units, frame, source, extra=None) -> SensorStream:
     return SensorStream(
-        name=name, kind=kind, time_s=np.asarray(time_s, dtype=float), values=np.asarray(values, dtype=float),
-        components=tuple(components), units=units, frame=frame, source=source, extra=dict(extra or {}),
+        name=name,
+        kind=kind,
+        time_s=np.asarray(time_s, dtype=float),
+        values=np.asarray(values, dtype=float),
+        components=tuple(components),
+        units=units,
+        frame=frame,
+        source=source,
+        extra=dict(extra or {}),
     )
 
 
 def _quaternion_wxyz_from_vector(xyz_w: np.ndarray) -> np.ndarray:
     """Android rotation-vector values (x, y, z[, w]) as scalar-first quaternions; w from the norm if absent."""
     xyz = xyz_w[:, :3]
-    if xyz_w.shape[1] >= 4:
-        w = xyz_w[:, 3]
-    else:
-        w = np.sqrt(np.clip(1.0 - np.sum(xyz**2, axis=1), 0.0, None))
+    w = xyz_w[:, 3] if xyz_w.shape[1] >= 4 else np.sqrt(np.clip(1.0 - np.sum(xyz**2, axis=1), 0.0, None))
     return np.column_stack([w, xyz])
-
-
-# ----------------------------------------------------------------------------------------------------------
-# Zip safety
-# ----------------------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class ArchiveLimits:
-    """Limits that refuse decompression bombs before any member is read.
-
-    A member larger than ``ratio_floor_bytes`` may expand at most ``max_compression_ratio`` times its
-    compressed size (numeric CSV compresses a few times, a bomb a thousand times).
-    """
-
-    max_members: int = 10_000
-    max_member_bytes: int = 512 * 2**20
-    max_total_bytes: int = 2 * 2**30
-    max_compression_ratio: float = 100.0
-    ratio_floor_bytes: int = 2**20
-
-
-_DRIVE = re.compile(r"^[A-Za-z]:")
-
-
-def check_member_name(name: str, archive: str = "archive") -> PurePosixPath:
-    """The member path as a relative POSIX path, or DecodeError if it could escape an extraction folder."""
-    if "\0" in name:
-        raise DecodeError(f"{archive}: member name {name!r} contains a NUL byte")
-    normalised = name.replace("\\", "/")
-    if normalised.startswith("/") or _DRIVE.match(normalised):
-        raise DecodeError(f"{archive}: refusing absolute member path {name!r}")
-    parts = [part for part in normalised.split("/") if part not in ("", ".")]
-    if ".." in parts:
-        raise DecodeError(f"{archive}: refusing member path {name!r} (path traversal with '..')")
-    return PurePosixPath(*parts) if parts else PurePosixPath(".")
-
-
-def safe_zip_members(
-    archive: zipfile.ZipFile, label: str, limits: ArchiveLimits = ArchiveLimits()
-) -> list[zipfile.ZipInfo]:
-    """Check every member of ``archive`` against path traversal, links, encryption and ``limits``.
-
-    Returns the regular-file members. Raises DecodeError for the first unsafe one, naming it.
-    """
-    infos = archive.infolist()
-    if len(infos) > limits.max_members:
-        raise DecodeError(f"{label}: {len(infos)} members, more than the limit of {limits.max_members}")
-    total = 0
-    files = []
-    for info in infos:
-        check_member_name(info.filename, label)
-        mode = info.external_attr >> 16
-        if stat.S_ISLNK(mode):
-            raise DecodeError(f"{label}: refusing symbolic link member {info.filename!r}")
-        if info.flag_bits & 0x1:
-            raise DecodeError(f"{label}: member {info.filename!r} is encrypted")
-        if info.is_dir():
-            continue
-        if info.file_size > limits.max_member_bytes:
-            raise DecodeError(
-                f"{label}: member {info.filename!r} expands to {info.file_size} bytes, over the limit of "
-                f"{limits.max_member_bytes}"
-            )
-        expansion = info.file_size / max(info.compress_size, 1)
-        if info.file_size > limits.ratio_floor_bytes and expansion > limits.max_compression_ratio:
-            raise DecodeError(
-                f"{label}: member {info.filename!r} expands {expansion:.0f} times "
-                f"(limit {limits.max_compression_ratio:.0f}); refusing a possible decompression bomb"
-            )
-        total += info.file_size
-        if total > limits.max_total_bytes:
-            raise DecodeError(f"{label}: members expand to more than {limits.max_total_bytes} bytes in total")
-        files.append(info)
-    return files
-
-
-def _read_member(archive: zipfile.ZipFile, info: zipfile.ZipInfo, label: str) -> bytes:
-    # The declared size was checked; zipfile stops at it and verifies the CRC, but read in bounded chunks
-    # anyway so a lying header can never make us hold more than declared.
-    chunks, size = [], 0
-    with archive.open(info) as handle:
-        while True:
-            chunk = handle.read(1 << 20)
-            if not chunk:
-                break
-            size += len(chunk)
-            if size > info.file_size:
-                raise DecodeError(f"{label}: member {info.filename!r} is larger than its declared size")
-            chunks.append(chunk)
-    return b"".join(chunks)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -260,7 +149,7 @@ def _csv_rows(text: str, source: str, delimiters: str = ",\t;") -> tuple[list[st
         raise DecodeError(f"{source}: empty file or empty header line")
     first = lines[0]
     counts = {d: first.count(d) for d in delimiters}
-    delimiter = max(counts, key=counts.get)
+    delimiter = max(counts, key=counts.__getitem__)
     if counts[delimiter] == 0:
         delimiter = delimiters[0]
     try:
@@ -271,8 +160,15 @@ def _csv_rows(text: str, source: str, delimiters: str = ",\t;") -> tuple[list[st
     return header, rows[1:], delimiter
 
 
-def _numeric_columns(rows: list[list[str]], header: list[str], wanted: Sequence[int], source: str,
-                     *, decimal_comma: bool = False, first_line: int = 2) -> np.ndarray:
+def _numeric_columns(
+    rows: list[list[str]],
+    header: list[str],
+    wanted: Sequence[int],
+    source: str,
+    *,
+    decimal_comma: bool = False,
+    first_line: int = 2,
+) -> np.ndarray:
     out = np.empty((len(rows), len(wanted)), dtype=float)
     for r, row in enumerate(rows):
         if len(row) != len(header):
@@ -281,7 +177,7 @@ def _numeric_columns(rows: list[list[str]], header: list[str], wanted: Sequence[
             cell = row[k].strip()
             if decimal_comma:
                 cell = cell.replace(",", ".")
-            out[r, c] = _float(cell, f"{source}:{r + first_line}, column {header[k]!r}") if cell else np.nan
+            out[r, c] = parse_number(cell, f"{source}:{r + first_line}, column {header[k]!r}") if cell else np.nan
     return out
 
 
@@ -314,8 +210,9 @@ def _sensor_logger_metadata(text: str, source: str) -> dict[str, str]:
     return {name: (rows[0][k] if k < len(rows[0]) else "") for k, name in enumerate(header)}
 
 
-def parse_sensor_logger_csv(text: str, stem: str, source: str, *, platform: str = "android",
-                            standardised: bool = False) -> SensorStream:
+def parse_sensor_logger_csv(
+    text: str, stem: str, source: str, *, platform: str = "android", standardised: bool = False
+) -> SensorStream:
     """Parse one Sensor Logger per-sensor CSV (``time,seconds_elapsed,z,y,x`` or the Orientation columns).
 
     Columns are found by name. ``time`` is UTC epoch nanoseconds (kept in ``extra["time_epoch_ns"]``);
@@ -343,7 +240,7 @@ def parse_sensor_logger_csv(text: str, stem: str, source: str, *, platform: str 
                 if cell.isascii() and cell.lstrip("-").isdigit():
                     epoch_ns[r] = int(cell)
                 else:
-                    epoch_ns[r] = int(_float(cell, f"{source}:{r + 2}, column 'time'"))
+                    epoch_ns[r] = int(parse_number(cell, f"{source}:{r + 2}, column 'time'"))
             except (ValueError, OverflowError):
                 raise DecodeError(f"{source}:{r + 2}, column 'time': {cell[:40]!r} is not epoch nanoseconds") from None
         extra["time_epoch_ns"] = epoch_ns
@@ -368,7 +265,7 @@ def parse_sensor_logger_csv(text: str, stem: str, source: str, *, platform: str 
     return _stream(name, name, time_s, values, components, units, frame, source, extra)
 
 
-def read_sensor_logger(path: str | os.PathLike | BinaryIO, *, limits: ArchiveLimits = ArchiveLimits()) -> SensorExport:
+def read_sensor_logger(path: str | os.PathLike | BinaryIO, *, limits: ArchiveLimits = ArchiveLimits()) -> SensorExport:  # noqa: B008 (frozen)
     """Read a Sensor Logger export: a zip, or a folder, of per-sensor CSV files.
 
     Recognised files (by name, in any sub-folder of the zip): ``TotalAcceleration`` (``acc``, with gravity;
@@ -399,8 +296,9 @@ def read_sensor_logger(path: str | os.PathLike | BinaryIO, *, limits: ArchiveLim
                 ignored.append(child.name)
     else:
         label = getattr(path, "name", None) or ("<zip stream>" if hasattr(path, "read") else str(path))
-        handle = path if hasattr(path, "read") else open(path, "rb")
-        try:
+        with contextlib.ExitStack() as opened:
+            # a path or an open binary file (anything the folder test above did not take is one of the two)
+            handle = opened.enter_context(open(path, "rb")) if isinstance(path, (str, os.PathLike)) else path
             try:
                 with zipfile.ZipFile(handle) as archive:
                     for info in safe_zip_members(archive, label, limits):
@@ -410,20 +308,28 @@ def read_sensor_logger(path: str | os.PathLike | BinaryIO, *, limits: ArchiveLim
                             continue
                         if member.stem in members:
                             raise DecodeError(f"{label}: two members are named {member.name!r}")
-                        members[member.stem] = (f"{label}!{info.filename}", _read_member(archive, info, label))
+                        members[member.stem] = (f"{label}!{info.filename}", read_member(archive, info, label))
             except DecodeError:
                 raise
-            except (zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error, EOFError, NotImplementedError,
-                    OSError, RuntimeError, ValueError, KeyError, IndexError, OverflowError) as error:
+            except (
+                zipfile.BadZipFile,
+                zipfile.LargeZipFile,
+                zlib.error,
+                EOFError,
+                NotImplementedError,
+                OSError,
+                RuntimeError,
+                ValueError,
+                KeyError,
+                IndexError,
+                OverflowError,
+            ) as error:
                 raise DecodeError(f"{label}: not a readable zip archive ({type(error).__name__}: {error})") from None
-        finally:
-            if handle is not path:
-                handle.close()
 
     metadata: dict[str, str] = {}
     if "Metadata" in members:
         source, data = members.pop("Metadata")
-        metadata = _sensor_logger_metadata(_read_text(Path(source), data), source)
+        metadata = _sensor_logger_metadata(read_text(Path(source), data), source)
     lowered = {key.lower(): value for key, value in metadata.items()}
     platform = lowered.get("platform", "android").strip().lower() or "android"
     standardised = any(_truthy(value) for key, value in lowered.items() if "standardis" in key or "standardiz" in key)
@@ -432,8 +338,9 @@ def read_sensor_logger(path: str | os.PathLike | BinaryIO, *, limits: ArchiveLim
         if stem not in _SENSOR_LOGGER:
             ignored.append(source)
             continue
-        stream = parse_sensor_logger_csv(_read_text(Path(source), data), stem, source,
-                                         platform=platform, standardised=standardised)
+        stream = parse_sensor_logger_csv(
+            read_text(Path(source), data), stem, source, platform=platform, standardised=standardised
+        )
         streams[stream.name] = stream
     if not streams:
         raise DecodeError(f"{label}: no Sensor Logger sensor CSV found (looked for {sorted(_SENSOR_LOGGER)})")
@@ -512,13 +419,16 @@ def parse_phyphox_csv(text: str, source: str = "<phyphox csv>") -> SensorExport:
         )
     if not streams:
         raise DecodeError(f"{source}: no phyphox sensor columns (e.g. 'Acceleration x (m/s^2)') found in {header}")
-    return SensorExport(streams=streams, meta={"format": "phyphox-csv", "delimiter": delimiter,
-                                               "decimal_comma": decimal_comma}, source=source)
+    return SensorExport(
+        streams=streams,
+        meta={"format": "phyphox-csv", "delimiter": delimiter, "decimal_comma": decimal_comma},
+        source=source,
+    )
 
 
 def read_phyphox_csv(path: str | os.PathLike) -> SensorExport:
     """:func:`parse_phyphox_csv` of a file."""
-    return parse_phyphox_csv(_read_text(Path(path)), str(path))
+    return parse_phyphox_csv(read_text(Path(path)), str(path))
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -549,7 +459,7 @@ def _parse_numeric_lines(text: str, source: str) -> np.ndarray:
     for lineno, fields in numbered:
         if len(fields) != width:
             raise DecodeError(f"{source}:{lineno}: {len(fields)} fields, earlier lines have {width}")
-        rows.append([_float(value, f"{source}:{lineno}") for value in fields])
+        rows.append([parse_number(value, f"{source}:{lineno}") for value in fields])
     return np.array(rows, dtype=float)
 
 
@@ -581,8 +491,10 @@ def parse_tyrex_text(text: str, filename: str, source: str | None = None) -> Sen
         if width not in (4, 5, 6):
             raise DecodeError(f"{source}:1: a rotation vector line has 4 to 6 fields, got {width}")
     elif width not in (1 + n_values, 1 + 2 * n_values if extra_name else 1 + n_values):
-        raise DecodeError(f"{source}:1: {width} fields, expected time and {n_values} values"
-                          + (f" (or {2 * n_values} with the bias)" if extra_name else ""))
+        raise DecodeError(
+            f"{source}:1: {width} fields, expected time and {n_values} values"
+            + (f" (or {2 * n_values} with the bias)" if extra_name else "")
+        )
     time_s = table[:, 0]
     extra = {}
     if name == "ori":
@@ -610,7 +522,7 @@ def read_tyrex_android(folder: str | os.PathLike) -> SensorExport:
     ignored: list[str] = []
     for child in sorted(folder.iterdir()):
         if child.name in _TYREX:
-            stream = parse_tyrex_text(_read_text(child), child.name, str(child))
+            stream = parse_tyrex_text(read_text(child), child.name, str(child))
             streams[stream.name] = stream
         elif child.name not in ("record.properties", "timeAlignment.txt"):
             ignored.append(child.name)
@@ -621,16 +533,16 @@ def read_tyrex_android(folder: str | os.PathLike) -> SensorExport:
     if properties.is_file():
         parser = configparser.ConfigParser(interpolation=None)
         try:
-            parser.read_string(_read_text(properties), source=str(properties))
+            parser.read_string(read_text(properties), source=str(properties))
         except configparser.Error as error:
             raise DecodeError(f"{properties}: unreadable properties ({error})") from None
         meta["properties"] = {section: dict(parser[section]) for section in parser.sections()}
     alignment = folder / "timeAlignment.txt"
     if alignment.is_file():
-        fields = _read_text(alignment).split()
+        fields = read_text(alignment).split()
         if len(fields) != 1:
             raise DecodeError(f"{alignment}: expected one number, got {len(fields)} fields")
-        meta["time_alignment_s"] = _float(fields[0], str(alignment))
+        meta["time_alignment_s"] = parse_number(fields[0], str(alignment))
     return SensorExport(streams=streams, meta=meta, source=str(folder))
 
 
@@ -652,8 +564,9 @@ class HyperImuSample:
 _MAC = re.compile(r"^[0-9A-Fa-f]{2}(:[0-9A-Fa-f]{2}){5}$")
 
 
-def parse_hyperimu_line(line: str | bytes, n_sensors: int | None = None, *, timestamp: bool = False,
-                        mac: bool = False, gps: bool = False) -> HyperImuSample:
+def parse_hyperimu_line(
+    line: str | bytes, n_sensors: int | None = None, *, timestamp: bool = False, mac: bool = False, gps: bool = False
+) -> HyperImuSample:
     """Parse one HyperIMU CSV line (terminated by CR LF or ``#``, terminator optional here).
 
     Values come three per enabled sensor in the app's settings order; the timestamp and MAC address, when
@@ -676,7 +589,7 @@ def parse_hyperimu_line(line: str | bytes, n_sensors: int | None = None, *, time
     position = 0
     stamp = None
     if timestamp:
-        stamp = _float(fields[0], "HyperIMU line, timestamp")
+        stamp = parse_number(fields[0], "HyperIMU line, timestamp")
         position = 1
     address = None
     if mac:
@@ -689,14 +602,14 @@ def parse_hyperimu_line(line: str | bytes, n_sensors: int | None = None, *, time
     if gps:
         if len(rest) < 3:
             raise DecodeError("HyperIMU line: GPS enabled but fewer than 3 trailing fields")
-        location = tuple(_float(v, "HyperIMU line, GPS") for v in rest[-3:])
+        location = tuple(parse_number(v, "HyperIMU line, GPS") for v in rest[-3:])
         rest = rest[:-3]
     if len(rest) % 3 or not rest:
         raise DecodeError(f"HyperIMU line: {len(rest)} sensor values is not a positive multiple of 3")
     if n_sensors is not None and len(rest) != 3 * n_sensors:
         raise DecodeError(f"HyperIMU line: {len(rest)} sensor values, {n_sensors} sensors need {3 * n_sensors}")
-    numbers = [_float(v, f"HyperIMU line, field {position + k + 1}") for k, v in enumerate(rest)]
-    values = tuple(tuple(numbers[k : k + 3]) for k in range(0, len(numbers), 3))
+    numbers = [parse_number(v, f"HyperIMU line, field {position + k + 1}") for k, v in enumerate(rest)]
+    values = tuple((numbers[k], numbers[k + 1], numbers[k + 2]) for k in range(0, len(numbers), 3))
     return HyperImuSample(values=values, timestamp=stamp, mac=address, gps=location)
 
 
@@ -721,9 +634,16 @@ def _hyperimu_kind(sensor: str) -> tuple[str, str]:
     return re.sub(r"[^a-z0-9]+", "_", lowered).strip("_") or "sensor", "unknown"
 
 
-def parse_hyperimu_text(text: str, source: str = "<hyperimu>", *, sensors: Sequence[str] | None = None,
-                        sampling_time_s: float | None = None, timestamp: bool = False, mac: bool = False,
-                        gps: bool = False) -> SensorExport:
+def parse_hyperimu_text(
+    text: str,
+    source: str = "<hyperimu>",
+    *,
+    sensors: Sequence[str] | None = None,
+    sampling_time_s: float | None = None,
+    timestamp: bool = False,
+    mac: bool = False,
+    gps: bool = False,
+) -> SensorExport:
     """Parse a HyperIMU file log: ``@`` header lines (``@Sensors: A - B``, ``@ SamplingTime: 100ms``), then one
     CSV line per sample.
 
@@ -765,7 +685,7 @@ def parse_hyperimu_text(text: str, source: str = "<hyperimu>", *, sensors: Seque
             match = re.match(r"([0-9.]+)\s*ms", header.get("samplingtime", ""))
             if not match:
                 raise DecodeError(f"{source}: no '@ SamplingTime: ...ms' header line; pass sampling_time_s")
-            sampling_time_s = _float(match.group(1), f"{source}: '@ SamplingTime' header") / 1000.0
+            sampling_time_s = parse_number(match.group(1), f"{source}: '@ SamplingTime' header") / 1000.0
         time_s = np.arange(len(samples)) * sampling_time_s
     streams = {}
     for k, sensor in enumerate(sensors):
@@ -779,7 +699,7 @@ def parse_hyperimu_text(text: str, source: str = "<hyperimu>", *, sensors: Seque
 
 def read_hyperimu_file(path: str | os.PathLike, **options) -> SensorExport:
     """:func:`parse_hyperimu_text` of a file."""
-    return parse_hyperimu_text(_read_text(Path(path)), str(path), **options)
+    return parse_hyperimu_text(read_text(Path(path)), str(path), **options)
 
 
 __all__ = [

@@ -34,8 +34,11 @@ from __future__ import annotations
 import enum
 import math
 import struct
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import TypeVar
+
+import numpy as np
 
 from limbkit import device_facts
 from limbkit.devices.errors import DecodeError
@@ -103,6 +106,18 @@ Bit 17 (byte 4 bit 4) is the EXT-connected flag, kept apart in :attr:`PSMoveInpu
 
 Vec3 = tuple[int, int, int]
 
+_T = TypeVar("_T")
+
+
+def _per_axis(value: Callable[[int], _T]) -> tuple[_T, _T, _T]:
+    """``value(axis)`` for the x, y and z axis (0, 1, 2), as a triple."""
+    return value(0), value(1), value(2)
+
+
+def _as_xyz(values: Sequence[_T]) -> tuple[_T, _T, _T]:
+    """The first three of per-axis ``values`` as an (x, y, z) triple."""
+    return values[0], values[1], values[2]
+
 
 def _require_model(model: str) -> str:
     if model not in MODELS:
@@ -166,16 +181,17 @@ class PSMoveInput:
 
     @property
     def accel(self) -> Vec3:
-        """psmoveapi's averaged accelerometer: ``floor((u1 + u2) / 2) - 0x8000`` per axis (ZCM2: frame 1)."""
+        """Psmoveapi's averaged accelerometer: ``floor((u1 + u2) / 2) - 0x8000`` per axis (ZCM2: frame 1)."""
         return _floor_mean(*self.accel_frames)
 
     @property
     def gyro(self) -> Vec3:
-        """psmoveapi's averaged gyroscope, same rule as :attr:`accel`."""
+        """Psmoveapi's averaged gyroscope, same rule as :attr:`accel`."""
         return _floor_mean(*self.gyro_frames)
 
     @property
     def battery_charging(self) -> bool:
+        """True while the battery byte says the controller is charging."""
         return self.battery == BATTERY_CHARGING
 
 
@@ -202,9 +218,7 @@ def model_from_input_length(length: int) -> str:
     for model, expected in INPUT_REPORT_LENGTH.items():
         if length == expected:
             return model
-    raise DecodeError(
-        f"PS Move input report: {length} bytes is neither a ZCM1 (49) nor a ZCM2 (44) report"
-    )
+    raise DecodeError(f"PS Move input report: {length} bytes is neither a ZCM1 (49) nor a ZCM2 (44) report")
 
 
 def decode_input(report: bytes, model: str | None = None) -> PSMoveInput:
@@ -240,14 +254,12 @@ def decode_input(report: bytes, model: str | None = None) -> PSMoveInput:
     timestamp = report[0x0B] << 8 | report[0x2B]
 
     if model == ZCM1:
-        accel_frames = tuple(
-            tuple(_u16le(report, base + 2 * axis) - _OFFSET_BINARY for axis in range(3))
-            for base in _ACCEL_FRAME_OFFSETS
-        )
-        gyro_frames = tuple(
-            tuple(_u16le(report, base + 2 * axis) - _OFFSET_BINARY for axis in range(3))
-            for base in _GYRO_FRAME_OFFSETS
-        )
+
+        def frame(base: int) -> Vec3:
+            return _per_axis(lambda axis: _u16le(report, base + 2 * axis) - _OFFSET_BINARY)
+
+        accel_frames = (frame(_ACCEL_FRAME_OFFSETS[0]), frame(_ACCEL_FRAME_OFFSETS[1]))
+        gyro_frames = (frame(_GYRO_FRAME_OFFSETS[0]), frame(_GYRO_FRAME_OFFSETS[1]))
         magnetometer = (
             _s12((report[0x26] & 0x0F) << 8 | report[0x27]),
             _s12(report[0x28] << 4 | report[0x29] >> 4),
@@ -270,8 +282,8 @@ def decode_input(report: bytes, model: str | None = None) -> PSMoveInput:
 
     # ZCM2: one frame of signed little-endian values; the second frame slot is ignored (psmoveapi:
     # "Only one frame on the ZCM2"), and so is the trigger byte 6.
-    accel = tuple(_s16le(report, 0x0D + 2 * axis) for axis in range(3))
-    gyro = tuple(_s16le(report, 0x19 + 2 * axis) for axis in range(3))
+    accel = _per_axis(lambda axis: _s16le(report, 0x0D + 2 * axis))
+    gyro = _per_axis(lambda axis: _s16le(report, 0x19 + 2 * axis))
     return PSMoveInput(
         model=model,
         buttons=buttons,
@@ -365,7 +377,7 @@ def encode_input(sample: PSMoveInput) -> bytes:
             report[4] |= 0x10
         report[6] = sample.trigger_frames[1]
         for frames, bases in ((sample.accel_frames, _ACCEL_FRAME_OFFSETS), (sample.gyro_frames, _GYRO_FRAME_OFFSETS)):
-            for frame, base in zip(frames, bases):
+            for frame, base in zip(frames, bases, strict=True):
                 for axis, value in enumerate(frame):
                     _check_range("sensor value", value, -0x8000, 0x7FFF)
                     struct.pack_into("<H", report, base + 2 * axis, value + _OFFSET_BINARY)
@@ -436,9 +448,7 @@ def assemble_calibration_blob(reports: Iterable[bytes], model: str) -> bytes:
                 f"PS Move calibration report {index}: expected {CALIBRATION_REPORT_LENGTH} bytes, got {len(report)}"
             )
         if report[0] != CALIBRATION_REPORT_ID:
-            raise DecodeError(
-                f"PS Move calibration report {index}: report id 0x{report[0]:02X}, expected 0x10"
-            )
+            raise DecodeError(f"PS Move calibration report {index}: report id 0x{report[0]:02X}, expected 0x10")
         block_id = report[1]
         if block_id not in expected_ids:
             raise DecodeError(
@@ -450,9 +460,7 @@ def assemble_calibration_blob(reports: Iterable[bytes], model: str) -> bytes:
         blocks[block_id] = report
     missing = [b for b in expected_ids if b not in blocks]
     if missing:
-        raise DecodeError(
-            f"PS Move {model} calibration: missing block(s) {', '.join(f'0x{b:02X}' for b in missing)}"
-        )
+        raise DecodeError(f"PS Move {model} calibration: missing block(s) {', '.join(f'0x{b:02X}' for b in missing)}")
     blob = bytearray(blocks[expected_ids[0]])
     for block_id in expected_ids[1:]:
         blob += blocks[block_id][2:]
@@ -461,7 +469,8 @@ def assemble_calibration_blob(reports: Iterable[bytes], model: str) -> bytes:
 
 def calibration_feature_reports(blob: bytes, model: str) -> list[bytes]:
     """Split a calibration blob back into the feature reports 0x10 a controller sends (inverse of
-    :func:`assemble_calibration_blob`)."""
+    :func:`assemble_calibration_blob`).
+    """
     _require_model(model)
     blob = bytes(blob)
     if len(blob) != CALIBRATION_BLOB_LENGTH[model]:
@@ -518,11 +527,11 @@ class PSMoveCalibrationData:
     def accel_minus_plus(self) -> tuple[Vec3, Vec3]:
         """Raw readings at -1 g and at +1 g for the x, y and z axes."""
         pairs = _POSE_MINUS_PLUS[self.model]
-        minus = tuple(self.accel_poses[pairs[axis][0]][axis] for axis in range(3))
-        plus = tuple(self.accel_poses[pairs[axis][1]][axis] for axis in range(3))
+        minus = _per_axis(lambda axis: self.accel_poses[pairs[axis][0]][axis])
+        plus = _per_axis(lambda axis: self.accel_poses[pairs[axis][1]][axis])
         return minus, plus
 
-    def conversion(self) -> "PSMoveConversion":
+    def conversion(self) -> PSMoveConversion:
         """The affine maps from raw counts to g and rad/s that this calibration defines.
 
         Raises
@@ -531,7 +540,8 @@ class PSMoveCalibrationData:
             A degenerate calibration (+1 g equal to -1 g, or a gyro reference equal to its bias).
         """
         minus, plus = self.accel_minus_plus()
-        accel_scale, accel_offset = [], []
+        accel_scale: list[float] = []
+        accel_offset: list[float] = []
         for axis, name in enumerate("xyz"):
             span = plus[axis] - minus[axis]
             if span == 0:
@@ -539,13 +549,15 @@ class PSMoveCalibrationData:
             scale = 2.0 / span
             accel_scale.append(scale)
             accel_offset.append(-scale * minus[axis] - 1.0)
-        gyro_gain, gyro_offset = [], []
+        gyro_gain: list[float] = []
+        gyro_offset: list[float] = []
         for axis, name in enumerate("xyz"):
             if self.model == ZCM1:
                 span = self.gyro_plus[axis] - self.gyro_bias[axis]
                 reference = ZCM1_GYRO_REFERENCE_RAD_S
                 offset = 0  # psmoveapi subtracts no bias at run time for the ZCM1
             else:
+                assert self.gyro_minus is not None, "a ZCM2 calibration carries its -90 rpm readings"
                 span = self.gyro_plus[axis] - self.gyro_minus[axis]
                 reference = ZCM2_GYRO_SPAN_RAD_S
                 offset = self.gyro_bias[axis]
@@ -554,10 +566,10 @@ class PSMoveCalibrationData:
             gyro_gain.append(reference / span)
             gyro_offset.append(offset)
         return PSMoveConversion(
-            accel_scale=tuple(accel_scale),
-            accel_offset_g=tuple(accel_offset),
-            gyro_gain_rad_s=tuple(gyro_gain),
-            gyro_offset_counts=tuple(gyro_offset),
+            accel_scale=_as_xyz(accel_scale),
+            accel_offset_g=_as_xyz(accel_offset),
+            gyro_gain_rad_s=_as_xyz(gyro_gain),
+            gyro_offset_counts=_as_xyz(gyro_offset),
         )
 
 
@@ -575,19 +587,16 @@ class PSMoveConversion:
     gyro_offset_counts: tuple[float, float, float]
 
     @classmethod
-    def identity(cls) -> "PSMoveConversion":
+    def identity(cls) -> PSMoveConversion:
+        """The pass-through conversion (scale 1, offset 0), used when no calibration is available."""
         return cls((1.0, 1.0, 1.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
 
     def accel_g(self, raw):
         """Accelerometer in g from raw counts (array-like ``(..., 3)``)."""
-        import numpy as np
-
         return np.asarray(raw, dtype=float) * np.asarray(self.accel_scale) + np.asarray(self.accel_offset_g)
 
     def gyro_rad_s(self, raw):
         """Angular rate in rad/s from raw counts (array-like ``(..., 3)``)."""
-        import numpy as np
-
         return (np.asarray(raw, dtype=float) - np.asarray(self.gyro_offset_counts)) * np.asarray(self.gyro_gain_rad_s)
 
 
@@ -628,15 +637,20 @@ def decode_calibration_blob(blob: bytes, model: str | None = None) -> PSMoveCali
     else:
         read = lambda offset: _s16le(blob, offset)  # noqa: E731
     base = _POSE_BASE[model]
-    poses = tuple(tuple(read(base + 6 * pose + 2 * axis) for axis in range(3)) for pose in range(6))
+
+    def pose_reading(pose: int) -> Vec3:
+        return _per_axis(lambda axis: read(base + 6 * pose + 2 * axis))
+
+    poses = (pose_reading(0), pose_reading(1), pose_reading(2), pose_reading(3), pose_reading(4), pose_reading(5))
+    minus: Vec3 | None
     if model == ZCM1:
-        bias = tuple(read(_ZCM1_GYRO_BIAS + 2 * axis) for axis in range(3))
-        plus = tuple(read(_ZCM1_GYRO_80RPM + 10 * axis) for axis in range(3))
+        bias = _per_axis(lambda axis: read(_ZCM1_GYRO_BIAS + 2 * axis))
+        plus = _per_axis(lambda axis: read(_ZCM1_GYRO_80RPM + 10 * axis))
         minus = None
     else:
-        bias = tuple(read(_ZCM2_GYRO_DRIFT + 2 * axis) for axis in range(3))
-        plus = tuple(read(_ZCM2_GYRO_MAX + 8 * axis) for axis in range(3))
-        minus = tuple(read(_ZCM2_GYRO_MIN + 8 * axis) for axis in range(3))
+        bias = _per_axis(lambda axis: read(_ZCM2_GYRO_DRIFT + 2 * axis))
+        plus = _per_axis(lambda axis: read(_ZCM2_GYRO_MAX + 8 * axis))
+        minus = _per_axis(lambda axis: read(_ZCM2_GYRO_MIN + 8 * axis))
     return PSMoveCalibrationData(model=model, accel_poses=poses, gyro_bias=bias, gyro_plus=plus, gyro_minus=minus)
 
 

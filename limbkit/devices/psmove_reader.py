@@ -44,8 +44,9 @@ it in ``info["measured_report_rate_hz"]`` and ``info["measured_sample_rate_hz"]`
 
 from __future__ import annotations
 
+import contextlib
 import math
-from typing import Callable
+from collections.abc import Callable
 
 from limbkit import device_facts
 from limbkit.devices import psmove
@@ -86,9 +87,15 @@ _ACC = ChannelSpec("acc", 3, "n/a", "count", "local", psmove.CHANNEL_DESCRIPTION
 _GYR = ChannelSpec("gyr", 3, "n/a", "count", "local", psmove.CHANNEL_DESCRIPTIONS["gyr"], True)
 _MAG = ChannelSpec("mag", 3, "n/a", "count", "local", psmove.CHANNEL_DESCRIPTIONS["mag"], True)
 _COUNTER = ChannelSpec(
-    "counter", 1, "n/a", "count", "n/a",
+    "counter",
+    1,
+    "n/a",
+    "count",
+    "n/a",
     "PS Move input report sequence counter (byte 4 bits 0-3), modulo 16, +1 per report as the controller sent "
-    "it; both half-frames of a ZCM1 report carry the same value", True)
+    "it; both half-frames of a ZCM1 report carry the same value",
+    True,
+)
 
 
 def _transport_chain(transport) -> list:
@@ -135,13 +142,16 @@ def _blob_for_model(data: bytes, model: str | None) -> tuple[bytes, str]:
         elif len(data) in (lengths[psmove.ZCM1], lengths[psmove.ZCM1] + 4):
             model = psmove.ZCM1
         else:
-            raise DecodeError(f"PS Move calibration: {len(data)} bytes is neither a ZCM1 (143) nor a ZCM2 (96) "
-                              "blob nor a psmoveapi cache file (blob + 4 bytes)")
+            raise DecodeError(
+                f"PS Move calibration: {len(data)} bytes is neither a ZCM1 (143) nor a ZCM2 (96) "
+                "blob nor a psmoveapi cache file (blob + 4 bytes)"
+            )
     wanted = lengths[model]
     # psmoveapi sizes its cache buffer for the ZCM1 (143 bytes) whatever the model, then adds 4 flag bytes.
     if len(data) not in (wanted, wanted + 4, lengths[psmove.ZCM1], lengths[psmove.ZCM1] + 4):
-        raise DecodeError(f"PS Move {model} calibration: {len(data)} bytes, expected a {wanted}-byte blob or a "
-                          "psmoveapi cache file")
+        raise DecodeError(
+            f"PS Move {model} calibration: {len(data)} bytes, expected a {wanted}-byte blob or a psmoveapi cache file"
+        )
     return data[:wanted], model
 
 
@@ -190,17 +200,28 @@ class PSMoveReader(Reader):
     counter_modulus = psmove.SEQUENCE_MODULUS
     manufacturer = "Sony"
 
-    def __init__(self, transport: Transport, *, model: str | None = None, leds=(255, 0, 0),
-                 calibration: bytes | None = None, usb_transport: Transport | None = None,
-                 require_calibration: bool = True, led_refresh_s: float = LED_REFRESH_S,
-                 max_reports_per_poll: int = 32, clock: Callable[[], float] | None = None,
-                 nominal_rate_hz: float | None = None) -> None:
+    def __init__(
+        self,
+        transport: Transport,
+        *,
+        model: str | None = None,
+        leds=(255, 0, 0),
+        calibration: bytes | None = None,
+        usb_transport: Transport | None = None,
+        require_calibration: bool = True,
+        led_refresh_s: float = LED_REFRESH_S,
+        max_reports_per_poll: int = 32,
+        clock: Callable[[], float] | None = None,
+        nominal_rate_hz: float | None = None,
+    ) -> None:
         super().__init__(transport)
         if model is not None and model not in psmove.MODELS:
             raise ValueError(f"PS Move model must be one of {psmove.MODELS}, got {model!r}")
         if not 0 < led_refresh_s < psmove.LED_REFRESH_S:
-            raise ValueError(f"led_refresh_s must be in (0, {psmove.LED_REFRESH_S}) s: the sphere goes dark "
-                             f"without a refresh; got {led_refresh_s}")
+            raise ValueError(
+                f"led_refresh_s must be in (0, {psmove.LED_REFRESH_S}) s: the sphere goes dark "
+                f"without a refresh; got {led_refresh_s}"
+            )
         if max_reports_per_poll < 1:
             raise ValueError(f"max_reports_per_poll must be >= 1, got {max_reports_per_poll}")
         red, green, blue = leds
@@ -223,7 +244,7 @@ class PSMoveReader(Reader):
         self._last_led_s: float | None = None
         self._previous_sequence: int | None = None
         self._previous_temperature: int | None = None
-        self._held = None
+        self._held: tuple[psmove.PSMoveInput, float, bool] | None = None
         self._first_report_s: float | None = None
         self._reports_seen = 0
         self.led_writes = 0
@@ -232,6 +253,7 @@ class PSMoveReader(Reader):
 
     @property
     def samples_per_report(self) -> int:
+        """Samples in one input report (ZCM1: 2, ZCM2: 1), 0 while the model is unknown."""
         return SAMPLES_PER_REPORT[self.model] if self.model else 0
 
     def configure(self) -> None:
@@ -248,6 +270,7 @@ class PSMoveReader(Reader):
         self._read_calibration()
         if self.model is None:
             self._model_from_first_report()
+        assert self.model is not None  # _model_from_first_report sets it or raises
         self.model_name = MODEL_NAMES[self.model]
         self._read_bt_address()
         self._send_leds("set the sphere LEDs (output report 0x06)")
@@ -256,33 +279,37 @@ class PSMoveReader(Reader):
             rate_source = "given by the caller"
         else:
             self.rate_hz = device_facts.PSMOVE_SAMPLE_RATE_ONE_CONTROLLER_HZ
-            rate_source = ("nominal: limbkit.device_facts.PSMOVE_SAMPLE_RATE_ONE_CONTROLLER_HZ (paper: 60/N Hz per "
-                           "controller) [unverified on hardware; psmoveapi assumes >= 120 samples/s]")
+            rate_source = (
+                "nominal: limbkit.device_facts.PSMOVE_SAMPLE_RATE_ONE_CONTROLLER_HZ (paper: 60/N Hz per "
+                "controller) [unverified on hardware; psmoveapi assumes >= 120 samples/s]"
+            )
         conversion = self.conversion
-        self.info.update({
-            "model": self.model,
-            "model_name": self.model_name,
-            "vendor_id": f"0x{psmove.VENDOR_ID:04x}",
-            "product_id": f"0x{[p for p, m in PRODUCT_IDS.items() if m == self.model][0]:04x}",
-            "transport": self.transport.description,
-            "samples_per_report": self.samples_per_report,
-            "nominal_sample_rate_hz": self.rate_hz,
-            "nominal_report_rate_hz": self.rate_hz / self.samples_per_report,
-            "rate_source": rate_source,
-            "leds_rgb": [self.leds.red, self.leds.green, self.leds.blue],
-            "led_refresh_s": self.led_refresh_s,
-            "counter_counts": "input reports (one report = samples_per_report samples)",
-            "conversion": {
-                "accel_scale_g_per_count": list(conversion.accel_scale),
-                "accel_offset_g": list(conversion.accel_offset_g),
-                "gyro_gain_rad_s_per_count": list(conversion.gyro_gain_rad_s),
-                "gyro_offset_counts": list(conversion.gyro_offset_counts),
-                "formula": "a_g = raw * accel_scale + accel_offset; omega_rad_s = (raw - gyro_offset) * gyro_gain "
-                           "(psmoveapi psmove_calibration_map_*; identity without calibration)",
-            },
-        })
+        self.info.update(
+            {
+                "model": self.model,
+                "model_name": self.model_name,
+                "vendor_id": f"0x{psmove.VENDOR_ID:04x}",
+                "product_id": f"0x{[p for p, m in PRODUCT_IDS.items() if m == self.model][0]:04x}",
+                "transport": self.transport.description,
+                "samples_per_report": self.samples_per_report,
+                "nominal_sample_rate_hz": self.rate_hz,
+                "nominal_report_rate_hz": self.rate_hz / self.samples_per_report,
+                "rate_source": rate_source,
+                "leds_rgb": [self.leds.red, self.leds.green, self.leds.blue],
+                "led_refresh_s": self.led_refresh_s,
+                "counter_counts": "input reports (one report = samples_per_report samples)",
+                "conversion": {
+                    "accel_scale_g_per_count": list(conversion.accel_scale),
+                    "accel_offset_g": list(conversion.accel_offset_g),
+                    "gyro_gain_rad_s_per_count": list(conversion.gyro_gain_rad_s),
+                    "gyro_offset_counts": list(conversion.gyro_offset_counts),
+                    "formula": "a_g = raw * accel_scale + accel_offset; omega_rad_s = (raw - gyro_offset) * gyro_gain "
+                    "(psmoveapi psmove_calibration_map_*; identity without calibration)",
+                },
+            }
+        )
         self._previous_sequence = None
-        self._previous_temperature: int | None = None
+        self._previous_temperature = None
         self._held = None  # (decoded report, host time, jumped) waiting for its successor
         self._configured = True
 
@@ -296,8 +323,9 @@ class PSMoveReader(Reader):
             except DecodeError as error:
                 raise DeviceProtocolError(f"PS Move configure, step 'use the saved calibration': {error}") from None
         else:
-            candidates = ([(self.usb_transport, "USB transport")] if self.usb_transport is not None else []) + \
-                         [(self.transport, "main transport")]
+            candidates = ([(self.usb_transport, "USB transport")] if self.usb_transport is not None else []) + [
+                (self.transport, "main transport")
+            ]
             for transport, label in candidates:
                 try:
                     blob = self._read_calibration_blocks(transport)
@@ -308,16 +336,18 @@ class PSMoveReader(Reader):
                         raise  # a USB controller that answers wrongly is a real fault, not a Bluetooth limit
                     failures.append(f"{label} ({transport.description}): {error}")
         if blob is None:
-            message = ("PS Move configure, step 'read the calibration (feature report 0x10)' failed: "
-                       + "; ".join(failures) + ". Over Bluetooth the controller streams its sensors but the "
-                       "calibration must be read once over USB: connect it by USB and pass that transport as "
-                       "usb_transport, or pass a saved blob as calibration= (a previous recording's "
-                       "info['calibration_blob'], or psmoveapi's cache ~/.psmoveapi/<address>.calibration); "
-                       "require_calibration=False records raw counts without it.")
+            message = (
+                "PS Move configure, step 'read the calibration (feature report 0x10)' failed: "
+                + "; ".join(failures)
+                + ". Over Bluetooth the controller streams its sensors but the "
+                "calibration must be read once over USB: connect it by USB and pass that transport as "
+                "usb_transport, or pass a saved blob as calibration= (a previous recording's "
+                "info['calibration_blob'], or psmoveapi's cache ~/.psmoveapi/<address>.calibration); "
+                "require_calibration=False records raw counts without it."
+            )
             if self.require_calibration:
                 raise DeviceProtocolError(message)
-            self.info.update({"calibration_blob": None, "calibration_source": None,
-                              "calibration_error": message})
+            self.info.update({"calibration_blob": None, "calibration_source": None, "calibration_error": message})
             return
         try:
             data = psmove.decode_calibration_blob(blob, self.model)
@@ -327,46 +357,55 @@ class PSMoveReader(Reader):
         self.model = data.model
         self.calibration, self.conversion = data, conversion
         minus, plus = data.accel_minus_plus()
-        self.info.update({
-            "calibration_blob": blob.hex(),
-            "calibration_source": source,
-            "calibration": {
-                "accel_poses_counts": [list(p) for p in data.accel_poses],
-                "accel_minus_1g_counts": list(minus),
-                "accel_plus_1g_counts": list(plus),
-                ("gyro_bias_counts" if self.model == psmove.ZCM1 else "gyro_drift_counts"): list(data.gyro_bias),
-                ("gyro_plus_80rpm_counts" if self.model == psmove.ZCM1 else "gyro_plus_90rpm_counts"):
-                    list(data.gyro_plus),
-                **({"gyro_minus_90rpm_counts": list(data.gyro_minus)} if data.gyro_minus is not None else {}),
-            },
-        })
+        self.info.update(
+            {
+                "calibration_blob": blob.hex(),
+                "calibration_source": source,
+                "calibration": {
+                    "accel_poses_counts": [list(p) for p in data.accel_poses],
+                    "accel_minus_1g_counts": list(minus),
+                    "accel_plus_1g_counts": list(plus),
+                    ("gyro_bias_counts" if self.model == psmove.ZCM1 else "gyro_drift_counts"): list(data.gyro_bias),
+                    ("gyro_plus_80rpm_counts" if self.model == psmove.ZCM1 else "gyro_plus_90rpm_counts"): list(
+                        data.gyro_plus
+                    ),
+                    **({"gyro_minus_90rpm_counts": list(data.gyro_minus)} if data.gyro_minus is not None else {}),
+                },
+            }
+        )
 
     def _read_calibration_blocks(self, transport: Transport) -> bytes:
         """Repeat get-feature 0x10 until every block of the model is in; the blob (PROTOCOLS.md 1.4)."""
         blocks: dict[int, bytes] = {}
         model = self.model
         for _ in range(MAX_CALIBRATION_READS):
-            reply = bytes(transport.get_feature_report(psmove.CALIBRATION_REPORT_ID,
-                                                       psmove.CALIBRATION_REPORT_LENGTH))
+            reply = bytes(transport.get_feature_report(psmove.CALIBRATION_REPORT_ID, psmove.CALIBRATION_REPORT_LENGTH))
             if len(reply) != psmove.CALIBRATION_REPORT_LENGTH or reply[0] != psmove.CALIBRATION_REPORT_ID:
-                raise DecodeError(f"feature report 0x10 reply of {len(reply)} bytes starting "
-                                  f"{reply[:1].hex() or 'empty'}, expected 49 bytes starting 10")
+                raise DecodeError(
+                    f"feature report 0x10 reply of {len(reply)} bytes starting "
+                    f"{reply[:1].hex() or 'empty'}, expected 49 bytes starting 10"
+                )
             block_id = reply[1]
-            known = set(psmove.CALIBRATION_BLOCK_IDS[model]) if model else \
-                set(psmove.CALIBRATION_BLOCK_IDS[psmove.ZCM1]) | set(psmove.CALIBRATION_BLOCK_IDS[psmove.ZCM2])
+            known = (
+                set(psmove.CALIBRATION_BLOCK_IDS[model])
+                if model
+                else set(psmove.CALIBRATION_BLOCK_IDS[psmove.ZCM1]) | set(psmove.CALIBRATION_BLOCK_IDS[psmove.ZCM2])
+            )
             if block_id not in known:
-                raise DeviceProtocolError(f"PS Move configure, step 'read the calibration': block id "
-                                          f"0x{block_id:02X} is not a {model or 'PS Move'} calibration block")
+                raise DeviceProtocolError(
+                    f"PS Move configure, step 'read the calibration': block id "
+                    f"0x{block_id:02X} is not a {model or 'PS Move'} calibration block"
+                )
             blocks.setdefault(block_id, reply)  # a repeated block is the device cycling; keep the first
             if model is None:
                 model = _model_from_block_ids(blocks)
             if model is not None and all(b in blocks for b in psmove.CALIBRATION_BLOCK_IDS[model]):
                 self.model = model
-                return psmove.assemble_calibration_blob(
-                    [blocks[b] for b in psmove.CALIBRATION_BLOCK_IDS[model]], model)
+                return psmove.assemble_calibration_blob([blocks[b] for b in psmove.CALIBRATION_BLOCK_IDS[model]], model)
         raise DeviceProtocolError(
             f"PS Move configure, step 'read the calibration': after {MAX_CALIBRATION_READS} reads of feature "
-            f"report 0x10 only block(s) {', '.join(f'0x{b:02X}' for b in sorted(blocks)) or 'none'} arrived")
+            f"report 0x10 only block(s) {', '.join(f'0x{b:02X}' for b in sorted(blocks)) or 'none'} arrived"
+        )
 
     def _model_from_first_report(self) -> None:
         """Wait for one input report and tell the model from its length (kept for the first :meth:`poll`)."""
@@ -375,8 +414,10 @@ class PSMoveReader(Reader):
             try:
                 report = self.transport.read(0.25)
             except DeviceDisconnected as error:
-                raise DeviceProtocolError(f"PS Move configure, step 'read a first input report to tell the "
-                                          f"model': the device went away ({error})") from None
+                raise DeviceProtocolError(
+                    f"PS Move configure, step 'read a first input report to tell the "
+                    f"model': the device went away ({error})"
+                ) from None
             if not report:
                 continue
             self._pending.append((self.now(), report))
@@ -388,7 +429,8 @@ class PSMoveReader(Reader):
         raise DeviceProtocolError(
             f"PS Move configure, step 'read a first input report to tell the model': no input report within "
             f"{FIRST_REPORT_TIMEOUT_S} s on {self.transport.description}. Over USB a PS Move does not stream its "
-            "sensors: connect it over Bluetooth (press PS after pairing), or pass model='ZCM1'/'ZCM2'.")
+            "sensors: connect it over Bluetooth (press PS after pairing), or pass model='ZCM1'/'ZCM2'."
+        )
 
     def _read_bt_address(self) -> None:
         """Feature report 0x04: the controller's Bluetooth address at bytes 1..6, reversed (best effort)."""
@@ -482,15 +524,20 @@ class PSMoveReader(Reader):
         if self._held is not None:
             held, held_time, _ = self._held
             self._held = None
-            if data.sequence == (held.sequence + 1) % psmove.SEQUENCE_MODULUS and \
-                    abs(data.temperature_raw - held.temperature_raw) <= psmove.TEMPERATURE_RAW_STEP:
+            if (
+                data.sequence == (held.sequence + 1) % psmove.SEQUENCE_MODULUS
+                and abs(data.temperature_raw - held.temperature_raw) <= psmove.TEMPERATURE_RAW_STEP
+            ):
                 settled.extend(self._accept(held, held_time))
             else:
                 self.stats.corrupt += 1
-        skips = self._previous_sequence is not None and \
-            psmove.missed_reports(self._previous_sequence, data.sequence) > 0
-        jumps = self._previous_temperature is not None and \
-            abs(data.temperature_raw - self._previous_temperature) > psmove.TEMPERATURE_RAW_STEP
+        skips = (
+            self._previous_sequence is not None and psmove.missed_reports(self._previous_sequence, data.sequence) > 0
+        )
+        jumps = (
+            self._previous_temperature is not None
+            and abs(data.temperature_raw - self._previous_temperature) > psmove.TEMPERATURE_RAW_STEP
+        )
         if skips or jumps:
             self._held = (data, host_time, jumps)
             return settled
@@ -499,7 +546,8 @@ class PSMoveReader(Reader):
 
     def _flush_held(self) -> list[Sample]:
         """At the end of the stream: a report held for its sequence number is genuine as far as anyone can
-        tell; one held for a jump has no successor to vouch for it and is counted corrupt."""
+        tell; one held for a jump has no successor to vouch for it and is counted corrupt.
+        """
         if self._held is None:
             return []
         held, held_time, jumped = self._held
@@ -512,8 +560,7 @@ class PSMoveReader(Reader):
     def _accept(self, data: psmove.PSMoveInput, host_time: float) -> list[Sample]:
         self.stats.frames += 1
         self._measure_rate(host_time)
-        missed = 0 if self._previous_sequence is None else psmove.missed_reports(self._previous_sequence,
-                                                                                 data.sequence)
+        missed = 0 if self._previous_sequence is None else psmove.missed_reports(self._previous_sequence, data.sequence)
         self._previous_sequence = data.sequence
         self._previous_temperature = data.temperature_raw
         self.stats.missed += missed
@@ -521,17 +568,28 @@ class PSMoveReader(Reader):
         if self.model == psmove.ZCM1:
             period = 1.0 / self.rate_hz if self.rate_hz > 0 else 0.0
             samples = [
-                Sample(host_time_s=host_time - period * (1 - k),
-                       values={"acc": data.accel_frames[k], "gyr": data.gyro_frames[k],
-                               "mag": data.magnetometer, "counter": counter},
-                       counter=data.sequence, missed=missed if k == 0 else 0)
+                Sample(
+                    host_time_s=host_time - period * (1 - k),
+                    values={
+                        "acc": data.accel_frames[k],
+                        "gyr": data.gyro_frames[k],
+                        "mag": data.magnetometer,
+                        "counter": counter,
+                    },
+                    counter=data.sequence,
+                    missed=missed if k == 0 else 0,
+                )
                 for k in (0, 1)
             ]
         else:
-            samples = [Sample(host_time_s=host_time,
-                              values={"acc": data.accel_frames[0], "gyr": data.gyro_frames[0],
-                                      "counter": counter},
-                              counter=data.sequence, missed=missed)]
+            samples = [
+                Sample(
+                    host_time_s=host_time,
+                    values={"acc": data.accel_frames[0], "gyr": data.gyro_frames[0], "counter": counter},
+                    counter=data.sequence,
+                    missed=missed,
+                )
+            ]
         self.stats.samples += len(samples)
         return samples
 
@@ -550,18 +608,26 @@ class PSMoveReader(Reader):
 
     def stop(self) -> None:
         """Turn the sphere and rumble off (the controller has no stop-streaming command); errors ignored."""
-        try:
+        # stopping must never fail: the device may already be gone
+        with contextlib.suppress(Exception):
             self.transport.write(psmove.encode_led_report(psmove.PSMoveLeds(0, 0, 0, 0)))
-        except Exception:  # noqa: BLE001 - stopping must never fail, the device may already be gone
-            pass
 
     # ------------------------------------------------------------------------------------------------ helpers
 
     def to_physical(self, sample: Sample) -> dict:
         """``acc`` in g and ``gyr`` in rad/s of one sample, through :attr:`conversion` (raw axes)."""
-        return {"acc": tuple(float(v) for v in self.conversion.accel_g(sample.values["acc"])),
-                "gyr": tuple(float(v) for v in self.conversion.gyro_rad_s(sample.values["gyr"]))}
+        return {
+            "acc": tuple(float(v) for v in self.conversion.accel_g(sample.values["acc"])),
+            "gyr": tuple(float(v) for v in self.conversion.gyro_rad_s(sample.values["gyr"])),
+        }
 
 
-__all__ = ["PSMoveReader", "MODEL_NAMES", "PRODUCT_IDS", "SAMPLES_PER_REPORT", "LED_REFRESH_S",
-           "MAX_CALIBRATION_READS", "model_of_transport"]
+__all__ = [
+    "PSMoveReader",
+    "MODEL_NAMES",
+    "PRODUCT_IDS",
+    "SAMPLES_PER_REPORT",
+    "LED_REFRESH_S",
+    "MAX_CALIBRATION_READS",
+    "model_of_transport",
+]

@@ -67,6 +67,7 @@ class RecordKind(enum.IntEnum):
 # The interface
 # ----------------------------------------------------------------------------------------------------------------
 
+
 class Transport(ABC):
     """A connection to one device.
 
@@ -108,7 +109,7 @@ class Transport(ABC):
     def close(self) -> None:
         """Release the device. Closing twice is harmless."""
 
-    def __enter__(self) -> "Transport":
+    def __enter__(self) -> Transport:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -122,7 +123,7 @@ class Transport(ABC):
 UDEV_RULES = {
     "psmove": (
         "/etc/udev/rules.d/99-limbkit-psmove.rules",
-        '# Sony PlayStation Move (CECH-ZCM1 054c:03d5, CECH-ZCM2 054c:0c5e), USB and Bluetooth\n'
+        "# Sony PlayStation Move (CECH-ZCM1 054c:03d5, CECH-ZCM2 054c:0c5e), USB and Bluetooth\n"
         'KERNEL=="hidraw*", KERNELS=="0003:054C:03D5.*", MODE="0660", TAG+="uaccess"\n'
         'KERNEL=="hidraw*", KERNELS=="0005:054C:03D5.*", MODE="0660", TAG+="uaccess"\n'
         'KERNEL=="hidraw*", KERNELS=="0003:054C:0C5E.*", MODE="0660", TAG+="uaccess"\n'
@@ -130,7 +131,7 @@ UDEV_RULES = {
     ),
     "wiimote": (
         "/etc/udev/rules.d/99-limbkit-wiimote.rules",
-        '# Nintendo Wii Remote (057e:0306) and Wii Remote Plus (057e:0330), Bluetooth\n'
+        "# Nintendo Wii Remote (057e:0306) and Wii Remote Plus (057e:0330), Bluetooth\n"
         'KERNEL=="hidraw*", KERNELS=="0005:057E:0306.*", MODE="0660", TAG+="uaccess"\n'
         'KERNEL=="hidraw*", KERNELS=="0005:057E:0330.*", MODE="0660", TAG+="uaccess"\n',
     ),
@@ -141,8 +142,10 @@ UDEV_RULES = {
 def udev_hint(kind: str) -> str:
     """How to give the current user access to a HID device kind's hidraw nodes."""
     path, rules = UDEV_RULES[kind]
-    return (f"On Linux, give your user access to the device with a udev rule: write\n{rules}to {path}, then run "
-            f"'sudo udevadm control --reload-rules && sudo udevadm trigger' and reconnect the device.")
+    return (
+        f"On Linux, give your user access to the device with a udev rule: write\n{rules}to {path}, then run "
+        f"'sudo udevadm control --reload-rules && sudo udevadm trigger' and reconnect the device."
+    )
 
 
 @dataclass(frozen=True)
@@ -158,17 +161,20 @@ class HidDeviceInfo:
 
     @property
     def label(self) -> str:
-        return (f"{self.product or 'HID device'} {self.vendor_id:04x}:{self.product_id:04x} "
-                f"at {self.path.decode(errors='replace')}" + (f" (serial {self.serial_number})"
-                                                               if self.serial_number else ""))
+        return (
+            f"{self.product or 'HID device'} {self.vendor_id:04x}:{self.product_id:04x} "
+            f"at {self.path.decode(errors='replace')}"
+            + (f" (serial {self.serial_number})" if self.serial_number else "")
+        )
 
 
 def _hid_module():
     try:
-        import hid
+        import hid  # hidapi is needed only for a HID device; serial and replay work without it
     except ImportError as error:  # the hidapi wheel bundles libhidapi; a failure here is an install problem
-        raise TransportError(f"the 'hidapi' package is not usable ({error}); install limbkit's environment.txt") \
-            from error
+        raise TransportError(
+            f"the 'hidapi' package is not usable ({error}); install limbkit's environment.txt"
+        ) from error
     return hid
 
 
@@ -179,21 +185,28 @@ def enumerate_hid(vendor_id: int, product_ids: tuple[int, ...]) -> list[HidDevic
     for entry in hid.enumerate(vendor_id, 0):
         if entry.get("product_id") not in product_ids:
             continue
-        found.append(HidDeviceInfo(
-            path=entry.get("path") or b"", vendor_id=int(entry.get("vendor_id", 0)),
-            product_id=int(entry.get("product_id", 0)), serial_number=entry.get("serial_number") or "",
-            product=entry.get("product_string") or "", interface_number=int(entry.get("interface_number", -1))))
+        found.append(
+            HidDeviceInfo(
+                path=entry.get("path") or b"",
+                vendor_id=int(entry.get("vendor_id", 0)),
+                product_id=int(entry.get("product_id", 0)),
+                serial_number=entry.get("serial_number") or "",
+                product=entry.get("product_string") or "",
+                interface_number=int(entry.get("interface_number", -1)),
+            )
+        )
     return found
 
 
 def _hidraw_nodes_without_access() -> list[str]:
-    """hidraw nodes this process may not open: the usual cause of 'no device found' on Linux."""
+    """Hidraw nodes this process may not open: the usual cause of 'no device found' on Linux."""
     nodes = sorted(str(p) for p in Path("/dev").glob("hidraw*"))
     return [n for n in nodes if not os.access(n, os.R_OK | os.W_OK)]
 
 
-def find_hid(kind: str, vendor_id: int, product_ids: tuple[int, ...], *, serial: str | None = None,
-             index: int = 0) -> HidDeviceInfo:
+def find_hid(
+    kind: str, vendor_id: int, product_ids: tuple[int, ...], *, serial: str | None = None, index: int = 0
+) -> HidDeviceInfo:
     """The ``index``-th device of a kind (or the one with ``serial``); :class:`DeviceNotFound` says why not."""
     found = enumerate_hid(vendor_id, product_ids)
     if serial is not None:
@@ -202,14 +215,17 @@ def find_hid(kind: str, vendor_id: int, product_ids: tuple[int, ...], *, serial:
         return found[index]
     wanted = " or ".join(f"{vendor_id:04x}:{p:04x}" for p in product_ids)
     what = f"{kind} HID device {wanted}" + (f" with serial {serial}" if serial else "")
-    message = (f"no {what} found" if not found else
-               f"only {len(found)} {what} found, device number {index + 1} was asked for")
+    message = (
+        f"no {what} found" if not found else f"only {len(found)} {what} found, device number {index + 1} was asked for"
+    )
     denied = _hidraw_nodes_without_access()
     if denied:
-        message += (f"; this user may not open {', '.join(denied)}, so a connected device would be invisible. "
-                    + udev_hint(kind))
+        message += (
+            f"; this user may not open {', '.join(denied)}, so a connected device would be invisible. "
+            + udev_hint(kind)
+        )
     else:
-        message += (". Check that it is paired and connected (Bluetooth) or plugged in (USB); " + udev_hint(kind))
+        message += ". Check that it is paired and connected (Bluetooth) or plugged in (USB); " + udev_hint(kind)
     raise DeviceNotFound(message)
 
 
@@ -227,9 +243,14 @@ class HidTransport(Transport):
         try:
             self._device.open_path(info.path)
         except OSError as error:
-            raise TransportError(f"cannot open {self.description}: {error}. "
-                                 + (udev_hint("psmove" if info.vendor_id == 0x054C else "wiimote")
-                                    if info.vendor_id in (0x054C, 0x057E) else "")) from error
+            raise TransportError(
+                f"cannot open {self.description}: {error}. "
+                + (
+                    udev_hint("psmove" if info.vendor_id == 0x054C else "wiimote")
+                    if info.vendor_id in (0x054C, 0x057E)
+                    else ""
+                )
+            ) from error
         self._open = True
 
     def read(self, timeout_s: float) -> bytes:
@@ -252,8 +273,9 @@ class HidTransport(Transport):
             return bytes(self._device.get_feature_report(report_id, length))
         except (OSError, ValueError) as error:
             # not necessarily a disconnect: a PS Move over Bluetooth refuses its calibration report
-            raise TransportError(f"{self.description}: get feature report 0x{report_id:02x} failed "
-                                 f"({error})") from error
+            raise TransportError(
+                f"{self.description}: get feature report 0x{report_id:02x} failed ({error})"
+            ) from error
 
     def send_feature_report(self, data: bytes) -> None:
         try:
@@ -271,6 +293,7 @@ class HidTransport(Transport):
 # Serial (pyserial)
 # ----------------------------------------------------------------------------------------------------------------
 
+
 class SerialTransport(Transport):
     """A serial port through ``pyserial``: 8 data bits, no parity, 1 stop bit, no flow control."""
 
@@ -278,20 +301,23 @@ class SerialTransport(Transport):
 
     def __init__(self, port: str, baudrate: int = 115200) -> None:
         try:
-            import serial
+            import serial  # pyserial is needed only for a serial device; HID and replay work without it
         except ImportError as error:
             raise TransportError(f"the 'pyserial' package is not usable ({error})") from error
         self._serial_module = serial
         self.port = port
         self.description = f"serial {port} at {baudrate} Bd"
         try:
-            self._serial = serial.Serial(port, baudrate=baudrate, bytesize=8, parity="N", stopbits=1,
-                                         timeout=0.0, rtscts=False, xonxoff=False)
+            self._serial = serial.Serial(
+                port, baudrate=baudrate, bytesize=8, parity="N", stopbits=1, timeout=0.0, rtscts=False, xonxoff=False
+            )
         except (serial.SerialException, OSError, ValueError) as error:
             hint = ""
             if isinstance(error, OSError) or "ermission" in str(error):
-                hint = (" On Linux, add your user to the group that owns the port (usually 'dialout': "
-                        "'sudo usermod -aG dialout $USER', then log in again).")
+                hint = (
+                    " On Linux, add your user to the group that owns the port (usually 'dialout': "
+                    "'sudo usermod -aG dialout $USER', then log in again)."
+                )
             raise DeviceNotFound(f"cannot open serial port {port}: {error}.{hint}") from error
 
     @property
@@ -336,6 +362,7 @@ class SerialTransport(Transport):
 # Captures: writing, reading, replaying
 # ----------------------------------------------------------------------------------------------------------------
 
+
 class CaptureWriter:
     """Appends capture records to a file; thread-safe. Call :meth:`flush` at least once a second.
 
@@ -345,8 +372,17 @@ class CaptureWriter:
     it are dropped, so the file stays what was written before the failure (which ``limbkit repair`` closes).
     """
 
-    def __init__(self, path: str | os.PathLike, *, device: str, packet: bool, description: str = "",
-                 provenance: dict | None = None, clock=time.monotonic, exclusive: bool = False) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike,
+        *,
+        device: str,
+        packet: bool,
+        description: str = "",
+        provenance: dict | None = None,
+        clock=time.monotonic,
+        exclusive: bool = False,
+    ) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._clock = clock
@@ -455,9 +491,14 @@ def read_capture(path: str | os.PathLike) -> Capture:
     if end < 0:
         raise DecodeError(f"{path}: capture header line is not terminated")
     try:
-        header = json.loads(data[len(CAPTURE_MAGIC):end])
-        capture = Capture(path=path, device=str(header["device"]), packet=bool(header["packet"]),
-                          description=str(header.get("description", "")), provenance=header.get("provenance"))
+        header = json.loads(data[len(CAPTURE_MAGIC) : end])
+        capture = Capture(
+            path=path,
+            device=str(header["device"]),
+            packet=bool(header["packet"]),
+            description=str(header.get("description", "")),
+            provenance=header.get("provenance"),
+        )
     except (ValueError, KeyError, TypeError) as error:
         raise DecodeError(f"{path}: capture header is not valid ({error})") from None
     offset = end + 1
@@ -472,7 +513,7 @@ def read_capture(path: str | os.PathLike) -> Capture:
         if start + length > len(data):
             capture.truncated_bytes = len(data) - offset
             break
-        capture.records.append(CaptureRecord(elapsed, RecordKind(kind), data[start:start + length]))
+        capture.records.append(CaptureRecord(elapsed, RecordKind(kind), data[start : start + length]))
         offset = start + length
     return capture
 
@@ -532,8 +573,9 @@ class ReplayTransport(Transport):
     capture is exhausted, :meth:`read` raises :class:`DeviceDisconnected`, as a device that went away would.
     """
 
-    def __init__(self, capture: Capture | str | os.PathLike, *, speed: float | None = 1.0,
-                 clock=time.monotonic, sleep=time.sleep) -> None:
+    def __init__(
+        self, capture: Capture | str | os.PathLike, *, speed: float | None = 1.0, clock=time.monotonic, sleep=time.sleep
+    ) -> None:
         self.capture = capture if isinstance(capture, Capture) else read_capture(capture)
         self.packet = self.capture.packet
         self.description = f"replay of {self.capture.path.name} ({self.capture.description})"
@@ -577,8 +619,9 @@ class ReplayTransport(Transport):
     def get_feature_report(self, report_id: int, length: int) -> bytes:
         replies = self._features.get(report_id)
         if not replies:
-            raise TransportError(f"{self.description}: the capture holds no (further) reply to feature report "
-                                 f"0x{report_id:02x}")
+            raise TransportError(
+                f"{self.description}: the capture holds no (further) reply to feature report 0x{report_id:02x}"
+            )
         return replies.pop(0)[:length]
 
     def send_feature_report(self, data: bytes) -> None:
@@ -589,7 +632,19 @@ class ReplayTransport(Transport):
 
 
 __all__ = [
-    "Transport", "HidTransport", "SerialTransport", "ReplayTransport", "TappedTransport", "CaptureWriter",
-    "Capture", "CaptureRecord", "RecordKind", "read_capture", "enumerate_hid", "find_hid", "HidDeviceInfo",
-    "UDEV_RULES", "udev_hint",
+    "Transport",
+    "HidTransport",
+    "SerialTransport",
+    "ReplayTransport",
+    "TappedTransport",
+    "CaptureWriter",
+    "Capture",
+    "CaptureRecord",
+    "RecordKind",
+    "read_capture",
+    "enumerate_hid",
+    "find_hid",
+    "HidDeviceInfo",
+    "UDEV_RULES",
+    "udev_hint",
 ]

@@ -34,6 +34,7 @@ data. After any 0x20 status report the remote sends no data until the reporting 
 
 from __future__ import annotations
 
+import contextlib
 import time
 
 from limbkit.devices import wiimote
@@ -122,14 +123,24 @@ class WiimoteReader(Reader):
     manufacturer = "Nintendo"
     model_name = MODEL_NAME
 
-    def __init__(self, transport: Transport, *, report_id: int = wiimote.CORE_ACCEL_EXT16, motionplus: bool = True,
-                 leds: int = 0x10, timeout_s: float = 2.0) -> None:
+    def __init__(
+        self,
+        transport: Transport,
+        *,
+        report_id: int = wiimote.CORE_ACCEL_EXT16,
+        motionplus: bool = True,
+        leds: int = 0x10,
+        timeout_s: float = 2.0,
+    ) -> None:
         super().__init__(transport)
-        allowed = (wiimote.CORE_ACCEL_EXT16, wiimote.CORE_ACCEL_IR10_EXT6) + (() if motionplus
-                                                                             else (wiimote.CORE_ACCEL,))
+        allowed = (wiimote.CORE_ACCEL_EXT16, wiimote.CORE_ACCEL_IR10_EXT6) + (
+            () if motionplus else (wiimote.CORE_ACCEL,)
+        )
         if report_id not in allowed:
-            raise ValueError(f"report_id must be one of {', '.join(f'0x{r:02X}' for r in allowed)}"
-                             f"{' with motionplus' if motionplus else ''}, got 0x{report_id:02X}")
+            raise ValueError(
+                f"report_id must be one of {', '.join(f'0x{r:02X}' for r in allowed)}"
+                f"{' with motionplus' if motionplus else ''}, got 0x{report_id:02X}"
+            )
         if not isinstance(leds, int) or not 0 <= leds <= 0xF0 or leds & 0x0F:
             raise ValueError(f"leds is the 0x11 LED byte (0x10 P1, 0x20 P2, 0x40 P3, 0x80 P4), got {leds!r}")
         self.report_id = report_id
@@ -173,16 +184,21 @@ class WiimoteReader(Reader):
         self.info["status"] = self._status_info(status)
 
         step = "read accelerometer calibration (EEPROM 0x0016)"
-        raw = self._read_memory(wiimote.ACCEL_CALIBRATION_ADDRESS, wiimote.ACCEL_CALIBRATION_LENGTH,
-                                wiimote.SPACE_EEPROM, step)
+        raw = self._read_memory(
+            wiimote.ACCEL_CALIBRATION_ADDRESS, wiimote.ACCEL_CALIBRATION_LENGTH, wiimote.SPACE_EEPROM, step
+        )
         self.info["accel_calibration_hex"] = raw.hex()
         try:
             self.accel_calibration = wiimote.decode_accel_calibration(raw)
         except DecodeError as error:
             raise self._error(step, str(error)) from error
         cal = self.accel_calibration
-        self.info["accel_calibration"] = {"zero_counts": list(cal.zero), "one_g_counts": list(cal.one),
-                                          "motor": cal.motor, "speaker_volume": cal.speaker_volume}
+        self.info["accel_calibration"] = {
+            "zero_counts": list(cal.zero),
+            "one_g_counts": list(cal.one),
+            "motor": cal.motor,
+            "speaker_volume": cal.speaker_volume,
+        }
 
         built_in = product_id == wiimote.PRODUCT_ID_TR
         if self.motionplus:
@@ -199,8 +215,7 @@ class WiimoteReader(Reader):
     def _configure_motionplus(self) -> bool:
         """Detect, initialise, calibrate and activate the MotionPlus; True when it is a built-in one (-TR)."""
         step = "detect MotionPlus (read 0xA600FA)"
-        inactive_id = self._read_memory(wiimote.MOTIONPLUS_ID_ADDRESS, 6, wiimote.SPACE_REGISTERS, step,
-                                        errors_ok=True)
+        inactive_id = self._read_memory(wiimote.MOTIONPLUS_ID_ADDRESS, 6, wiimote.SPACE_REGISTERS, step, errors_ok=True)
         if inactive_id is not None and wiimote.identify_extension(inactive_id) == "motionplus-inactive":
             self.info["motionplus_id_hex"] = inactive_id.hex()
             # The built-in MotionPlus of the -TR answers "xx 00 A4 20 00 05" (PROTOCOLS 2.5, step 2).
@@ -213,20 +228,31 @@ class WiimoteReader(Reader):
             statuses = self.info["status_reports"]
             self._write_memory(activate, step)
             if self.info["status_reports"] == statuses:  # the status may come before or after the ack
-                self._await(lambda r: isinstance(r, wiimote.WiimoteStatus), step,
-                            "the 0x20 status report that follows activation")
+                self._await(
+                    lambda r: isinstance(r, wiimote.WiimoteStatus),
+                    step,
+                    "the 0x20 status report that follows activation",
+                )
             self.info["motionplus_was_active"] = False
         else:
             # Not at 0xA600FA: it may already be active (an earlier session) and sit at 0xA400FA.
             step = "detect MotionPlus (read 0xA600FA, then 0xA400FA)"
-            active_id = self._read_memory(wiimote.EXTENSION_ID_ADDRESS, 6, wiimote.SPACE_REGISTERS, step,
-                                          errors_ok=True)
+            active_id = self._read_memory(
+                wiimote.EXTENSION_ID_ADDRESS, 6, wiimote.SPACE_REGISTERS, step, errors_ok=True
+            )
             if active_id is None or wiimote.identify_extension(active_id) != "motionplus":
-                seen = ", ".join(f"{name} {value.hex(' ')}" for name, value in
-                                 (("0xA600FA", inactive_id), ("0xA400FA", active_id)) if value is not None)
-                raise self._error(step, "no Wii MotionPlus found (neither an inactive one at 0xA600FA nor an "
-                                  "active one at 0xA400FA" + (f"; read {seen}" if seen else "; both reads failed")
-                                  + "). Plug the MotionPlus in, or use motionplus=False.")
+                seen = ", ".join(
+                    f"{name} {value.hex(' ')}"
+                    for name, value in (("0xA600FA", inactive_id), ("0xA400FA", active_id))
+                    if value is not None
+                )
+                raise self._error(
+                    step,
+                    "no Wii MotionPlus found (neither an inactive one at 0xA600FA nor an "
+                    "active one at 0xA400FA"
+                    + (f"; read {seen}" if seen else "; both reads failed")
+                    + "). Plug the MotionPlus in, or use motionplus=False.",
+                )
             self.info["motionplus_was_active"] = True
             self.info["motionplus_id_hex"] = active_id.hex()
             self._read_motionplus_calibration(wiimote.ACTIVE_MOTIONPLUS_CALIBRATION_ADDRESS)
@@ -235,8 +261,9 @@ class WiimoteReader(Reader):
         # wiiuse waits 500 ms after activation before talking to the MotionPlus; rather than always waiting,
         # retry a failed read a few times (a real MotionPlus may still be moving to its new address).
         for _ in range(_VERIFY_RETRIES):
-            active_id = self._read_memory(wiimote.EXTENSION_ID_ADDRESS, 6, wiimote.SPACE_REGISTERS, step,
-                                          errors_ok=True)
+            active_id = self._read_memory(
+                wiimote.EXTENSION_ID_ADDRESS, 6, wiimote.SPACE_REGISTERS, step, errors_ok=True
+            )
             if active_id is not None:
                 break
             time.sleep(_VERIFY_RETRY_S)
@@ -245,8 +272,11 @@ class WiimoteReader(Reader):
         kind = wiimote.identify_extension(active_id)
         self.info["motionplus_active_id_hex"] = active_id.hex()
         if kind != "motionplus":
-            raise self._error(step, f"the extension id is {active_id.hex(' ')} ({kind}), expected "
-                              "00 00 a4 20 04 05 (MotionPlus active, no pass-through)")
+            raise self._error(
+                step,
+                f"the extension id is {active_id.hex(' ')} ({kind}), expected "
+                "00 00 a4 20 04 05 (MotionPlus active, no pass-through)",
+            )
         return built_in
 
     def _read_motionplus_calibration(self, address: int) -> None:
@@ -260,12 +290,18 @@ class WiimoteReader(Reader):
         self.motionplus_calibration = cal
 
         def half(rng: wiimote.MotionPlusCalibrationRange) -> dict:
-            return {"zero_16bit": [rng.yaw_zero, rng.roll_zero, rng.pitch_zero],
-                    "scale_16bit": [rng.yaw_scale, rng.roll_scale, rng.pitch_scale],
-                    "degrees_per_s": rng.degrees_div_6 * 6}
+            return {
+                "zero_16bit": [rng.yaw_zero, rng.roll_zero, rng.pitch_zero],
+                "scale_16bit": [rng.yaw_scale, rng.roll_scale, rng.pitch_scale],
+                "degrees_per_s": rng.degrees_div_6 * 6,
+            }
 
-        self.info["motionplus_calibration"] = {"axes": "yaw, roll, pitch", "fast": half(cal.fast),
-                                               "slow": half(cal.slow), "uid": [cal.uid_1, cal.uid_2]}
+        self.info["motionplus_calibration"] = {
+            "axes": "yaw, roll, pitch",
+            "fast": half(cal.fast),
+            "slow": half(cal.slow),
+            "uid": [cal.uid_1, cal.uid_2],
+        }
 
     # ------------------------------------------------------------------------------------------------------
     # Dialogue primitives
@@ -306,8 +342,11 @@ class WiimoteReader(Reader):
     def _write_memory(self, report: bytes, step: str) -> None:
         """Send a 0x16 write and wait for its 0x22 acknowledge; a non-zero error code fails the step."""
         self._write(report, step)
-        ack = self._await(lambda r: isinstance(r, wiimote.WiimoteAck) and r.report_id == wiimote.WRITE_MEMORY,
-                          step, "the 0x22 acknowledge of the memory write")
+        ack = self._await(
+            lambda r: isinstance(r, wiimote.WiimoteAck) and r.report_id == wiimote.WRITE_MEMORY,
+            step,
+            "the 0x22 acknowledge of the memory write",
+        )
         if ack.error:
             raise self._error(step, f"the remote acknowledged the memory write with error code {ack.error}")
 
@@ -325,17 +364,22 @@ class WiimoteReader(Reader):
         def ours(report) -> bool:
             # A 0x21 reply carries only the low 16 bits of its address: keep the ones inside this read.
             return isinstance(report, wiimote.WiimoteReadReply) and (
-                report.error or 0 <= ((report.address - first) & 0xFFFF) < size)
+                report.error != 0 or 0 <= ((report.address - first) & 0xFFFF) < size
+            )
 
         while received < size:
-            reply = self._await(ours, step, f"the 0x21 reply for bytes {received}..{size - 1} of the read at "
-                                            f"0x{address:06X}")
+            reply = self._await(
+                ours, step, f"the 0x21 reply for bytes {received}..{size - 1} of the read at 0x{address:06X}"
+            )
             if reply.error:
                 if errors_ok:
                     return None
                 meaning = READ_ERRORS.get(reply.error, "unknown error")
-                raise self._error(step, f"the remote answered the read of {size} bytes at 0x{address:06X} with "
-                                  f"error code {reply.error} ({meaning})")
+                raise self._error(
+                    step,
+                    f"the remote answered the read of {size} bytes at 0x{address:06X} with "
+                    f"error code {reply.error} ({meaning})",
+                )
             replies.append(reply)
             received += len(reply.data)
         try:
@@ -345,8 +389,12 @@ class WiimoteReader(Reader):
 
     @staticmethod
     def _status_info(status: wiimote.WiimoteStatus) -> dict:
-        return {"battery_raw": status.battery_raw, "battery_low": status.battery_low,
-                "extension_connected": status.extension_connected, "leds": status.leds}
+        return {
+            "battery_raw": status.battery_raw,
+            "battery_low": status.battery_low,
+            "extension_connected": status.extension_connected,
+            "leds": status.leds,
+        }
 
     # ------------------------------------------------------------------------------------------------------
     # Streaming
@@ -354,11 +402,14 @@ class WiimoteReader(Reader):
 
     def channels(self) -> list[ChannelSpec]:
         """``acc`` (3, 10-bit counts), and with the MotionPlus ``gyr`` (3, 14-bit counts: roll, pitch, yaw)
-        and ``flag`` (3, 1 = fast range); all in the remote's local frame, as the simulated dataset."""
+        and ``flag`` (3, 1 = fast range); all in the remote's local frame, as the simulated dataset.
+        """
         specs = [ChannelSpec("acc", 3, "n/a", "count", "local", ACC_DESCRIPTION, True)]
         if self.motionplus:
-            specs += [ChannelSpec("gyr", 3, "n/a", "count", "local", GYR_DESCRIPTION, True),
-                      ChannelSpec("flag", 3, "n/a", "boolean", "local", FLAG_DESCRIPTION, True)]
+            specs += [
+                ChannelSpec("gyr", 3, "n/a", "count", "local", GYR_DESCRIPTION, True),
+                ChannelSpec("flag", 3, "n/a", "boolean", "local", FLAG_DESCRIPTION, True),
+            ]
         return specs
 
     def poll(self, timeout_s: float) -> list[Sample]:
@@ -450,10 +501,9 @@ class WiimoteReader(Reader):
 
     def stop(self) -> None:
         """Ask for buttons-only reports on change (``12 00 30``): the closest the remote has to "stop"."""
-        try:
+        # stopping is best effort: the device may already be gone
+        with contextlib.suppress(Exception):
             self.transport.write(wiimote.encode_reporting_mode(wiimote.CORE, continuous=False))
-        except Exception:  # noqa: BLE001 -- stopping is best effort; the device may already be gone
-            pass
 
 
 __all__ = ["WiimoteReader", "RATE_HZ", "MODEL_NAME", "MODEL_NAME_TR", "MODEL_NAME_NO_MP"]

@@ -20,8 +20,26 @@ No kernel HID emulation is available to the project, so the HID twins are transp
 
 from __future__ import annotations
 
-TWIN_OPTIONS = {"seed": int, "corrupt": float, "disconnect": float, "model": str, "mts": int, "task": str,
-                "segment": str, "run": int}
+import numpy as np
+
+from limbkit import frames
+from limbkit.devices.transport import SerialTransport
+from limbkit.devices.twins.psmove import PSMoveTwin
+from limbkit.devices.twins.source import run_truth as truth_of_run
+from limbkit.devices.twins.wiimote import WiimoteTwin
+from limbkit.devices.twins.xsens import MTxTwin, XbusMasterTwin
+from limbkit.placement import DIRECTIONS, Placement, direction_vector
+
+TWIN_OPTIONS = {
+    "seed": int,
+    "corrupt": float,
+    "disconnect": float,
+    "model": str,
+    "mts": int,
+    "task": str,
+    "segment": str,
+    "run": int,
+}
 
 
 def open_twin(kind: str, **options):
@@ -64,43 +82,47 @@ def open_twin(kind: str, **options):
         if "task" not in task_options:
             raise ValueError(f"option(s) {sorted(task_options)} apply with task=<arm task> only")
         if kind not in ("mtx", "psmove"):
-            raise ValueError("option 'task' applies to sim-mtx and sim-psmove only (the arm tasks strap MTx and "
-                             "PS Move units to the arm)")
+            raise ValueError(
+                "option 'task' applies to sim-mtx and sim-psmove only (the arm tasks strap MTx and "
+                "PS Move units to the arm)"
+            )
         _check_task(task_options)
     if kind == "mtx":
-        from limbkit.devices.transport import SerialTransport
-        from limbkit.devices.twins.xsens import MTxTwin
-
         if "model" in values:
             raise ValueError("option 'model' applies to sim-psmove only")
-        twin = MTxTwin(seed=seed, corrupt_fraction=values.get("corrupt", 0.0), realtime=True,
-                       disconnect_after_s=disconnect, **task_options)
+        twin = MTxTwin(
+            seed=seed,
+            corrupt_fraction=values.get("corrupt", 0.0),
+            realtime=True,
+            disconnect_after_s=disconnect,
+            **task_options,
+        )
         twin.start()
         return twin, SerialTransport(twin.port), twin.stop
     if kind == "xbus":
-        from limbkit.devices.transport import SerialTransport
-        from limbkit.devices.twins.xsens import XbusMasterTwin
-
         if "model" in values:
             raise ValueError("option 'model' applies to sim-psmove only")
-        twin = XbusMasterTwin(values.get("mts", 4), seed=seed, corrupt_fraction=values.get("corrupt", 0.0),
-                              realtime=True, disconnect_after_s=disconnect)
+        twin = XbusMasterTwin(
+            values.get("mts", 4),
+            seed=seed,
+            corrupt_fraction=values.get("corrupt", 0.0),
+            realtime=True,
+            disconnect_after_s=disconnect,
+        )
         twin.start()
         return twin, SerialTransport(twin.port), twin.stop
     if "mts" in values:
         raise ValueError("option 'mts' applies to sim-xbus only")
     if "corrupt" in values:
-        raise ValueError("option 'corrupt' applies to sim-mtx and sim-xbus only (a HID report arrives whole or "
-                         "not at all)")
+        raise ValueError(
+            "option 'corrupt' applies to sim-mtx and sim-xbus only (a HID report arrives whole or not at all)"
+        )
     if kind == "psmove":
-        from limbkit.devices.twins.psmove import PSMoveTwin
-
-        twin = PSMoveTwin(seed=seed, model=values.get("model", "ZCM1"), realtime=True,
-                          disconnect_after_s=disconnect, **task_options)
+        twin = PSMoveTwin(
+            seed=seed, model=values.get("model", "ZCM1"), realtime=True, disconnect_after_s=disconnect, **task_options
+        )
         return twin, twin, twin.close
     if kind == "wiimote":
-        from limbkit.devices.twins.wiimote import WiimoteTwin
-
         if "model" in values:
             raise ValueError("option 'model' applies to sim-psmove only")
         twin = WiimoteTwin(seed=seed, realtime=True, disconnect_after_s=disconnect)
@@ -110,7 +132,7 @@ def open_twin(kind: str, **options):
 
 def _check_task(options: dict) -> None:
     """Refuse an unknown arm task, segment or run with the known ones (before any simulation runs)."""
-    from limbkit.sim import arm
+    from limbkit.sim import arm  # seconds to import; only an arm task needs it
 
     if options["task"] not in arm.ARM_TASKS:
         raise ValueError(f"task={options['task']!r} is not an arm task; arm tasks: {', '.join(arm.ARM_TASKS)}")
@@ -127,11 +149,7 @@ def nominal_placement(kind: str, task: str, segment: str = "upperarm", run: int 
     attachment and housing misalignments are not in it. E.g. ``nominal_placement("mtx", "elbowExtension",
     "forearm")`` is ``"forearm,x=proximal,z=anterior,side=right"``.
     """
-    import numpy as np
-
-    from limbkit import frames
-    from limbkit.placement import DIRECTIONS, Placement, direction_vector
-    from limbkit.sim import arm
+    from limbkit.sim import arm  # seconds to import; only an arm task needs it
 
     mount = arm.nominal_mount(arm.arm_protocol(task, run), kind, segment)
     matrix = frames.quat_to_matrix(np.asarray(mount.q_segment_sensor, dtype=float))
@@ -155,8 +173,6 @@ def run_truth(run, recording_time_s, recording_start_s: float):
 
     See :meth:`limbkit.devices.twins.source.TaskPlayback.truth` and :class:`limbkit.sim.arm.ArmTruth`.
     """
-    from limbkit.devices.twins.source import run_truth as truth_of_run
-
     return truth_of_run(run, recording_time_s, recording_start_s)
 
 

@@ -61,6 +61,7 @@ from limbkit.devices import psmove
 from limbkit.devices.errors import DecodeError, DeviceDisconnected, TransportError
 from limbkit.devices.transport import HidDeviceInfo, Transport
 from limbkit.devices.twins.source import TaskPlayback, sample_at, twin_recording
+from limbkit.frames import GRAVITY_MPS2
 
 TIMESTAMP_TICKS_PER_S = 1000.0
 """Ticks per second of the twin's 16-bit report timestamp [unverified for a real controller]."""
@@ -88,8 +89,6 @@ def calibration_for_recording(recording, model: str = psmove.ZCM1) -> psmove.PSM
     model : {"ZCM1", "ZCM2"}
         Which blob layout the calibration is for (ZCM1: bias and +80 rpm; ZCM2: drift, +-90 rpm).
     """
-    from limbkit.frames import GRAVITY_MPS2
-
     params = recording.meta["limbkit"]["true_parameters"]
     unit = params["unit"]
     acc_k = float(params["acc"]["counts_per_mps2"])
@@ -100,8 +99,9 @@ def calibration_for_recording(recording, model: str = psmove.ZCM1) -> psmove.PSM
     gyr_offset = [float(o) for o in unit["gyr"]["offset"]]
 
     def accel_reading(axis: int, sign: int) -> tuple[int, int, int]:
-        return tuple(_counts(acc_gain[j] * (sign * GRAVITY_MPS2 if j == axis else 0.0) + acc_offset[j], acc_k)
-                     for j in range(3))
+        return tuple(
+            _counts(acc_gain[j] * (sign * GRAVITY_MPS2 if j == axis else 0.0) + acc_offset[j], acc_k) for j in range(3)
+        )
 
     # Which pose (index 0..5) reads -1 g / +1 g on each raw axis: the layout of PROTOCOLS.md 1.4.
     minus_plus = {psmove.ZCM1: ((1, 3), (5, 4), (2, 0)), psmove.ZCM2: ((1, 0), (3, 2), (5, 4))}[model]
@@ -118,8 +118,13 @@ def calibration_for_recording(recording, model: str = psmove.ZCM1) -> psmove.PSM
         plus = tuple(gyro_reading(psmove.ZCM1_GYRO_REFERENCE_RAD_S)[j] for j in range(3))
         return psmove.PSMoveCalibrationData(model=model, accel_poses=tuple(poses), gyro_bias=rest, gyro_plus=plus)
     half = psmove.ZCM2_GYRO_SPAN_RAD_S / 2
-    return psmove.PSMoveCalibrationData(model=model, accel_poses=tuple(poses), gyro_bias=rest,
-                                        gyro_plus=gyro_reading(half), gyro_minus=gyro_reading(-half))
+    return psmove.PSMoveCalibrationData(
+        model=model,
+        accel_poses=tuple(poses),
+        gyro_bias=rest,
+        gyro_plus=gyro_reading(half),
+        gyro_minus=gyro_reading(-half),
+    )
 
 
 class PSMoveTwin(TaskPlayback, Transport):
@@ -181,10 +186,23 @@ class PSMoveTwin(TaskPlayback, Transport):
 
     packet = True
 
-    def __init__(self, recording=None, *, model: str = psmove.ZCM1, seed: int = 0, realtime: bool = True,
-                 disconnect_after_s: float | None = None, drop_every: int | None = None, bus: str = "any",
-                 clock=time.monotonic, sleep=time.sleep, task: str | None = None, segment: str | None = None,
-                 run: int | None = None, epoch=None) -> None:
+    def __init__(
+        self,
+        recording=None,
+        *,
+        model: str = psmove.ZCM1,
+        seed: int = 0,
+        realtime: bool = True,
+        disconnect_after_s: float | None = None,
+        drop_every: int | None = None,
+        bus: str = "any",
+        clock=time.monotonic,
+        sleep=time.sleep,
+        task: str | None = None,
+        segment: str | None = None,
+        run: int | None = None,
+        epoch=None,
+    ) -> None:
         if model not in psmove.MODELS:
             raise ValueError(f"PS Move model must be one of {psmove.MODELS}, got {model!r}")
         if drop_every is not None and (not isinstance(drop_every, int) or drop_every < 2):
@@ -204,11 +222,17 @@ class PSMoveTwin(TaskPlayback, Transport):
         self.sample_rate_hz = float(self.recording.fs_hz)
         self.report_rate_hz = self.sample_rate_hz / self.samples_per_report
         product_id = psmove.PRODUCT_ID_ZCM1 if model == psmove.ZCM1 else psmove.PRODUCT_ID_ZCM2
-        self.info = HidDeviceInfo(path=f"twin:psmove-{model.lower()}-{bus}".encode(), vendor_id=psmove.VENDOR_ID,
-                                  product_id=product_id, serial_number=TWIN_BT_ADDRESS,
-                                  product="Motion Controller (twin)", interface_number=0)
-        self.description = (f"PS Move twin (CECH-{model}, {bus}, simulated, "
-                            f"{'realtime' if realtime else 'as fast as read'})")
+        self.info = HidDeviceInfo(
+            path=f"twin:psmove-{model.lower()}-{bus}".encode(),
+            vendor_id=psmove.VENDOR_ID,
+            product_id=product_id,
+            serial_number=TWIN_BT_ADDRESS,
+            product="Motion Controller (twin)",
+            interface_number=0,
+        )
+        self.description = (
+            f"PS Move twin (CECH-{model}, {bus}, simulated, {'realtime' if realtime else 'as fast as read'})"
+        )
         self.calibration = calibration_for_recording(self.recording, model)
         self.calibration_blob = psmove.encode_calibration_blob(self.calibration)
         self._calibration_reports = psmove.calibration_feature_reports(self.calibration_blob, model)
@@ -232,7 +256,8 @@ class PSMoveTwin(TaskPlayback, Transport):
     @property
     def device_time_s(self) -> float:
         """Seconds the twin has been streaming: wall time since the first read (realtime), else the time of
-        the next report (reports produced / report rate)."""
+        the next report (reports produced / report rate).
+        """
         if self.realtime:
             return 0.0 if self._start is None else self._clock() - self._start
         return self._report_index / self.report_rate_hz
@@ -254,20 +279,33 @@ class PSMoveTwin(TaskPlayback, Transport):
             indices = (2 * grid, 2 * grid + 1)
             older, newer = (self._sample(i) for i in indices)
             data = psmove.PSMoveInput(
-                model=psmove.ZCM1, buttons=0, sequence=n % psmove.SEQUENCE_MODULUS, trigger_frames=(0, 0),
-                timestamp=self._timestamp(n), battery=psmove.BATTERY_FULL,
+                model=psmove.ZCM1,
+                buttons=0,
+                sequence=n % psmove.SEQUENCE_MODULUS,
+                trigger_frames=(0, 0),
+                timestamp=self._timestamp(n),
+                battery=psmove.BATTERY_FULL,
                 accel_frames=(tuple(older["acc"]), tuple(newer["acc"])),
                 gyro_frames=(tuple(older["gyr"]), tuple(newer["gyr"])),
-                temperature_raw=TWIN_TEMPERATURE_RAW, magnetometer=tuple(newer["mag"]),
-                ext_connected=False, ext_data=bytes(5))
+                temperature_raw=TWIN_TEMPERATURE_RAW,
+                magnetometer=tuple(newer["mag"]),
+                ext_connected=False,
+                ext_data=bytes(5),
+            )
         else:
             indices = (grid,)
             sample = self._sample(grid)
             data = psmove.PSMoveInput(
-                model=psmove.ZCM2, buttons=0, sequence=n % psmove.SEQUENCE_MODULUS, trigger_frames=(0, 0),
-                timestamp=self._timestamp(n), battery=psmove.BATTERY_FULL,
-                accel_frames=(tuple(sample["acc"]),) * 2, gyro_frames=(tuple(sample["gyr"]),) * 2,
-                temperature_raw=TWIN_TEMPERATURE_RAW)
+                model=psmove.ZCM2,
+                buttons=0,
+                sequence=n % psmove.SEQUENCE_MODULUS,
+                trigger_frames=(0, 0),
+                timestamp=self._timestamp(n),
+                battery=psmove.BATTERY_FULL,
+                accel_frames=(tuple(sample["acc"]),) * 2,
+                gyro_frames=(tuple(sample["gyr"]),) * 2,
+                temperature_raw=TWIN_TEMPERATURE_RAW,
+            )
         return data, indices
 
     def _timestamp(self, n: int) -> int:
@@ -291,7 +329,8 @@ class PSMoveTwin(TaskPlayback, Transport):
 
     def _align_to_epoch(self, now: float) -> None:
         """Task mode: make the next report the first one due at or after ``now`` (at the first read, and again
-        when the epoch has moved)."""
+        when the epoch has moved).
+        """
         if self.playback is None or self._epoch_seen == self.epoch.start(now):
             return
         first = self._grid_first(now, self.samples_per_report / self.sample_rate_hz, self.samples_per_report - 1)
@@ -359,8 +398,9 @@ class PSMoveTwin(TaskPlayback, Transport):
         if report_id == psmove.CALIBRATION_REPORT_ID:
             if self.bus == "bluetooth":
                 # [unverified] what a real controller does over Bluetooth; hidapi reports a failed request.
-                raise TransportError(f"{self.description}: get feature report 0x10 failed (the calibration is "
-                                     "read over USB)")
+                raise TransportError(
+                    f"{self.description}: get feature report 0x10 failed (the calibration is read over USB)"
+                )
             report = self._calibration_reports[self._next_block % len(self._calibration_reports)]
             self._next_block += 1
             return report[:length]

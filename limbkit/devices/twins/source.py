@@ -68,6 +68,7 @@ def twin_recording(device: str, tracksys: str | None = None, seed: int = 0):
     100 Hz, MTx 100 Hz; :func:`limbkit.sim.sensors.sample_rate_hz`). Cached: several twins of a test share it.
     Treat the returned object as read-only.
     """
+    # limbkit.sim takes seconds to import: only a twin that plays needs it, not every 'limbkit record'
     from limbkit.sim import experiments
     from limbkit.sim.site import DEFAULT_SITE, site_field
 
@@ -103,6 +104,7 @@ def _rows_of(recording) -> list[dict]:
 # ----------------------------------------------------------------------------------------------------------------
 # Arm tasks
 # ----------------------------------------------------------------------------------------------------------------
+
 
 class ArmPlayback:
     """An arm task as one device twin plays it, on a grid of sample indices counted from the task's start.
@@ -166,19 +168,23 @@ class ArmPlayback:
 
 
 @lru_cache(maxsize=8)
-def arm_playback(device: str, task: str, segment: str = "upperarm", seed: int = 0,
-                 run: int | None = None) -> ArmPlayback:
+def arm_playback(
+    device: str, task: str, segment: str = "upperarm", seed: int = 0, run: int | None = None
+) -> ArmPlayback:
     """What a twin of ``device`` plays for arm task ``task`` on ``segment`` (cached; treat it as read-only).
 
     The unit is ``<device>1`` under ``seed``, the same unit as :func:`twin_recording` ``(device, seed=seed)``.
     """
-    from limbkit.sim import arm
+    from limbkit.sim import arm  # seconds to import; only an arm task needs it
 
     if device not in ARM_TWIN_DEVICES:
-        raise ValueError(f"a {device} twin cannot play an arm task: the arm tasks strap "
-                         f"{', '.join(ARM_TWIN_DEVICES)} units to the arm")
-    return ArmPlayback(arm.simulate_arm_device(task, device, segment, seed, tracksys=f"{device}1", run=run,
-                                               lead_s=PREROLL_S))
+        raise ValueError(
+            f"a {device} twin cannot play an arm task: the arm tasks strap "
+            f"{', '.join(ARM_TWIN_DEVICES)} units to the arm"
+        )
+    return ArmPlayback(
+        arm.simulate_arm_device(task, device, segment, seed, tracksys=f"{device}1", run=run, lead_s=PREROLL_S)
+    )
 
 
 class PlaybackEpoch:
@@ -211,7 +217,7 @@ class PlaybackEpoch:
 
 _shared_lock = threading.Lock()
 _shared_epoch: PlaybackEpoch | None = None
-_shared_members: "weakref.WeakSet" = weakref.WeakSet()
+_shared_members: weakref.WeakSet = weakref.WeakSet()
 
 
 def join_shared_epoch(member, lead_s: float = EPOCH_LEAD_S) -> PlaybackEpoch:
@@ -266,8 +272,9 @@ class TaskPlayback:
     playback: ArmPlayback | None = None
     epoch: PlaybackEpoch | None = None
 
-    def _init_task(self, device: str, task: str | None, segment: str | None, seed: int, run: int | None,
-                   epoch, clock, recording) -> object:
+    def _init_task(
+        self, device: str, task: str | None, segment: str | None, seed: int, run: int | None, epoch, clock, recording
+    ) -> object:
         """Set up task mode when ``task`` is given; return the recording the twin plays."""
         self.sent_times_s: list[float] = []
         self._shared = False
@@ -295,7 +302,8 @@ class TaskPlayback:
 
     def _grid_first(self, now: float, spacing_s: float, last_offset: int = 0) -> int:
         """The first grid step ``m`` (of ``spacing_s``) whose sample ``m * spacing + last_offset / fs`` is due at or
-        after ``now`` (setting the epoch if this is the first twin of its group to stream)."""
+        after ``now`` (setting the epoch if this is the first twin of its group to stream).
+        """
         epoch = self.epoch.start(now)
         fs = self.playback.fs_hz
         return math.ceil(((now - epoch) - last_offset / fs) / spacing_s - 1e-9)
@@ -338,6 +346,20 @@ def run_truth(run, recording_time_s, recording_start_s: float):
     return twin.truth(recording_time_s, recording_start_s)
 
 
-__all__ = ["twin_recording", "sample_at", "arm_playback", "ArmPlayback", "PlaybackEpoch", "TaskPlayback",
-           "join_shared_epoch", "leave_shared_epoch", "set_shared_epoch", "run_truth", "TWIN_TASK", "TWIN_DEVICES",
-           "ARM_TWIN_DEVICES", "PREROLL_S", "EPOCH_LEAD_S"]
+__all__ = [
+    "twin_recording",
+    "sample_at",
+    "arm_playback",
+    "ArmPlayback",
+    "PlaybackEpoch",
+    "TaskPlayback",
+    "join_shared_epoch",
+    "leave_shared_epoch",
+    "set_shared_epoch",
+    "run_truth",
+    "TWIN_TASK",
+    "TWIN_DEVICES",
+    "ARM_TWIN_DEVICES",
+    "PREROLL_S",
+    "EPOCH_LEAD_S",
+]

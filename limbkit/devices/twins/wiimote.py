@@ -64,6 +64,7 @@ from limbkit.devices import wiimote
 from limbkit.devices.errors import DecodeError, DeviceDisconnected
 from limbkit.devices.transport import HidDeviceInfo, Transport
 from limbkit.devices.twins.source import sample_at, twin_recording
+from limbkit.frames import GRAVITY_MPS2
 
 MP_ID_INACTIVE = bytes.fromhex("0000A6200005")
 MP_ID_INACTIVE_BUILTIN = bytes.fromhex("0100A4200005")
@@ -116,8 +117,6 @@ class SentSample:
 
 def accel_calibration_for(recording) -> wiimote.AccelCalibration:
     """The EEPROM accelerometer calibration of the sim unit behind ``recording`` (module docstring)."""
-    from limbkit.frames import GRAVITY_MPS2
-
     acc = (recording.meta.get("limbkit", {}).get("true_parameters", {}) or {}).get("acc") or {}
     try:
         gain = acc["gain_matrix"]
@@ -144,11 +143,11 @@ def motionplus_calibration_for(seed: int = 0) -> wiimote.MotionPlusCalibration:
 
     def half(deg_s: int, counts: int) -> wiimote.MotionPlusCalibrationRange:
         scale = MP_ZERO_16 + 4 * counts
-        return wiimote.MotionPlusCalibrationRange(MP_ZERO_16, MP_ZERO_16, MP_ZERO_16, scale, scale, scale,
-                                                  deg_s // 6)
+        return wiimote.MotionPlusCalibrationRange(MP_ZERO_16, MP_ZERO_16, MP_ZERO_16, scale, scale, scale, deg_s // 6)
 
-    return wiimote.MotionPlusCalibration(fast=half(*MP_FAST_CAL), slow=half(*MP_SLOW_CAL),
-                                         uid_1=(0x5A + seed) & 0xFF, uid_2=(0xA5 + seed) & 0xFF)
+    return wiimote.MotionPlusCalibration(
+        fast=half(*MP_FAST_CAL), slow=half(*MP_SLOW_CAL), uid_1=(0x5A + seed) & 0xFF, uid_2=(0xA5 + seed) & 0xFF
+    )
 
 
 class WiimoteTwin(Transport):
@@ -191,8 +190,16 @@ class WiimoteTwin(Transport):
 
     packet = True
 
-    def __init__(self, recording=None, *, seed: int = 0, realtime: bool = True, status_every_s: float | None = None,
-                 disconnect_after_s: float | None = None, tr: bool = False) -> None:
+    def __init__(
+        self,
+        recording=None,
+        *,
+        seed: int = 0,
+        realtime: bool = True,
+        status_every_s: float | None = None,
+        disconnect_after_s: float | None = None,
+        tr: bool = False,
+    ) -> None:
         self.recording = recording if recording is not None else twin_recording("wiimote", seed=seed)
         self.rate_hz = float(self.recording.fs_hz)
         self.realtime = realtime
@@ -200,10 +207,14 @@ class WiimoteTwin(Transport):
         self.disconnect_after_s = disconnect_after_s
         self.tr = tr
         product_id = wiimote.PRODUCT_ID_TR if tr else wiimote.PRODUCT_ID
-        self.info = HidDeviceInfo(path=b"twin:wiimote", vendor_id=wiimote.VENDOR_ID, product_id=product_id,
-                                  serial_number=f"twin-wiimote-{seed}",
-                                  product="Nintendo RVL-CNT-01" + ("-TR" if tr else "") + " (limbkit twin)",
-                                  interface_number=-1)
+        self.info = HidDeviceInfo(
+            path=b"twin:wiimote",
+            vendor_id=wiimote.VENDOR_ID,
+            product_id=product_id,
+            serial_number=f"twin-wiimote-{seed}",
+            product="Nintendo RVL-CNT-01" + ("-TR" if tr else "") + " (limbkit twin)",
+            interface_number=-1,
+        )
         self.description = f"Wii Remote twin ({self.info.vendor_id:04x}:{product_id:04x}, simulated)"
         self.accel_calibration = accel_calibration_for(self.recording)
         self.motionplus_calibration = motionplus_calibration_for(seed)
@@ -306,12 +317,17 @@ class WiimoteTwin(Transport):
     def _check_connected(self) -> None:
         if self._closed:
             raise DeviceDisconnected(f"{self.description}: closed")
-        if not self._disconnected and self.disconnect_after_s is not None and self._start is not None \
-                and self._elapsed() >= self.disconnect_after_s:
+        if (
+            not self._disconnected
+            and self.disconnect_after_s is not None
+            and self._start is not None
+            and self._elapsed() >= self.disconnect_after_s
+        ):
             self._disconnected = True
         if self._disconnected:
-            raise DeviceDisconnected(f"{self.description}: disconnected after {self.disconnect_after_s:g} s "
-                                     "(simulated)")
+            raise DeviceDisconnected(
+                f"{self.description}: disconnected after {self.disconnect_after_s:g} s (simulated)"
+            )
 
     def _streaming(self) -> bool:
         if self.mode is None or self.paused:
@@ -337,9 +353,15 @@ class WiimoteTwin(Transport):
                 self._next_index = due_now
 
     def _queue_status(self) -> None:
-        status = wiimote.WiimoteStatus(buttons=0, battery_low=False, extension_connected=self.mp_active,
-                                       speaker_enabled=False, ir_enabled=False, leds=self.leds,
-                                       battery_raw=BATTERY_RAW)
+        status = wiimote.WiimoteStatus(
+            buttons=0,
+            battery_low=False,
+            extension_connected=self.mp_active,
+            speaker_enabled=False,
+            ir_enabled=False,
+            leds=self.leds,
+            battery_raw=BATTERY_RAW,
+        )
         self._queue.append(wiimote.encode_input(status))
         self.statuses += 1
         self.paused = True  # PROTOCOLS 2.3: no data after a status until 0x12 comes again
@@ -392,18 +414,24 @@ class WiimoteTwin(Transport):
 
     def _read_memory(self, command: wiimote.ReadMemory) -> None:
         if command.space == wiimote.SPACE_EEPROM:
+
             def byte(address):
                 return self.eeprom.get(address)
         else:
+
             def byte(address):
                 offset = self._register_offset(address)
                 return None if offset is None else self.registers.get(offset)
+
         for start in range(command.address, command.address + command.size, 16):
             chunk = [byte(a) for a in range(start, min(start + 16, command.address + command.size))]
             if any(value is None for value in chunk):
                 # One error reply ends the read, as on the remote.
-                error = ERROR_NO_DEVICE if command.space != wiimote.SPACE_EEPROM and \
-                    self._register_offset(start) is None else ERROR_BAD_ADDRESS
+                error = (
+                    ERROR_NO_DEVICE
+                    if command.space != wiimote.SPACE_EEPROM and self._register_offset(start) is None
+                    else ERROR_BAD_ADDRESS
+                )
                 reply = wiimote.WiimoteReadReply(0, error, start & 0xFFFF, b"\0")
                 self._queue.append(wiimote.encode_input(reply))
                 return
@@ -421,8 +449,14 @@ class WiimoteTwin(Transport):
         if self.mp_active and report_id in (wiimote.CORE_ACCEL_EXT16, wiimote.CORE_ACCEL_IR10_EXT6):
             roll, pitch, yaw = (int(v) for v in values["gyr"])
             fast_roll, fast_pitch, fast_yaw = (bool(v) for v in values["flag"])
-            motionplus = wiimote.MotionPlusSample(yaw=yaw, roll=roll, pitch=pitch, yaw_slow=not fast_yaw,
-                                                  roll_slow=not fast_roll, pitch_slow=not fast_pitch)
+            motionplus = wiimote.MotionPlusSample(
+                yaw=yaw,
+                roll=roll,
+                pitch=pitch,
+                yaw_slow=not fast_yaw,
+                roll_slow=not fast_roll,
+                pitch_slow=not fast_pitch,
+            )
             ext6 = wiimote.encode_motionplus(motionplus)
             sent_values["gyr"] = (roll, pitch, yaw)
             sent_values["flag"] = (int(fast_roll), int(fast_pitch), int(fast_yaw))
