@@ -12,8 +12,11 @@ from pathlib import Path
 def _report_manifest_mismatch(what, manifest_path, problems: list[str], command: str) -> None:
     """Say on stderr how a written dataset differs from its manifest, and how to accept an intended change."""
     listed = "\n  ".join(problems[:20]) + ("\n  ..." if len(problems) > 20 else "")
-    print(f"error: {what} differs from {manifest_path}:\n  {listed}\nIf the change is intended, run: {command} "
-          f"--manifest {manifest_path} --write-manifest, and commit the new manifest and sidecars.", file=sys.stderr)
+    print(
+        f"error: {what} differs from {manifest_path}:\n  {listed}\nIf the change is intended, run: {command} "
+        f"--manifest {manifest_path} --write-manifest, and commit the new manifest and sidecars.",
+        file=sys.stderr,
+    )
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -25,7 +28,10 @@ def _simulate(args: argparse.Namespace) -> int:
 
     if args.if_needed:
         if expected is None:
-            print(f"error: --if-needed needs an existing manifest (--manifest), {manifest_path} not found", file=sys.stderr)
+            print(
+                f"error: --if-needed needs an existing manifest (--manifest), {manifest_path} not found",
+                file=sys.stderr,
+            )
             return 2
         if not manifest.compare_manifest(out, expected):
             print(f"{out}: up to date with {manifest_path} ({len(expected)} files)")
@@ -45,8 +51,9 @@ def _simulate(args: argparse.Namespace) -> int:
         if expected is not None and not args.write_manifest:
             problems = manifest.compare_manifest(staging, expected)
             if problems:
-                _report_manifest_mismatch("the simulator's output", manifest_path, problems,
-                                          f"limbkit simulate --out {out}")
+                _report_manifest_mismatch(
+                    "the simulator's output", manifest_path, problems, f"limbkit simulate --out {out}"
+                )
                 return 1
         # Files that agree with their new version by value stay as they are: on another processor the committed
         # sidecars would otherwise be rewritten with last-digit float differences.
@@ -66,8 +73,12 @@ def _simulate(args: argparse.Namespace) -> int:
 def _calibrate(args: argparse.Namespace) -> int:
     from limbkit import manifest
     from limbkit.calibration import CalibrationError
-    from limbkit.calibration.dataset import (calibrate_dataset, compare_derivative_manifest, derivative_manifest,
-                                              install_derivative)
+    from limbkit.pipeline.calibrate import (
+        calibrate_dataset,
+        compare_derivative_manifest,
+        derivative_manifest,
+        install_derivative,
+    )
 
     if args.write_manifest and not args.manifest:
         print("error: --write-manifest needs --manifest PATH", file=sys.stderr)
@@ -88,8 +99,9 @@ def _calibrate(args: argparse.Namespace) -> int:
         expected = manifest.read_manifest(Path(args.manifest))
     try:
         if expected is None:
-            report = calibrate_dataset(raw, out, method=args.method, jobs=args.jobs, progress=not args.quiet,
-                                       force=args.force)
+            report = calibrate_dataset(
+                raw, out, method=args.method, jobs=args.jobs, progress=not args.quiet, force=args.force
+            )
         else:
             # Checked against the manifest before anything is installed; files that agree by value with what is
             # there stay untouched (see limbkit.manifest).
@@ -99,14 +111,16 @@ def _calibrate(args: argparse.Namespace) -> int:
                 staging = Path(tmp)
                 if out.is_dir():
                     shutil.copytree(out, staging, symlinks=True, dirs_exist_ok=True)
-                report = calibrate_dataset(raw, staging, method=args.method, jobs=args.jobs,
-                                           progress=not args.quiet, force=args.force)
+                report = calibrate_dataset(
+                    raw, staging, method=args.method, jobs=args.jobs, progress=not args.quiet, force=args.force
+                )
                 report.out = out
                 problems = compare_derivative_manifest(staging, expected)
                 if problems:
                     print(report.format())
-                    _report_manifest_mismatch(out, args.manifest, problems,
-                                              f"limbkit calibrate {args.raw} --out {args.out}")
+                    _report_manifest_mismatch(
+                        out, args.manifest, problems, f"limbkit calibrate {args.raw} --out {args.out}"
+                    )
                     return 1
                 install_derivative(staging, out)
     except CalibrationError as exc:
@@ -154,9 +168,18 @@ def _process(args: argparse.Namespace) -> int:
                 print("error: --upper-arm-m and --forearm-m go together (the wrist path needs both)", file=sys.stderr)
                 return 2
             lengths = {"upperarm": args.upper_arm_m, "forearm": args.forearm_m}
-        report = process(Path(args.dir), Path(args.out), estimator=args.estimator, placements=placements,
-                         jobs=args.jobs, scheduler=args.scheduler, progress=not args.quiet, force=args.force,
-                         alignment=args.alignment, segment_lengths=lengths)
+        report = process(
+            Path(args.dir),
+            Path(args.out),
+            estimator=args.estimator,
+            placements=placements,
+            jobs=args.jobs,
+            scheduler=args.scheduler,
+            progress=not args.quiet,
+            force=args.force,
+            alignment=args.alignment,
+            segment_lengths=lengths,
+        )
     except PipelineError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -229,8 +252,9 @@ def _fetch_data(args: argparse.Namespace) -> int:
         print(f"error: --deadline must be positive, got {args.deadline}", file=sys.stderr)
         return 2
     try:
-        path = datasets.fetch(args.name, Path(args.dest) if args.dest else None, progress=not args.quiet,
-                              deadline_s=deadline)
+        path = datasets.fetch(
+            args.name, Path(args.dest) if args.dest else None, progress=not args.quiet, deadline_s=deadline
+        )
     except datasets.DatasetDownloadError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -260,10 +284,19 @@ def _record(args: argparse.Namespace) -> int:
                 protocol = ProtocolGuide(args.protocol, hold_s=args.hold, display=TerminalDisplay())
             except ProtocolError as error:
                 raise RecordError(str(error)) from None
-        result = record(args.device, args.duration, args.out, subject=args.subject, task=args.task,
-                        session=args.session, run=args.run_number, stop=stop,
-                        progress=None if args.quiet else print_progress, protocol=protocol,
-                        placements=args.placement)
+        result = record(
+            args.device,
+            args.duration,
+            args.out,
+            subject=args.subject,
+            task=args.task,
+            session=args.session,
+            run=args.run_number,
+            stop=stop,
+            progress=None if args.quiet else print_progress,
+            protocol=protocol,
+            placements=args.placement,
+        )
     except RecordError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
@@ -275,8 +308,10 @@ def _record(args: argparse.Namespace) -> int:
     for run in result.runs:
         writer, stats = run.writer, run.stats
         samples = writer.samples_written if writer else 0
-        line = (f"{run.tracksys} ({run.spec}): {samples} samples, missed {stats.missed}, corrupt frames "
-                f"{stats.corrupt}, skipped bytes {stats.skipped_bytes}")
+        line = (
+            f"{run.tracksys} ({run.spec}): {samples} samples, missed {stats.missed}, corrupt frames "
+            f"{stats.corrupt}, skipped bytes {stats.skipped_bytes}"
+        )
         if writer is not None and samples:
             line += f" -> {writer.motion_path}"
         if run.capture_path is not None:
@@ -291,17 +326,19 @@ def _record(args: argparse.Namespace) -> int:
     if protocol is not None:
         for tracksys, device in protocol.devices.items():
             if not device.complete:
-                print(f"error: {tracksys}: the {protocol.protocol.name} protocol is incomplete"
-                      + (f" (missing {', '.join(device.missing())})" if protocol.protocol.name == "six-position"
-                         else ""), file=sys.stderr)
+                print(
+                    f"error: {tracksys}: the {protocol.protocol.name} protocol is incomplete"
+                    + (f" (missing {', '.join(device.missing())})" if protocol.protocol.name == "six-position" else ""),
+                    file=sys.stderr,
+                )
                 status = 1
     return status
 
 
 def _list_devices() -> int:
+    from limbkit.devices.device_catalog import HID_IDS
     from limbkit.devices.errors import TransportError
     from limbkit.devices.transport import enumerate_hid
-    from limbkit.devices.recorder import HID_IDS
 
     for kind, (vendor, products) in HID_IDS.items():
         try:
@@ -313,8 +350,10 @@ def _list_devices() -> int:
     from serial.tools import list_ports
 
     ports = list(list_ports.comports())
-    print(f"serial ports (an MTx is usually an FTDI /dev/ttyUSB*): {len(ports)} found"
-          + "".join(f"\n  {p.device}: {p.description}" for p in ports))
+    print(
+        f"serial ports (an MTx is usually an FTDI /dev/ttyUSB*): {len(ports)} found"
+        + "".join(f"\n  {p.device}: {p.description}" for p in ports)
+    )
     return 0
 
 
@@ -340,6 +379,7 @@ def _restamp(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``limbkit`` and its subcommands (each sets ``run``, the function that runs it)."""
     parser = argparse.ArgumentParser(prog="limbkit", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -356,8 +396,12 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.add_argument("raw", help="raw BIDS-motion dataset, e.g. data/raw")
     calibrate.add_argument("--out", required=True, help="derivative folder to write, e.g. data/calibrated")
     calibrate.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    calibrate.add_argument("--method", choices=("paper", "misalignment"), default="paper",
-                           help="accelerometer model: the paper's eq. 17-19 (default) or Ferraris 3 x 3")
+    calibrate.add_argument(
+        "--method",
+        choices=("paper", "misalignment"),
+        default="paper",
+        help="accelerometer model: the paper's eq. 17-19 (default) or Ferraris 3 x 3",
+    )
     calibrate.add_argument("--force", action="store_true", help="recompute everything, ignoring the state file")
     calibrate.add_argument("--manifest", help="manifest of the expected files: checked after the run")
     calibrate.add_argument("--write-manifest", action="store_true", help="(re)write the manifest instead")
@@ -368,17 +412,32 @@ def build_parser() -> argparse.ArgumentParser:
     proc = sub.add_parser("process", help="every session of a dataset to joint angles, repetitions and HTML reports")
     proc.add_argument("dir", help="BIDS-motion dataset, raw (calibrated first) or calibrated")
     proc.add_argument("--out", required=True, help="derivative folder to write, e.g. data/processed")
-    proc.add_argument("--estimator", default="limbkit",
-                      help="orientation estimator (a limbkit.orientation.ESTIMATORS key, or 'onboard'; default limbkit)")
-    proc.add_argument("--placement", action="append", metavar="TRACKSYS=PLACEMENT",
-                      help="where a sensor sits, e.g. psmove2=forearm,x=proximal,z=lateral (repeat; overrides the "
-                           "recordings)")
-    proc.add_argument("--alignment", choices=("pose", "functional", "auto"), default="pose",
-                      help="sensor-to-segment alignment: the static pose (default), the elbow flexion axis fitted "
-                           "over the movements (functional), or functional where the movement excites it (auto)")
-    proc.add_argument("--upper-arm-m", type=float, default=None, metavar="M",
-                      help="upper-arm length (shoulder to elbow), m: with --forearm-m, the wrist path and transfers "
-                           "of peg and bag tasks")
+    proc.add_argument(
+        "--estimator",
+        default="limbkit",
+        help="orientation estimator (a limbkit.orientation.ESTIMATORS key, or 'onboard'; default limbkit)",
+    )
+    proc.add_argument(
+        "--placement",
+        action="append",
+        metavar="TRACKSYS=PLACEMENT",
+        help="where a sensor sits, e.g. psmove2=forearm,x=proximal,z=lateral (repeat; overrides the recordings)",
+    )
+    proc.add_argument(
+        "--alignment",
+        choices=("pose", "functional", "auto"),
+        default="pose",
+        help="sensor-to-segment alignment: the static pose (default), the elbow flexion axis fitted "
+        "over the movements (functional), or functional where the movement excites it (auto)",
+    )
+    proc.add_argument(
+        "--upper-arm-m",
+        type=float,
+        default=None,
+        metavar="M",
+        help="upper-arm length (shoulder to elbow), m: with --forearm-m, the wrist path and transfers "
+        "of peg and bag tasks",
+    )
     proc.add_argument("--forearm-m", type=float, default=None, metavar="M", help="forearm length (elbow to wrist), m")
     proc.add_argument("--jobs", type=int, default=None, help="local worker processes (default: all cores)")
     proc.add_argument("--scheduler", metavar="ADDR", help="run on a Dask cluster, e.g. tcp://host:8786")
@@ -393,9 +452,13 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("reproduce", help="execute every notebook, render reports/, write the summary table")
     rep.add_argument("--root", default=".", help="repository root (default: current folder)")
     rep.add_argument("--notebooks", nargs="*", help="only these notebooks")
-    rep.add_argument("--seeds", type=int, default=20,
-                     help="seeds of the twin behind every synthetic number, seed 0 included (default 20; 1: no seed "
-                          "study); seeds stored by the same code are reused")
+    rep.add_argument(
+        "--seeds",
+        type=int,
+        default=20,
+        help="seeds of the twin behind every synthetic number, seed 0 included (default 20; 1: no seed "
+        "study); seeds stored by the same code are reused",
+    )
     rep.add_argument("--jobs", type=int, help="seeds at a time (default: every core)")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
     rep.set_defaults(run=_reproduce)
@@ -404,32 +467,53 @@ def build_parser() -> argparse.ArgumentParser:
     fetch.add_argument("name", nargs="?", help="dataset name (see --list)")
     fetch.add_argument("--dest", help="destination folder (default data/external/NAME)")
     fetch.add_argument("--list", action="store_true", help="list the known datasets")
-    fetch.add_argument("--deadline", type=float, default=None, metavar="SECONDS",
-                       help="give up when the whole download takes longer (default "
-                            "limbkit.datasets.DOWNLOAD_DEADLINE_S, two hours)")
+    fetch.add_argument(
+        "--deadline",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="give up when the whole download takes longer (default limbkit.datasets.DOWNLOAD_DEADLINE_S, two hours)",
+    )
     fetch.add_argument("--quiet", action="store_true", help="no progress bar")
     fetch.set_defaults(run=_fetch_data)
 
-    from limbkit.devices.recorder import DEVICE_HELP
+    from limbkit.devices.device_catalog import DEVICE_HELP
 
-    rec = sub.add_parser("record", help="record devices (or their twins) into a BIDS-motion dataset",
-                         epilog=DEVICE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    rec = sub.add_parser(
+        "record",
+        help="record devices (or their twins) into a BIDS-motion dataset",
+        epilog=DEVICE_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     rec.add_argument("--device", action="append", metavar="NAME", help="a device to record (repeat for several)")
     rec.add_argument("--duration", type=float, metavar="SECONDS", help="how long to record (Ctrl-C stops early)")
     rec.add_argument("--out", help="dataset folder (created if needed), e.g. data/recorded")
     rec.add_argument("--subject", default="01", help="BIDS subject label (default 01)")
     rec.add_argument("--task", help="BIDS task label (default: the protocol's, e.g. sixpos; else recording)")
-    rec.add_argument("--protocol", help="guide a calibration: six-position (task sixpos) or turn360 (task turn360); "
-                                        "says which pose comes next, writes the pose events, ends when done")
-    rec.add_argument("--hold", type=float, default=3.0, metavar="SECONDS",
-                     help="with --protocol: how long the device must rest on a face (default 3)")
-    rec.add_argument("--placement", action="append", metavar="TRACKSYS=PLACEMENT",
-                     help="where a device sits, e.g. psmove1=forearm,x=proximal,z=lateral (repeatable); written to "
-                          "channels.tsv (placement) and motion.json (limbkit.placement)")
+    rec.add_argument(
+        "--protocol",
+        help="guide a calibration: six-position (task sixpos) or turn360 (task turn360); "
+        "says which pose comes next, writes the pose events, ends when done",
+    )
+    rec.add_argument(
+        "--hold",
+        type=float,
+        default=3.0,
+        metavar="SECONDS",
+        help="with --protocol: how long the device must rest on a face (default 3)",
+    )
+    rec.add_argument(
+        "--placement",
+        action="append",
+        metavar="TRACKSYS=PLACEMENT",
+        help="where a device sits, e.g. psmove1=forearm,x=proximal,z=lateral (repeatable); written to "
+        "channels.tsv (placement) and motion.json (limbkit.placement)",
+    )
     rec.add_argument("--session", help="BIDS session label (optional)")
     rec.add_argument("--run", type=int, dest="run_number", help="BIDS run number (default: the next free one)")
-    rec.add_argument("--list-devices", action="store_true", help="list connected PS Moves, Wii Remotes and serial "
-                                                                  "ports, then exit")
+    rec.add_argument(
+        "--list-devices", action="store_true", help="list connected PS Moves, Wii Remotes and serial ports, then exit"
+    )
     rec.add_argument("--quiet", action="store_true", help="no progress line")
     rec.set_defaults(run=_record)
 
@@ -437,8 +521,9 @@ def build_parser() -> argparse.ArgumentParser:
     fix.add_argument("root", help="dataset folder written by 'limbkit record'")
     fix.set_defaults(run=_repair)
 
-    stamp = sub.add_parser("restamp", help="accept a recording edited on purpose: record its present content as its "
-                                           "digest")
+    stamp = sub.add_parser(
+        "restamp", help="accept a recording edited on purpose: record its present content as its digest"
+    )
     stamp.add_argument("motion", nargs="+", help="*_motion.tsv file(s) of the edited recording(s)")
     stamp.set_defaults(run=_restamp)
     return parser
@@ -447,9 +532,9 @@ def build_parser() -> argparse.ArgumentParser:
 _ORDINARY_ERRORS = (
     ("limbkit.recording", "RecordingFormatError"),
     ("limbkit._io", "UnreadableFileError"),
-    ("limbkit.calibration._common", "CalibrationError"),
+    ("limbkit.calibration", "CalibrationError"),
     ("limbkit.datasets", "DatasetCopyError"),
-    ("limbkit.devices.recorder", "RecordError"),
+    ("limbkit.devices.errors", "RecordError"),
     ("limbkit.devices.errors", "DecodeError"),
     ("limbkit.devices.guide", "ProtocolError"),
     ("limbkit.pipeline.run", "PipelineError"),

@@ -9,12 +9,13 @@ import math
 import warnings
 
 import numpy as np
+import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from limbkit import frames
 from limbkit import calibration as cal
+from limbkit import frames
 from limbkit.calibration import CalibrationError, CalibrationWarning
 
 G = frames.GRAVITY_MPS2
@@ -29,9 +30,12 @@ ACC_NOISE_MPS2 = 0.014
 GYR_NOISE_RADPS = math.radians(0.05)
 
 FACE_BASE = {  # rotation (axis, angle) whose sensor axis points up or down
-    "x_up": ([0, 1, 0], -math.pi / 2), "x_down": ([0, 1, 0], math.pi / 2),
-    "y_up": ([1, 0, 0], math.pi / 2), "y_down": ([1, 0, 0], -math.pi / 2),
-    "z_up": ([1, 0, 0], 0.0), "z_down": ([1, 0, 0], math.pi),
+    "x_up": ([0, 1, 0], -math.pi / 2),
+    "x_down": ([0, 1, 0], math.pi / 2),
+    "y_up": ([1, 0, 0], math.pi / 2),
+    "y_down": ([1, 0, 0], -math.pi / 2),
+    "z_up": ([1, 0, 0], 0.0),
+    "z_down": ([1, 0, 0], math.pi),
 }
 
 
@@ -44,8 +48,9 @@ def face_quat(label, rng, tilt_deg=0.5, yaw_rad=None):
     base = frames.quat_from_axis_angle(axis, angle)
     yaw = frames.quat_from_axis_angle([0, 0, 1], rng.uniform(-math.pi, math.pi) if yaw_rad is None else yaw_rad)
     direction = rng.uniform(0, 2 * math.pi)
-    tilt = frames.quat_from_axis_angle([math.cos(direction), math.sin(direction), 0.0],
-                                       math.radians(rng.uniform(0, tilt_deg)))
+    tilt = frames.quat_from_axis_angle(
+        [math.cos(direction), math.sin(direction), 0.0], math.radians(rng.uniform(0, tilt_deg))
+    )
     return frames.quat_multiply(tilt, frames.quat_multiply(yaw, base))
 
 
@@ -112,7 +117,7 @@ def session(sensor, rng, *, faces=cal.POSES, rest_s=5.0, turns=True, tilt_deg=0.
         n += len(pieces[-1][0])
         q_prev = q
     if turns:
-        for axis_index, (turn, face) in enumerate(zip(cal.TURNS, ("x_up", "y_up", "z_up"))):
+        for axis_index, (turn, face) in enumerate(zip(cal.TURNS, ("x_up", "y_up", "z_up"), strict=True)):
             q = face_quat(face, rng, tilt_deg)
             pieces.append(transition(q_prev, q))
             n += len(pieces[-1][0])
@@ -195,10 +200,9 @@ def test_label_names_from_imucal_bids_and_limbkit():
 
 
 def test_ranges_from_events_follow_the_time_axis():
-    import pandas as pd
-
-    events = pd.DataFrame({"onset": [1.0, 3.0, 0.5], "duration": [1.5, 0.25, 9.0],
-                           "trial_type": ["pose_x_up", "turn_z", "rest"]})
+    events = pd.DataFrame(
+        {"onset": [1.0, 3.0, 0.5], "duration": [1.5, 0.25, 9.0], "trial_type": ["pose_x_up", "turn_z", "rest"]}
+    )
     assert cal.ranges_from_events(events, 100.0) == {"x_up": (100, 250), "z_rot": (300, 325)}
     time = np.arange(1000) / 100.0 + 0.5  # the recording starts 0.5 s after the event clock
     assert cal.ranges_from_events(events, 100.0, time=time) == {"x_up": (50, 200), "z_rot": (250, 275)}
@@ -226,7 +230,7 @@ def test_printed_eq19_is_not_the_offset_of_the_eq17_model():
     scale = cal.accel_scale_factor(x_max, x_min)
     consistent = cal.accel_offset(x_max, x_min, scale)
     printed = cal.accel_offset_as_printed(x_max, x_min)
-    np.testing.assert_allclose(printed * consistent, G ** 2, rtol=1e-12)  # printed = g^2 / consistent
+    np.testing.assert_allclose(printed * consistent, G**2, rtol=1e-12)  # printed = g^2 / consistent
     # With the printed offset the up pose does not read +g, off by metres per second squared.
     assert np.all(np.abs(cal.apply_scale_offset(x_max, scale, printed) - G) > 1.0)
     # A sensor without offset: the consistent offset is zero, the printed one infinite.
@@ -278,9 +282,18 @@ def turntable_output(sensor, rng, axis, rpm, direction, revolutions=3, wobble_ra
 def test_eq25_turntable_gyro_scale_within_0p2_percent():
     rng = np.random.default_rng(5)
     sensor = Sensor(rng)
-    runs = [cal.turntable_run(turntable_output(sensor, rng, axis, rpm, direction, wobble_radps=0.03), FS,
-                              axis=axis, rpm=rpm, direction=direction)
-            for axis in range(3) for rpm in (33.3, 45.0) for direction in (1, -1)]
+    runs = [
+        cal.turntable_run(
+            turntable_output(sensor, rng, axis, rpm, direction, wobble_radps=0.03),
+            FS,
+            axis=axis,
+            rpm=rpm,
+            direction=direction,
+        )
+        for axis in range(3)
+        for rpm in (33.3, 45.0)
+        for direction in (1, -1)
+    ]
     result = cal.turntable_gyro_calibration(runs, sensor.b_gyr, input_units="count")
     np.testing.assert_allclose(result.sensitivity, np.diag(sensor.s_gyr), rtol=2e-3)
     # After calibration the 45 rpm rate is the nominal 4.712 rad/s within 0.2 % (paper E2).
@@ -291,8 +304,13 @@ def test_eq25_turntable_gyro_scale_within_0p2_percent():
 def test_eq25_fitted_offset_recovers_offset_from_both_directions():
     rng = np.random.default_rng(6)
     sensor = Sensor(rng)
-    runs = [cal.turntable_run(turntable_output(sensor, rng, axis, 45.0, direction), FS, axis=axis, rpm=45.0,
-                              direction=direction) for axis in range(3) for direction in (1, -1)]
+    runs = [
+        cal.turntable_run(
+            turntable_output(sensor, rng, axis, 45.0, direction), FS, axis=axis, rpm=45.0, direction=direction
+        )
+        for axis in range(3)
+        for direction in (1, -1)
+    ]
     result = cal.turntable_gyro_calibration(runs, np.zeros(3), input_units="count", fit_offset=True)
     np.testing.assert_allclose(result.bias, sensor.b_gyr, atol=0.5)  # counts; the rates are ~4400 counts
 
@@ -356,8 +374,9 @@ def test_paper_magnetometer_from_north_and_south_poses_recovers_the_diagonal_mod
 def test_paper_magnetometer_from_down_and_up_poses_uses_the_vertical_field():
     rng = np.random.default_rng(17)
     soft, hard = magnetometer(rng, 0.0)
-    readings = {label: soft @ frames.rotate_to_sensor(face_quat(label, rng, 0.0), FIELD_NWU) + hard
-                for label in cal.POSES}
+    readings = {
+        label: soft @ frames.rotate_to_sensor(face_quat(label, rng, 0.0), FIELD_NWU) + hard for label in cal.POSES
+    }
     # The field points down (positive inclination): each axis reads most when it points down.
     m_max = np.array([readings[f"{a}_down"][i] for i, a in enumerate("xyz")])
     m_min = np.array([readings[f"{a}_up"][i] for i, a in enumerate("xyz")])
@@ -390,8 +409,7 @@ def test_ellipsoid_calibration_brings_the_field_norm_within_1_percent():
 
 def test_ferraris_recovers_misaligned_accelerometer_and_gyro(misaligned_session):
     sensor, gyr, acc, _ = misaligned_session
-    calibration = cal.calibrate_imu(gyr, acc, FS, device_id="synthetic-1", method="misalignment",
-                                    date="2026-12-01")
+    calibration = cal.calibrate_imu(gyr, acc, FS, device_id="synthetic-1", method="misalignment", date="2026-12-01")
     acc_model, gyr_model = calibration.sensors["acc"], calibration.sensors["gyr"]
     np.testing.assert_allclose(np.linalg.inv(acc_model.matrix), sensor.s_acc, rtol=0, atol=2e-3 * ACC_COUNTS_PER_MPS2)
     np.testing.assert_allclose(acc_model.sensitivity, np.linalg.norm(sensor.s_acc, axis=1), rtol=2e-3)
@@ -434,8 +452,16 @@ small = st.floats(-0.05, 0.05)
 
 
 def segment(label, mean_acc=(0.0, 0.0, 0.0), mean_gyr=(0.0, 0.0, 0.0), n=500):
-    return cal.Segment(start=0, stop=n, label=label, mean_acc=np.asarray(mean_acc, float),
-                       mean_gyr=np.asarray(mean_gyr, float), std_acc=np.zeros(3), std_gyr=np.zeros(3), n_valid=n)
+    return cal.Segment(
+        start=0,
+        stop=n,
+        label=label,
+        mean_acc=np.asarray(mean_acc, float),
+        mean_gyr=np.asarray(mean_gyr, float),
+        std_acc=np.zeros(3),
+        std_gyr=np.zeros(3),
+        n_valid=n,
+    )
 
 
 def face_means(truth):
@@ -449,16 +475,20 @@ def face_means(truth):
 @settings(max_examples=40, deadline=None)
 @given(st.lists(positive_scale, min_size=3, max_size=3), st.lists(bias_counts, min_size=3, max_size=3))
 def test_property_six_position_accel_recovers_a_random_diagonal_model(scales, biases):
-    truth = cal.diagonal_sensor("acc", np.array(scales) / ACC_COUNTS_PER_MPS2, biases, method="truth",
-                                input_units="count")
+    truth = cal.diagonal_sensor(
+        "acc", np.array(scales) / ACC_COUNTS_PER_MPS2, biases, method="truth", input_units="count"
+    )
     result = cal.six_position_accel(face_means(truth), input_units="count")
     np.testing.assert_allclose(result.matrix, truth.matrix, rtol=1e-10, atol=1e-16)
     np.testing.assert_allclose(result.bias, truth.bias, atol=1e-8)
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(positive_scale, min_size=3, max_size=3), st.lists(small, min_size=9, max_size=9),
-       st.lists(bias_counts, min_size=3, max_size=3))
+@given(
+    st.lists(positive_scale, min_size=3, max_size=3),
+    st.lists(small, min_size=9, max_size=9),
+    st.lists(bias_counts, min_size=3, max_size=3),
+)
 def test_property_ferraris_accel_recovers_a_random_misaligned_model(scales, coupling, biases):
     sensing = ACC_COUNTS_PER_MPS2 * np.diag(scales) @ (np.eye(3) + np.reshape(coupling, (3, 3)))
     truth = cal.SensorCalibration("acc", "misalignment", "truth", np.linalg.inv(sensing), biases, "count", "m/s^2")
@@ -468,28 +498,39 @@ def test_property_ferraris_accel_recovers_a_random_misaligned_model(scales, coup
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(positive_scale, min_size=3, max_size=3), st.lists(small, min_size=9, max_size=9),
-       st.lists(st.floats(-20.0, 20.0), min_size=3, max_size=3), st.sampled_from([-1, 1]))
+@given(
+    st.lists(positive_scale, min_size=3, max_size=3),
+    st.lists(small, min_size=9, max_size=9),
+    st.lists(st.floats(-20.0, 20.0), min_size=3, max_size=3),
+    st.sampled_from([-1, 1]),
+)
 def test_property_turn_calibrations_recover_random_gyro_models(scales, coupling, biases, direction):
     sensing = GYR_COUNTS_PER_RADPS * np.diag(scales) @ (np.eye(3) + np.reshape(coupling, (3, 3)))
     truth = cal.SensorCalibration("gyr", "misalignment", "truth", np.linalg.inv(sensing), biases, "count", "rad/s")
     n = 300  # a 3 s turn at 100 Hz: the mean true rate is the angle over the duration
-    turns = {turn: segment(turn, mean_gyr=truth.invert(direction * 2 * math.pi * np.eye(3)[i] * FS / n), n=n)
-             for i, turn in enumerate(cal.TURNS)}
+    turns = {
+        turn: segment(turn, mean_gyr=truth.invert(direction * 2 * math.pi * np.eye(3)[i] * FS / n), n=n)
+        for i, turn in enumerate(cal.TURNS)
+    }
     full = cal.ferraris_gyro(turns, FS, truth.bias, input_units="count")
     np.testing.assert_allclose(full.matrix, truth.matrix, rtol=1e-9, atol=1e-13)
     with pytest.raises(CalibrationError, match="the other way"):
         cal.ferraris_gyro(turns, FS, truth.bias, turn_sign=-direction)
     diagonal_truth = cal.diagonal_sensor("gyr", 1 / np.diag(sensing), biases, method="truth", input_units="count")
-    turns = {turn: segment(turn, mean_gyr=diagonal_truth.invert(direction * 2 * math.pi * np.eye(3)[i] * FS / n),
-                           n=n) for i, turn in enumerate(cal.TURNS)}
+    turns = {
+        turn: segment(turn, mean_gyr=diagonal_truth.invert(direction * 2 * math.pi * np.eye(3)[i] * FS / n), n=n)
+        for i, turn in enumerate(cal.TURNS)
+    }
     per_axis = cal.known_angle_gyro_scale(turns, FS, biases, turn_sign=direction, input_units="count")
     np.testing.assert_allclose(per_axis.matrix, diagonal_truth.matrix, rtol=1e-9, atol=1e-15)
 
 
 @settings(max_examples=30, deadline=None)
-@given(st.lists(positive_scale, min_size=3, max_size=3), st.lists(st.floats(-0.2, 0.2), min_size=3, max_size=3),
-       st.lists(bias_counts, min_size=3, max_size=3))
+@given(
+    st.lists(positive_scale, min_size=3, max_size=3),
+    st.lists(st.floats(-0.2, 0.2), min_size=3, max_size=3),
+    st.lists(bias_counts, min_size=3, max_size=3),
+)
 def test_property_ellipsoid_fit_recovers_random_hard_and_soft_iron(scales, shear, biases):
     # A symmetric positive definite soft-iron map is recovered exactly (the symmetric square root is unique).
     soft = np.diag(scales) + np.array([[0, shear[0], shear[1]], [shear[0], 0, shear[2]], [shear[1], shear[2], 0]])
@@ -498,7 +539,7 @@ def test_property_ellipsoid_fit_recovers_random_hard_and_soft_iron(scales, shear
         return  # outside the Li-Griffiths ellipsoid guarantee (shortest axis >= half the longest) with margin
     truth = cal.SensorCalibration("mag", "ellipsoid", "truth", np.linalg.inv(300.0 * soft), biases, "count", "a.u.")
     k = np.arange(300) + 0.5  # Fibonacci sphere: points spread evenly over all orientations
-    polar, azimuth = np.arccos(1 - 2 * k / 300), math.pi * (1 + 5 ** 0.5) * k
+    polar, azimuth = np.arccos(1 - 2 * k / 300), math.pi * (1 + 5**0.5) * k
     sphere = np.column_stack([np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth), np.cos(polar)])
     result = cal.magnetometer_ellipsoid(truth.invert(sphere), input_units="count")
     np.testing.assert_allclose(result.matrix, truth.matrix, rtol=1e-7, atol=1e-11)
@@ -521,8 +562,12 @@ def test_property_turntable_recovers_random_sensitivity(scales, biases):
 
 
 @settings(max_examples=20, deadline=None)
-@given(st.lists(positive_scale, min_size=3, max_size=3), st.lists(small, min_size=3, max_size=3),
-       st.lists(bias_counts, min_size=3, max_size=3), st.integers(0, 2 ** 31))
+@given(
+    st.lists(positive_scale, min_size=3, max_size=3),
+    st.lists(small, min_size=3, max_size=3),
+    st.lists(bias_counts, min_size=3, max_size=3),
+    st.integers(0, 2**31),
+)
 def test_property_static_pose_fit_recovers_a_random_lower_triangular_model(scales, coupling, biases, seed):
     matrix = np.diag(scales) / ACC_COUNTS_PER_MPS2
     matrix[1, 0], matrix[2, 0], matrix[2, 1] = np.array(coupling) / ACC_COUNTS_PER_MPS2
@@ -549,11 +594,15 @@ def test_missing_pose_is_named():
 def test_ambiguous_pose_is_named_with_the_segment_that_came_closest():
     rng = np.random.default_rng(12)
     sensor = Sensor(rng)
-    tilted = frames.quat_multiply(frames.quat_from_axis_angle([1, 0, 0], math.radians(30)),
-                                  face_quat("z_down", rng, 0.0))
+    tilted = frames.quat_multiply(
+        frames.quat_from_axis_angle([1, 0, 0], math.radians(30)), face_quat("z_down", rng, 0.0)
+    )
     gyr, acc, truth = session(sensor, rng, turns=False, face_override={"z_down": tilted})
-    with pytest.raises(CalibrationError, match=r"pose z_down is ambiguous: the closest static segment\(s\) "
-                                               r"samples \d+-\d+ \((2[5-9]|3[0-5]) deg from z_down\)"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"pose z_down is ambiguous: the closest static segment\(s\) "
+        r"samples \d+-\d+ \((2[5-9]|3[0-5]) deg from z_down\)",
+    ):
         # (about 30 deg: the raw tilt includes the uncalibrated sensor's own few degrees)
         cal.six_position_segments(gyr, acc, FS)
 
@@ -587,8 +636,11 @@ def test_explicit_ranges_missing_a_pose(diagonal_session):
 def test_saturated_axis_during_a_pose_is_refused(diagonal_session):
     _, gyr, acc, truth = diagonal_session
     clipped = np.clip(acc, -1800, 1800)  # a range below 1 g: every face along an axis touches the limit
-    with pytest.raises(CalibrationError, match=r"accelerometer axis x reaches its saturation limit \+-1800 in "
-                                               r"x_up \(samples"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"accelerometer axis x reaches its saturation limit \+-1800 in "
+        r"x_up \(samples",
+    ):
         cal.six_position_segments(gyr, clipped, FS, ranges=truth, acc_saturation=1800)
 
 
@@ -601,16 +653,18 @@ def test_saturated_gyro_during_a_turn_is_refused(diagonal_session):
 def test_turntable_run_too_short_for_the_precision():
     rng = np.random.default_rng(14)
     output = 4000.0 + rng.normal(0, 40.0, (400, 3))
-    with pytest.raises(CalibrationError, match=r"too short for a relative precision of 0\.01%: 4\.00 s \(400 samples\) "
-                                               r"give \+-0\.05% on axis z; at least .* s .* are needed"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"too short for a relative precision of 0\.01%: 4\.00 s \(400 samples\) "
+        r"give \+-0\.05% on axis z; at least .* s .* are needed",
+    ):
         cal.turntable_run(output, FS, axis="z", rpm=45, precision=1e-4)
     with pytest.raises(CalibrationError, match=r"too short: 0\.50 s is 0\.38 revolution\(s\) at 45 rpm"):
         cal.turntable_run(output[:50], FS, axis="z", rpm=45)
 
 
 def test_turntable_calibration_needs_a_run_about_every_axis():
-    runs = [cal.turntable_run(np.tile([0.0, 0.0, 4000.0], (400, 1)) + np.arange(400)[:, None] % 2, FS, axis=2,
-                              rpm=45)]
+    runs = [cal.turntable_run(np.tile([0.0, 0.0, 4000.0], (400, 1)) + np.arange(400)[:, None] % 2, FS, axis=2, rpm=45)]
     with pytest.raises(CalibrationError, match="no run about axis x, y"):
         cal.turntable_gyro_calibration(runs, np.zeros(3))
 
@@ -619,13 +673,15 @@ def test_nan_in_a_pose_raises_or_is_omitted_with_a_warning(diagonal_session):
     _, gyr, acc, truth = diagonal_session
     broken = acc.copy()
     start = truth["y_up"][0]
-    broken[start + 10: start + 13, 1] = np.nan
-    with pytest.raises(CalibrationError, match=rf"y_up \(samples {start}-\d+\): 3 NaN sample\(s\) in acc, the "
-                                               rf"first at sample {start + 10}"):
+    broken[start + 10 : start + 13, 1] = np.nan
+    with pytest.raises(
+        CalibrationError,
+        match=rf"y_up \(samples {start}-\d+\): 3 NaN sample\(s\) in acc, the "
+        rf"first at sample {start + 10}",
+    ):
         cal.calibrate_imu(gyr, broken, FS, device_id="d", ranges=truth, date="2026-12-01")
     with pytest.warns(CalibrationWarning, match="left out of the means"):
-        result = cal.calibrate_imu(gyr, broken, FS, device_id="d", ranges=truth, nan_policy="omit",
-                                   date="2026-12-01")
+        result = cal.calibrate_imu(gyr, broken, FS, device_id="d", ranges=truth, nan_policy="omit", date="2026-12-01")
     assert any("3 NaN sample(s) in acc" in w for w in result.warnings)
     assert result.sensors["acc"].residuals["face_norm_max_error_mps2"] < 0.02
 
@@ -643,7 +699,7 @@ def test_missing_turn_is_named(diagonal_session):
     _, gyr, acc, truth = diagonal_session
     still = gyr.copy()
     start, stop = truth["z_rot"]
-    still[start:stop] = np.median(gyr[truth["z_up"][0]:truth["z_up"][1]], axis=0)  # the z turn never happened
+    still[start:stop] = np.median(gyr[truth["z_up"][0] : truth["z_up"][1]], axis=0)  # the z turn never happened
     with pytest.raises(CalibrationError, match=r"turn\(s\) z_rot missing: no motion between two rests"):
         cal.turn_segments(still, acc, FS)
     with pytest.raises(CalibrationError, match=r"turn\(s\) z_rot missing"):
@@ -656,8 +712,7 @@ def test_gyro_in_counts_without_turns_has_no_scale(diagonal_session):
     with pytest.raises(CalibrationError, match="the gyroscope in 'count' has no known scale"):
         cal.calibrate_imu(gyr, acc, FS, device_id="d", ranges=poses, date="2026-12-01")
     with pytest.warns(CalibrationWarning, match="gyroscope scale not calibrated"):
-        result = cal.calibrate_imu(gyr, acc, FS, device_id="d", ranges=poses, gyr_si_per_unit=1e-3,
-                                   date="2026-12-01")
+        result = cal.calibrate_imu(gyr, acc, FS, device_id="d", ranges=poses, gyr_si_per_unit=1e-3, date="2026-12-01")
     assert "scale not calibrated" in result.sensors["gyr"].method
 
 
@@ -670,8 +725,10 @@ def test_static_pose_fit_needs_enough_poses_spread_over_the_sphere():
     rng = np.random.default_rng(15)
     with pytest.raises(CalibrationError, match="needs at least 9 static poses in different attitudes; got 6"):
         cal.fit_accel_static_poses(rng.normal(size=(6, 3)))
-    yaw_only = [frames.quat_multiply(frames.quat_from_axis_angle([0, 0, 1], a),
-                                     frames.quat_from_axis_angle([1, 0, 0], 0.3)) for a in np.linspace(0, 6, 12)]
+    yaw_only = [
+        frames.quat_multiply(frames.quat_from_axis_angle([0, 0, 1], a), frames.quat_from_axis_angle([1, 0, 0], 0.3))
+        for a in np.linspace(0, 6, 12)
+    ]
     with pytest.raises(CalibrationError, match="do not constrain all 9 accelerometer parameters"):
         cal.fit_accel_static_poses(frames.rotate_to_sensor(np.array(yaw_only), UP_FORCE) * 200 + 5)
 
@@ -710,11 +767,12 @@ def test_section_list_bad_input(tmp_path):
 
 
 def test_events_bad_input():
-    import pandas as pd
-
     events = pd.DataFrame({"onset": [1.0], "duration": [0.0], "trial_type": ["pose_x_up"]})
-    with pytest.raises(CalibrationError, match=r"events row 1 \(trial_type 'pose_x_up'\): needs a finite onset "
-                                               r"and a positive duration"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"events row 1 \(trial_type 'pose_x_up'\): needs a finite onset "
+        r"and a positive duration",
+    ):
         cal.ranges_from_events(events, 100.0)
     with pytest.raises(CalibrationError, match="column 'trial_type' is missing"):
         cal.ranges_from_events(events.drop(columns="trial_type"), 100.0)

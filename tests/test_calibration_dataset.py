@@ -9,16 +9,25 @@ here with numpy and limbkit.frames.
 import json
 import math
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
 import limbkit
-from limbkit import cli, frames
-from limbkit.calibration import Calibration, CalibrationError, diagonal_sensor, summarise_segment
+from limbkit import cli, device_facts, frames
+from limbkit.bids import find_bids_validator
+from limbkit.calibration import (
+    Calibration,
+    CalibrationError,
+    detect_static_segments,
+    diagonal_sensor,
+    summarise_segment,
+)
 from limbkit.calibration import dataset as ds
 from limbkit.calibration.transitions import (
     detect_static_quantised,
@@ -26,20 +35,28 @@ from limbkit.calibration.transitions import (
     integrate_rotation,
     quantisation_step,
 )
+from limbkit.devices import psmove, wiimote
 from limbkit.frames import GRAVITY_MPS2
-from limbkit.recording import read_recording, restamp_recording
+from limbkit.pipeline import calibrate as driver
+from limbkit.recording import read_recording, restamp_recording, validate_dataset
 
 RAW = Path(__file__).resolve().parents[1] / "data" / "raw"
 MOTION = RAW / "sub-bench" / "motion"
 STEMS = (
-    "task-sixpos_tracksys-psmove1", "task-sixpos_tracksys-wiimote1", "task-sixpos_tracksys-mtx1",
-    "task-sixpos_tracksys-truth", "task-magcal_tracksys-psmove1", "task-turntable45_tracksys-psmove1_run-1",
-    "task-turntable45_tracksys-wiimote1_run-1", "task-turntable45_tracksys-truth_run-1",
+    "task-sixpos_tracksys-psmove1",
+    "task-sixpos_tracksys-wiimote1",
+    "task-sixpos_tracksys-mtx1",
+    "task-sixpos_tracksys-truth",
+    "task-magcal_tracksys-psmove1",
+    "task-turntable45_tracksys-psmove1_run-1",
+    "task-turntable45_tracksys-wiimote1_run-1",
+    "task-turntable45_tracksys-truth_run-1",
     "task-goniometerRoll_tracksys-psmove1",
 )
 needs_raw = pytest.mark.skipif(
     not (MOTION / "sub-bench_task-sixpos_tracksys-psmove1_motion.tsv").is_file(),
-    reason=f"the twin's raw dataset is not in {RAW}; regenerate it with `make data` (limbkit simulate --out data/raw)")
+    reason=f"the twin's raw dataset is not in {RAW}; regenerate it with `make data` (limbkit simulate --out data/raw)",
+)
 
 
 def make_raw(target: Path, stems=STEMS) -> Path:
@@ -92,9 +109,6 @@ def test_the_derivative_is_described_as_one(derivative):
 
 @needs_raw
 def test_the_derivative_validates_with_no_bids_error(derivative):
-    from limbkit.bids import find_bids_validator
-    from limbkit.recording import validate_dataset
-
     if find_bids_validator() is None:
         pytest.skip("bids-validator-deno is not installed")
     _, out = derivative
@@ -106,8 +120,7 @@ def test_the_derivative_validates_with_no_bids_error(derivative):
 def test_one_calibration_file_per_low_cost_unit_and_what_was_done_with_each(derivative):
     _, out = derivative
     folder = out / ds.CALIBRATION_FOLDER
-    assert sorted(p.name for p in folder.glob("simulated*.json")) == ["simulatedpsmove1.json",
-                                                                       "simulatedwiimote1.json"]
+    assert sorted(p.name for p in folder.glob("simulated*.json")) == ["simulatedpsmove1.json", "simulatedwiimote1.json"]
     move = Calibration.load(folder / "simulatedpsmove1.json")
     assert move.device_id == "simulated-psmove1" and move.date == "2015-07-01"  # the six-position acq_time
     assert set(move.sensors) == {"acc", "gyr", "mag"}
@@ -147,8 +160,10 @@ def test_calibrated_recordings_are_si_and_physically_right(derivative):
     steady = (spin.time >= 6.5) & (spin.time < 12.5)
     rate = spin.vectors("wiimote1", "gyr")[steady].mean(axis=0)
     assert abs(rate[2] - 2 * math.pi * 45 / 60) < 0.015 and np.all(np.abs(rate[:2]) < 0.1)
-    assert spin.units_of("wiimote1_gyr_z") == "rad/s" and "calibrated to rad/s" in spin.channel(
-        "wiimote1_gyr_z")["description"]
+    assert (
+        spin.units_of("wiimote1_gyr_z") == "rad/s"
+        and "calibrated to rad/s" in spin.channel("wiimote1_gyr_z")["description"]
+    )
     assert spin.channel("wiimote1_flag_z")["raw_units"] == "boolean"  # the range flags stay as they were
 
 
@@ -157,35 +172,39 @@ def test_calibrated_recordings_are_si_and_physically_right(derivative):
 def test_a_rerun_skips_what_is_unchanged_and_redoes_what_changed(tmp_path):
     raw = make_raw(tmp_path / "raw")
     out = tmp_path / "calibrated"
-    first = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
+    first = driver.calibrate_dataset(raw, out, jobs=1, progress=False)
     assert len(first.written) == len(STEMS) and not first.skipped
-    second = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
+    second = driver.calibrate_dataset(raw, out, jobs=1, progress=False)
     assert second.written == [] and second.computed == [] and len(second.skipped) == len(STEMS)
     # A recording that is not a calibration input changes: only it is rewritten.
     sidecar = motion(raw, "task-goniometerRoll_tracksys-psmove1").with_name(
-        "sub-bench_task-goniometerRoll_tracksys-psmove1_motion.json")
+        "sub-bench_task-goniometerRoll_tracksys-psmove1_motion.json"
+    )
     meta = json.loads(sidecar.read_text())
     meta["InstitutionName"] = "bench"
     sidecar.write_text(json.dumps(meta, indent=2))
     restamp_recording(motion(raw, "task-goniometerRoll_tracksys-psmove1"))  # an edit on purpose
-    third = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
-    assert third.computed == [] and third.written == ["sub-bench/motion/sub-bench_task-goniometerRoll_tracksys-"
-                                                      "psmove1_motion.tsv"]
+    third = driver.calibrate_dataset(raw, out, jobs=1, progress=False)
+    assert third.computed == [] and third.written == [
+        "sub-bench/motion/sub-bench_task-goniometerRoll_tracksys-psmove1_motion.tsv"
+    ]
     assert json.loads((out / sidecar.relative_to(raw)).read_text())["InstitutionName"] == "bench"
     # A calibration input changes (the Wii's six-position events): its calibration is recomputed.
-    events = motion(raw, "task-sixpos_tracksys-wiimote1").with_name("sub-bench_task-sixpos_tracksys-wiimote1_events.tsv")
+    events = motion(raw, "task-sixpos_tracksys-wiimote1").with_name(
+        "sub-bench_task-sixpos_tracksys-wiimote1_events.tsv"
+    )
     events.write_text(events.read_text().replace("pose_x_up", "pose_x_up"))  # same text: nothing to redo
-    assert ds.calibrate_dataset(raw, out, jobs=1, progress=False).computed == []
+    assert driver.calibrate_dataset(raw, out, jobs=1, progress=False).computed == []
     events.write_text(events.read_text().replace("8.0\t10.0\tpose_x_up", "8.5\t9.0\tpose_x_up"))
     restamp_recording(motion(raw, "task-sixpos_tracksys-wiimote1"))
-    fourth = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
+    fourth = driver.calibrate_dataset(raw, out, jobs=1, progress=False)
     assert fourth.computed == ["simulated-wiimote1"]
     assert "sub-bench/motion/sub-bench_task-turntable45_tracksys-wiimote1_run-1_motion.tsv" in fourth.written
     assert not any("psmove1" in path for path in fourth.written)
     # A damaged output is rewritten.
     damaged = motion(out, "task-sixpos_tracksys-psmove1")
     damaged.write_text("broken\n")
-    fifth = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
+    fifth = driver.calibrate_dataset(raw, out, jobs=1, progress=False)
     assert fifth.written == ["sub-bench/motion/sub-bench_task-sixpos_tracksys-psmove1_motion.tsv"]
     assert read_recording(damaged).n_samples > 100
 
@@ -195,16 +214,18 @@ def test_a_rerun_skips_what_is_unchanged_and_redoes_what_changed(tmp_path):
 def test_serial_and_parallel_runs_write_identical_files(derivative, tmp_path_factory):
     raw, parallel = derivative
     serial = raw.parent / "serial"
-    ds.calibrate_dataset(raw, serial, jobs=1, progress=False)
-    assert ds.derivative_manifest(serial) == ds.derivative_manifest(parallel)
+    driver.calibrate_dataset(raw, serial, jobs=1, progress=False)
+    assert driver.derivative_manifest(serial) == driver.derivative_manifest(parallel)
 
 
 @needs_raw
 def test_manifest_is_written_checked_and_differences_are_named(derivative, tmp_path, capsys):
     raw, out = derivative
     manifest = tmp_path / "calibrated.manifest.tsv"
-    assert cli.main(["calibrate", str(raw), "--out", str(out), "--quiet", "--manifest", str(manifest),
-                     "--write-manifest"]) == 0
+    assert (
+        cli.main(["calibrate", str(raw), "--out", str(out), "--quiet", "--manifest", str(manifest), "--write-manifest"])
+        == 0
+    )
     assert cli.main(["calibrate", str(raw), "--out", str(out), "--quiet", "--manifest", str(manifest)]) == 0
     assert "matches" in capsys.readouterr().out
     extra = out / ds.CALIBRATION_FOLDER / "notes.txt"
@@ -234,14 +255,14 @@ def test_output_folder_must_be_a_dataset_or_empty_and_outside_the_raw_one(tmp_pa
     assert cli.main(["calibrate", str(raw), "--out", str(busy), "--quiet"]) == 1
     assert "is not empty and is not a dataset" in capsys.readouterr().err
     with pytest.raises(CalibrationError, match="must not be inside the raw dataset"):
-        ds.calibrate_dataset(raw, raw / "derivatives" / "calibrated", progress=False)
+        driver.calibrate_dataset(raw, raw / "derivatives" / "calibrated", progress=False)
 
 
 @needs_raw
 def test_a_unit_without_a_six_position_recording_is_named(tmp_path):
     raw = make_raw(tmp_path / "raw", stems=("task-goniometerRoll_tracksys-psmove1",))
     with pytest.raises(CalibrationError, match=r"device 'simulated-psmove1' \(tracksys 'psmove1'\): no six-position"):
-        ds.calibrate_dataset(raw, tmp_path / "out", jobs=1, progress=False)
+        driver.calibrate_dataset(raw, tmp_path / "out", jobs=1, progress=False)
 
 
 @needs_raw
@@ -249,7 +270,7 @@ def test_a_magnetometer_without_its_calibration_recording_is_left_raw_and_said_s
     """The rest of the device is calibrated; the magnetometer stays in counts, marked in every place a reader looks."""
     raw = make_raw(tmp_path / "raw", stems=("task-sixpos_tracksys-psmove1",))
     out = tmp_path / "out"
-    report = ds.calibrate_dataset(raw, out, jobs=1, progress=False)
+    report = driver.calibrate_dataset(raw, out, jobs=1, progress=False)
     calibration = Calibration.load(out / report.calibrations["simulated-psmove1"])
     assert set(calibration.sensors) == {"acc", "gyr"}
     assert any(w.startswith("mag: NOT calibrated") for w in calibration.warnings)
@@ -274,14 +295,13 @@ def test_two_tracking_systems_with_one_device_id_are_refused(tmp_path):
     meta["DeviceSerialNumber"] = "simulated-psmove1"
     sidecar.write_text(json.dumps(meta))
     with pytest.raises(CalibrationError, match="device id 'simulated-psmove1' is also used by tracksys"):
-        ds.scan_dataset(raw)
+        driver.scan_dataset(raw)
 
 
 @needs_raw
 def test_a_turntable_run_without_rests_or_speed_is_refused():
     recording = read_recording(MOTION / "sub-bench_task-turntable45_tracksys-psmove1_run-1_motion.tsv")
     no_rest = recording.events[recording.events["trial_type"] != "rest"]
-    from dataclasses import replace
 
     with pytest.raises(CalibrationError, match="no 'rest' events"):
         ds.measure_turntable_run(replace(recording, events=no_rest))
@@ -320,7 +340,9 @@ def test_labelled_turntable_speeds_mean_the_record_speeds():
 
 
 def test_device_id_from_limbkit_meta_then_serial_number_then_tracksys():
-    assert ds.device_id_of({"limbkit": {"device_id": "00:06:f7:aa"}, "DeviceSerialNumber": "x"}, "move") == "00:06:f7:aa"
+    assert (
+        ds.device_id_of({"limbkit": {"device_id": "00:06:f7:aa"}, "DeviceSerialNumber": "x"}, "move") == "00:06:f7:aa"
+    )
     assert ds.device_id_of({"DeviceSerialNumber": "SN-17"}, "move") == "SN-17"
     assert ds.device_id_of({"DeviceSerialNumber": "n/a"}, "move") == "tracksys-move"
 
@@ -333,8 +355,6 @@ def test_quantisation_step_is_the_least_significant_bit_used():
 
 @needs_raw
 def test_quantisation_aware_detection_finds_the_wiimote_faces_plain_detection_misses():
-    from limbkit.calibration import detect_static_segments
-
     wii = ds.prepare_recording(read_recording(MOTION / "sub-bench_task-sixpos_tracksys-wiimote1_motion.tsv"))
     gyr = wii.vectors("wiimote1", "gyr")
     acc = wii.vectors("wiimote1", "acc").astype(float)
@@ -344,8 +364,11 @@ def test_quantisation_aware_detection_finds_the_wiimote_faces_plain_detection_mi
     assert not {"y_up", "z_down"} <= plain  # one count flip ends a "rest" when the threshold is zero
     assert {s.label for s in aware} >= {"x_up", "x_down", "y_up", "y_down", "z_up", "z_down"}
     # Each segment found lies inside a true rest or pose (events), so no move leaks into a mean.
-    still = [(row.onset, row.onset + row.duration) for row in wii.events.itertuples()
-             if row.trial_type == "rest" or row.trial_type.startswith("pose_")]
+    still = [
+        (row.onset, row.onset + row.duration)
+        for row in wii.events.itertuples()
+        if row.trial_type == "rest" or row.trial_type.startswith("pose_")
+    ]
     for segment in aware:
         first, last = wii.time[segment.start], wii.time[segment.stop - 1]
         assert any(start <= first and last < stop for start, stop in still), (first, last)
@@ -382,10 +405,11 @@ def synthetic_six_position(sequence=SEQUENCE, rest_s=2.0, move_s=2.0):
             angle = float(np.linalg.norm(rotvec))
             axis = rotvec / angle
             tau = np.arange(int(move_s * FS)) / (move_s * FS)
-            s = 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5
-            ds_dt = (30 * tau ** 2 - 60 * tau ** 3 + 30 * tau ** 4) / move_s
-            quats.append(frames.quat_multiply(previous, frames.quat_from_axis_angle(np.tile(axis, (len(tau), 1)),
-                                                                                    angle * s)))
+            s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+            ds_dt = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / move_s
+            quats.append(
+                frames.quat_multiply(previous, frames.quat_from_axis_angle(np.tile(axis, (len(tau), 1)), angle * s))
+            )
             rates.append(np.outer(angle * ds_dt, axis))
             n += len(tau)
         count = int(rest_s * FS)
@@ -406,20 +430,28 @@ IDENTITY_ACC = diagonal_sensor("acc", np.ones(3), np.zeros(3), method="identity"
 
 @settings(max_examples=15, deadline=None)
 @pytest.mark.slow
-@given(scales=st.lists(st.floats(0.9, 1.1), min_size=3, max_size=3),
-       biases=st.lists(st.floats(-0.05, 0.05), min_size=3, max_size=3),
-       tilt=st.lists(st.floats(-0.03, 0.03), min_size=3, max_size=3))
+@given(
+    scales=st.lists(st.floats(0.9, 1.1), min_size=3, max_size=3),
+    biases=st.lists(st.floats(-0.05, 0.05), min_size=3, max_size=3),
+    tilt=st.lists(st.floats(-0.03, 0.03), min_size=3, max_size=3),
+)
 def test_property_gravity_matching_recovers_random_gyro_scales(scales, biases, tilt):
     """raw = true rate / scale + bias, and the accelerometer frame turned by a small rotation: scales recovered."""
     rates, directions, rests = synthetic_six_position()
     scale = np.array(scales) * math.radians(1.0)  # rad/s per raw unit (a gyro in nominal deg/s)
     gyr = rates / scale + np.array(biases)
-    from scipy.spatial.transform import Rotation
 
     frame = Rotation.from_rotvec(tilt)
     acc = frame.apply(directions) * GRAVITY_MPS2
-    sensor = gravity_matching_gyro(gyr, FS, segments_of(gyr, acc, rests), IDENTITY_ACC, bias=biases,
-                                   input_units="deg/s", initial_si_per_unit=math.radians(1.0))
+    sensor = gravity_matching_gyro(
+        gyr,
+        FS,
+        segments_of(gyr, acc, rests),
+        IDENTITY_ACC,
+        bias=biases,
+        input_units="deg/s",
+        initial_si_per_unit=math.radians(1.0),
+    )
     np.testing.assert_allclose(sensor.scale_factor, scale, rtol=1e-5)
     assert sensor.residuals["frame_rotation_deg"] == pytest.approx(math.degrees(np.linalg.norm(tilt)), abs=1e-3)
     assert sensor.residuals["transition_direction_rms_error_deg"] < 1e-3
@@ -430,8 +462,15 @@ def test_gravity_matching_holds_fixed_axes_and_fits_the_others():
     scale = np.array([1.02, 0.97, 1.01]) * math.radians(1.0)
     gyr = rates / scale
     acc = directions * GRAVITY_MPS2
-    sensor = gravity_matching_gyro(gyr, FS, segments_of(gyr, acc, rests), IDENTITY_ACC, bias=np.zeros(3),
-                                   fixed_sensitivity={2: 1.0 / scale[2]}, input_units="deg/s")
+    sensor = gravity_matching_gyro(
+        gyr,
+        FS,
+        segments_of(gyr, acc, rests),
+        IDENTITY_ACC,
+        bias=np.zeros(3),
+        fixed_sensitivity={2: 1.0 / scale[2]},
+        input_units="deg/s",
+    )
     np.testing.assert_allclose(sensor.scale_factor, scale, rtol=1e-5)
     assert "axis x, y" in sensor.method
 
@@ -453,18 +492,64 @@ def test_gravity_matching_bad_input():
     # Moves only about the vertical do not tilt gravity: none is usable.
     spin_rates, spin_directions, spin_rests = synthetic_six_position(("z_up", "z_up_turned") * 2 + ("z_up",))
     with pytest.raises(CalibrationError, match="found 0 among 5 static segment"):
-        gravity_matching_gyro(spin_rates, FS, segments_of(spin_rates, spin_directions * GRAVITY_MPS2, spin_rests),
-                              IDENTITY_ACC, bias=np.zeros(3))
+        gravity_matching_gyro(
+            spin_rates,
+            FS,
+            segments_of(spin_rates, spin_directions * GRAVITY_MPS2, spin_rests),
+            IDENTITY_ACC,
+            bias=np.zeros(3),
+        )
     broken = gyr.copy()
     broken[rests[1][1] + 50] = np.nan
     with pytest.raises(CalibrationError, match="NaN gyro sample"):
         gravity_matching_gyro(broken, FS, static, IDENTITY_ACC, bias=np.zeros(3))
     with pytest.raises(CalibrationError, match="every gyro axis is fixed"):
-        gravity_matching_gyro(gyr, FS, static, IDENTITY_ACC, bias=np.zeros(3),
-                              fixed_sensitivity={0: 1.0, 1: 1.0, 2: 1.0})
+        gravity_matching_gyro(
+            gyr, FS, static, IDENTITY_ACC, bias=np.zeros(3), fixed_sensitivity={0: 1.0, 1: 1.0, 2: 1.0}
+        )
     # Moves about x and y only (the faces x and y up and down from z up): z is not constrained.
     planar = ("z_up", "x_up", "z_up", "y_up", "z_up", "x_down", "z_up")
     p_rates, p_directions, p_rests = synthetic_six_position(planar)
     with pytest.raises(CalibrationError, match="do not constrain"):
-        gravity_matching_gyro(p_rates, FS, segments_of(p_rates, p_directions * GRAVITY_MPS2, p_rests), IDENTITY_ACC,
-                              bias=np.zeros(3), fit_frame_rotation=False, initial_si_per_unit=1.0)
+        gravity_matching_gyro(
+            p_rates,
+            FS,
+            segments_of(p_rates, p_directions * GRAVITY_MPS2, p_rests),
+            IDENTITY_ACC,
+            bias=np.zeros(3),
+            fit_frame_rotation=False,
+            initial_si_per_unit=1.0,
+        )
+
+
+def test_raw_count_facts_are_what_the_decoders_produce_from_all_zero_and_all_one_reports():
+    def psmove_frames(byte):
+        length = psmove.INPUT_REPORT_LENGTH[psmove.ZCM1]
+        report = psmove.decode_input(bytes([psmove.INPUT_REPORT_ID]) + bytes([byte]) * (length - 1), psmove.ZCM1)
+        return np.asarray(report.accel_frames).reshape(-1, 3), np.asarray(report.gyro_frames).reshape(-1, 3)
+
+    for kind_index in (0, 1):
+        low, high = psmove_frames(0x00)[kind_index], psmove_frames(0xFF)[kind_index]
+        assert set(low.ravel()) == {device_facts.PSMOVE_RAW_RANGE[0]}
+        assert set(high.ravel()) == {device_facts.PSMOVE_RAW_RANGE[1]}
+
+    def wii_accel(byte):
+        return np.asarray(wiimote.decode_input(bytes([wiimote.CORE_ACCEL]) + bytes([byte]) * 21).accel)
+
+    assert wii_accel(0x00).tolist() == [low for low, _ in device_facts.WIIMOTE_ACC_RAW_RANGES]
+    assert wii_accel(0xFF).tolist() == [high for _, high in device_facts.WIIMOTE_ACC_RAW_RANGES]
+    assert (
+        min(r[0] for r in device_facts.WIIMOTE_ACC_RAW_RANGES),
+        max(r[1] for r in device_facts.WIIMOTE_ACC_RAW_RANGES),
+    ) == device_facts.WIIMOTE_ACC_RAW_RANGE
+
+    def motionplus(byte):
+        frame = wiimote.decode_motionplus(bytes([byte] * 5 + [(byte & 0xFC) | 0x02]))
+        return [frame.yaw, frame.roll, frame.pitch]
+
+    assert motionplus(0x00) == [device_facts.MOTIONPLUS_RAW_RANGE[0]] * 3
+    assert motionplus(0xFF) == [device_facts.MOTIONPLUS_RAW_RANGE[1]] * 3
+    # The saturation limits calibration reads are the innermost of the three axes.
+    assert [v.tolist() for v in ds.raw_count_limits("wiimote", "acc")] == [[0.0] * 3, [1022.0] * 3]
+    assert [v.tolist() for v in ds.raw_count_limits("psmove", "gyr")] == [[-32768.0] * 3, [32767.0] * 3]
+    assert [v.tolist() for v in ds.raw_count_limits("wiimote", "gyr")] == [[0.0] * 3, [16383.0] * 3]

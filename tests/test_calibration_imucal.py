@@ -52,21 +52,32 @@ def imucal_reference(imucal_data, session):
 def calibrate(session, method, **options):
     _, gyr, acc, ranges = session
     options.setdefault("ranges", ranges)
-    return cal.calibrate_imu(gyr, acc, FS_HZ, device_id="nilspod-example", device_model="NilsPod", method=method,
-                             acc_units="m/s^2", gyr_units="deg/s", date="2020-01-01",
-                             source_recording=SESSION, **options)
+    return cal.calibrate_imu(
+        gyr,
+        acc,
+        FS_HZ,
+        device_id="nilspod-example",
+        device_model="NilsPod",
+        method=method,
+        acc_units="m/s^2",
+        gyr_units="deg/s",
+        date="2020-01-01",
+        source_recording=SESSION,
+        **options,
+    )
 
 
 def face_norms(session, sensor):
     _, gyr, acc, ranges = session
-    return {pose: float(np.linalg.norm(sensor.apply(acc[slice(*ranges[pose])].mean(axis=0))))
-            for pose in cal.POSES}
+    return {pose: float(np.linalg.norm(sensor.apply(acc[slice(*ranges[pose])].mean(axis=0)))) for pose in cal.POSES}
 
 
 def turn_angles_deg(session, sensor):
     _, gyr, _, ranges = session
-    return {turn: math.degrees(float(np.linalg.norm(sensor.apply(gyr[slice(*ranges[turn])]).sum(axis=0) / FS_HZ)))
-            for turn in cal.TURNS}
+    return {
+        turn: math.degrees(float(np.linalg.norm(sensor.apply(gyr[slice(*ranges[turn])]).sum(axis=0) / FS_HZ)))
+        for turn in cal.TURNS
+    }
 
 
 def test_the_raw_data_is_the_uncalibrated_session_described(session):
@@ -150,9 +161,16 @@ def test_out_of_sample_first_half_calibrates_the_second_half(session):
     second = {pose: h[1] for pose, h in halves.items()}
     worst = {}
     for method in ("paper", "misalignment"):
-        result = cal.calibrate_from_segments(first, FS_HZ, device_id="nilspod-example", turns=turns,
-                                             method=method, acc_units="m/s^2", gyr_units="deg/s",
-                                             date="2020-01-01")
+        result = cal.calibrate_from_segments(
+            first,
+            FS_HZ,
+            device_id="nilspod-example",
+            turns=turns,
+            method=method,
+            acc_units="m/s^2",
+            gyr_units="deg/s",
+            date="2020-01-01",
+        )
         errors = cal.face_norm_residuals(result.sensors["acc"], second)["face_norm_mps2"]
         worst[method] = max(abs(norm - GRAVITY_MPS2) for norm in errors.values())
     # Measured: paper 0.0039, misalignment 0.0032 m/s^2 (in-sample 0.0017 and 0.0006): drift within a face,
@@ -164,11 +182,13 @@ def test_ranges_from_bids_events_equal_the_section_list(session):
     pd = pytest.importorskip("pandas")
     _, _, _, ranges = session
     names = {"x_rot": "turn_x", "y_rot": "turn_y", "z_rot": "turn_z"}
-    events = pd.DataFrame({
-        "onset": [start / FS_HZ for start, _ in ranges.values()],
-        "duration": [(stop - start) / FS_HZ for start, stop in ranges.values()],
-        "trial_type": [names.get(label, f"pose_{label}") for label in ranges],
-    })
+    events = pd.DataFrame(
+        {
+            "onset": [start / FS_HZ for start, _ in ranges.values()],
+            "duration": [(stop - start) / FS_HZ for start, stop in ranges.values()],
+            "trial_type": [names.get(label, f"pose_{label}") for label in ranges],
+        }
+    )
     time = np.arange(10376) / FS_HZ
     assert cal.ranges_from_events(events, FS_HZ, time=time) == ranges
 
@@ -183,8 +203,17 @@ def test_raw_count_session_calibrates_to_g_and_360_deg(imucal_data):
     for part in pd.unique(parts):  # each part is one contiguous block of rows
         rows = np.flatnonzero(parts == part)
         ranges[cal.label_from_name(part)] = (int(rows[0]), int(rows[-1]) + 1)
-    result = cal.calibrate_imu(gyr, acc, 204.8, device_id="nilspod-annotated", method="misalignment",
-                               ranges=ranges, acc_units="count", gyr_units="count", date="2020-01-01")
+    result = cal.calibrate_imu(
+        gyr,
+        acc,
+        204.8,
+        device_id="nilspod-annotated",
+        method="misalignment",
+        ranges=ranges,
+        acc_units="count",
+        gyr_units="count",
+        date="2020-01-01",
+    )
     assert result.sensors["acc"].residuals["face_norm_max_error_mps2"] < 0.005
     assert result.sensors["gyr"].residuals["turn_angle_max_error_deg"] < 0.5
     # About 2048 counts per g (+-16 g, 16 bit) and 16.4 counts per deg/s (+-2000 deg/s, 16 bit), within 5 %.
@@ -196,8 +225,13 @@ def test_calibration_applied_to_the_session_as_a_recording(session):
     recording_module = pytest.importorskip("limbkit.recording")
     _, gyr, acc, ranges = session
     recording = recording_module.Recording.from_arrays(
-        "nilspod1", FS_HZ, np.arange(len(acc)) / FS_HZ, {("imu", "acc"): acc, ("imu", "gyr"): gyr},
-        units={"acc": "m/s^2", "gyr": "deg/s"}, meta={"limbkit": {"device_id": "nilspod-example"}})
+        "nilspod1",
+        FS_HZ,
+        np.arange(len(acc)) / FS_HZ,
+        {("imu", "acc"): acc, ("imu", "gyr"): gyr},
+        units={"acc": "m/s^2", "gyr": "deg/s"},
+        meta={"limbkit": {"device_id": "nilspod-example"}},
+    )
     result = calibrate(session, "misalignment")
     calibrated = result.apply(recording)
     assert calibrated.units_of("imu_gyr_x") == "rad/s" and calibrated.units_of("imu_acc_x") == "m/s^2"
@@ -208,6 +242,13 @@ def test_calibration_applied_to_the_session_as_a_recording(session):
         angle = np.linalg.norm(si_gyr[slice(*ranges[turn])].sum(axis=0) / FS_HZ)
         assert abs(math.degrees(angle) - 360.0) < 0.5, turn
     with pytest.raises(cal.CalibrationError, match="is from device 'another-unit'"):
-        result.apply(recording_module.Recording.from_arrays(
-            "nilspod2", FS_HZ, np.arange(10) / FS_HZ, {("imu", "acc"): acc[:10], ("imu", "gyr"): gyr[:10]},
-            units={"acc": "m/s^2", "gyr": "deg/s"}, meta={"limbkit": {"device_id": "another-unit"}}))
+        result.apply(
+            recording_module.Recording.from_arrays(
+                "nilspod2",
+                FS_HZ,
+                np.arange(10) / FS_HZ,
+                {("imu", "acc"): acc[:10], ("imu", "gyr"): gyr[:10]},
+                units={"acc": "m/s^2", "gyr": "deg/s"},
+                meta={"limbkit": {"device_id": "another-unit"}},
+            )
+        )

@@ -18,12 +18,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from limbkit import frames
 from limbkit.calibration import dataset as ds
 from limbkit.calibration import magnetometer_scale_offset
 from limbkit.frames import GRAVITY_MPS2
 from limbkit.recording import read_recording
+from limbkit.sim import experiments, sensors
+from limbkit.sim.experiments import device_truth
+from limbkit.sim.site import DEFAULT_SITE, site_field
 
 RAW = Path(__file__).resolve().parents[1] / "data" / "raw"
 MOTION = RAW / "sub-bench" / "motion"
@@ -31,14 +35,15 @@ SIXPOS = MOTION / "sub-bench_task-sixpos_tracksys-psmove1_motion.tsv"
 
 pytestmark = pytest.mark.skipif(
     not SIXPOS.is_file(),
-    reason=f"the twin's raw dataset is not in {RAW}; regenerate it with `make data` (limbkit simulate --out data/raw)")
+    reason=f"the twin's raw dataset is not in {RAW}; regenerate it with `make data` (limbkit simulate --out data/raw)",
+)
 
 UNITS = ("psmove1", "psmove2", "wiimote1", "wiimote2", "phone1")
 ON_TURNTABLE = ("psmove1", "wiimote1", "phone1")
 WITH_MAGNETOMETER = ("psmove1", "psmove2", "phone1")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def load(task, tracksys, run=None):
     """A raw recording of the twin, read once per test session (the tests only read them)."""
     stem = f"sub-bench_task-{task}_tracksys-{tracksys}" + (f"_run-{run}" if run else "")
@@ -49,8 +54,15 @@ def load(task, tracksys, run=None):
 def calibrations():
     out = {}
     for unit in UNITS:
-        turntable = [(f"{task} run {run}", load(task, unit, run)) for task in ("turntable33", "turntable45")
-                     for run in range(1, 6)] if unit in ON_TURNTABLE else []
+        turntable = (
+            [
+                (f"{task} run {run}", load(task, unit, run))
+                for task in ("turntable33", "turntable45")
+                for run in range(1, 6)
+            ]
+            if unit in ON_TURNTABLE
+            else []
+        )
         magcal = load("magcal", unit) if unit in WITH_MAGNETOMETER else None
         sixpos = load("sixpos", unit)
         out[unit] = (sixpos, ds.calibrate_unit(sixpos, turntable=turntable, magcal=magcal, date="2015-07-01"))
@@ -105,8 +117,9 @@ def test_wiimote_accelerometer_within_what_its_10_bit_counts_allow(calibrations,
     n_per_face = min(b - a for a, b in calibration.segments.values())
     averaged_noise = 4.0 * np.array(parameters["noise_sigma_per_sample"]) * counts_per_mps2 / math.sqrt(n_per_face)
     span_counts = 2.0 * GRAVITY_MPS2 * counts_per_mps2 * np.diag(parameters["gain_matrix"])
-    assert np.all(np.abs(offset_error) <= (step / 2 + averaged_noise) / (counts_per_mps2 * np.diag(
-        parameters["gain_matrix"]))), offset_error
+    assert np.all(
+        np.abs(offset_error) <= (step / 2 + averaged_noise) / (counts_per_mps2 * np.diag(parameters["gain_matrix"]))
+    ), offset_error
     assert np.all(np.abs(scale_error) <= (step + 2 * averaged_noise) / span_counts + 2e-4), scale_error
 
 
@@ -116,16 +129,14 @@ def test_wiimote_without_adc_rounding_meets_the_bounds():
     This shows that the looser Wii bounds above come from the 10-bit words, not from the method; the gyro scale
     from the moves between the poses (no turntable) meets 0.2 % here too.
     """
-    from limbkit.sim import experiments, sensors
-    from limbkit.sim.site import DEFAULT_SITE, site_field
-
     protocol = experiments.protocol("sixpos")
     plan = protocol.plan()
     field = site_field(DEFAULT_SITE)
     for unit in ("wiimote1", "wiimote2"):
         mount = next(m for m in protocol.mounts if m.tracksys == unit)
-        recording = experiments.simulate_device_recording(protocol, mount, plan, field, 0,
-                                                          sensors.SimulationOptions(quantize=False))
+        recording = experiments.simulate_device_recording(
+            protocol, mount, plan, field, 0, sensors.SimulationOptions(quantize=False)
+        )
         found = ds.six_position(recording)
         scale_error, offset_error = acc_errors(recording, found.acc)
         assert np.all(np.abs(scale_error) < 0.002), (unit, scale_error)
@@ -137,8 +148,6 @@ def test_wiimote_without_adc_rounding_meets_the_bounds():
 
 def earth_rate_over_poses(recording, calibration, unit):
     """Mean Earth rate sensed by the unit's gyro over the six faces (rad/s, sensor axes), from the truth."""
-    from limbkit.sim.experiments import device_truth
-
     truth = load("sixpos", "truth")
     earth_nwu = np.array(truth.meta["limbkit"]["site"]["earth_rate_nwu_rad_s"])
     q_gs = device_truth(truth, unit)["q_gs"]
@@ -169,7 +178,7 @@ def test_gyro_offset_within_three_noise_floors(calibrations, unit):
     bridge = np.mean(np.minimum.outer(grid, grid) - np.outer(grid, grid) / end)
     random_walk_sd = np.array(parameters["bias_random_walk"]) * math.sqrt(bridge)
     white_sd = np.array(gyro.residuals["offset_standard_error"]) / per_si
-    floor = np.sqrt(white_sd ** 2 + random_walk_sd ** 2)
+    floor = np.sqrt(white_sd**2 + random_walk_sd**2)
     error = (gyro.bias - bias) / per_si - np.array(parameters["gain_matrix"]) @ earth - expected_drift
     assert np.all(np.abs(error) <= 3.0 * floor), (error, floor)
     # The floor is a few 1e-5 rad/s (a few thousandths of a deg/s), far below the offsets calibrated away.
@@ -219,8 +228,6 @@ def test_wiimote_gyro_scale_from_the_moves_within_what_its_accelerometer_allows(
 
 def _true_raw_field(recording, unit):
     """The unit's raw magnetometer output for the true field, without noise or rounding (input units)."""
-    from limbkit.sim.experiments import device_truth
-
     truth = load("magcal", "truth")
     parameters = recording.meta["limbkit"]["true_parameters"]["mag"]
     field = device_truth(truth, unit)["mag_ut"]
@@ -263,9 +270,11 @@ def test_magnetometer_ellipsoid_field_norm_within_1_percent_over_the_tumble(cali
         for direction in ("north", "south"):
             mask = ds.event_mask(magcal, lambda t, n=name, d=direction: t == f"mag_{n}_{d}")
             readings[(axis, direction)] = signs[axis] * raw[mask].mean(axis=0)[axis]
-    paper = magnetometer_scale_offset([readings[(a, "north")] for a in range(3)],
-                                      [readings[(a, "south")] for a in range(3)],
-                                      math.radians(site["inclination_deg"]))
+    paper = magnetometer_scale_offset(
+        [readings[(a, "north")] for a in range(3)],
+        [readings[(a, "south")] for a in range(3)],
+        math.radians(site["inclination_deg"]),
+    )
     paper_norms = np.linalg.norm(paper.apply(raw[tumble] * signs), axis=1)
     assert np.max(np.abs(paper_norms - 1.0)) > np.max(np.abs(norms - 1.0))
 
@@ -275,11 +284,10 @@ def test_the_moves_find_how_far_the_sensor_sits_askew_in_its_housing(calibration
     """The rotation fitted between the gyro's axes and the Ferraris accelerometer's (the housing's faces) is the
     unit's mounting misalignment in its housing (the twin's truth: up to 1 deg for a Wii Remote, none for the Move
     and the phone), to within the Wii's accelerometer rounding (0.1 deg measured)."""
-    from scipy.spatial.transform import Rotation
-
     truth = load("sixpos", "truth").meta["limbkit"]["mounts"][unit]
-    q = frames.quat_multiply(frames.quat_conjugate(np.array(truth["q_rig_sensor_nominal_wxyz"])),
-                             np.array(truth["q_rig_sensor_wxyz"]))
+    q = frames.quat_multiply(
+        frames.quat_conjugate(np.array(truth["q_rig_sensor_nominal_wxyz"])), np.array(truth["q_rig_sensor_wxyz"])
+    )
     true_rotation = frames.as_rotation(q)
     _, calibration = calibrations[unit]
     fitted = Rotation.from_rotvec(calibration.sensors["gyr"].residuals["frame_rotation_vector_rad"])

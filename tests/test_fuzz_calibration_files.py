@@ -28,18 +28,44 @@ KINDS = {"psmove": "simulatedpsmove1.json", "wiimote": "simulatedwiimote1.json",
 
 
 def _built_here() -> Calibration:
-    acc = cal.SensorCalibration("acc", "misalignment", "Ferraris", np.array([[4.8e-3, 1e-5, -2e-6],
-                                                                            [0.0, 4.79e-3, 3e-6],
-                                                                            [0.0, 0.0, 4.81e-3]]),
-                                [512.0, 509.5, 515.25], "count", "m/s^2", {"face_norm_mps2": {"x_up": 9.8066}})
-    gyr = cal.diagonal_sensor("gyr", [0.0174, 0.0175, 0.0173], [0.2, -0.1, 0.05], method="turntable",
-                              input_units="deg/s", residuals={"turntable_rate_radps": {"run 1": 4.712}})
-    mag = cal.SensorCalibration("mag", "ellipsoid", "ellipsoid fit", np.eye(3) / 300.0 + 1e-5, [40.0, -20.0, 15.0],
-                                "count", "a.u.", {"notes": ["axis y reversed"], "n_evaluated": 1200})
-    return Calibration(device_id="00:1b:7a:12:34:56", device_model="Wii Remote \u00e9", date="2026-12-01",
-                       method="misalignment", sensors={"acc": acc, "gyr": gyr, "mag": mag},
-                       source_recording="sub-01_task-sixpos_tracksys-wiimote1_motion.tsv",
-                       segments={"x_up": (0, 500), "z_down": (900, 1400)}, warnings=("mag: a warning",))
+    acc = cal.SensorCalibration(
+        "acc",
+        "misalignment",
+        "Ferraris",
+        np.array([[4.8e-3, 1e-5, -2e-6], [0.0, 4.79e-3, 3e-6], [0.0, 0.0, 4.81e-3]]),
+        [512.0, 509.5, 515.25],
+        "count",
+        "m/s^2",
+        {"face_norm_mps2": {"x_up": 9.8066}},
+    )
+    gyr = cal.diagonal_sensor(
+        "gyr",
+        [0.0174, 0.0175, 0.0173],
+        [0.2, -0.1, 0.05],
+        method="turntable",
+        input_units="deg/s",
+        residuals={"turntable_rate_radps": {"run 1": 4.712}},
+    )
+    mag = cal.SensorCalibration(
+        "mag",
+        "ellipsoid",
+        "ellipsoid fit",
+        np.eye(3) / 300.0 + 1e-5,
+        [40.0, -20.0, 15.0],
+        "count",
+        "a.u.",
+        {"notes": ["axis y reversed"], "n_evaluated": 1200},
+    )
+    return Calibration(
+        device_id="00:1b:7a:12:34:56",
+        device_model="Wii Remote \u00e9",
+        date="2026-12-01",
+        method="misalignment",
+        sensors={"acc": acc, "gyr": gyr, "mag": mag},
+        source_recording="sub-01_task-sixpos_tracksys-wiimote1_motion.tsv",
+        segments={"x_up": (0, 500), "z_down": (900, 1400)},
+        warnings=("mag: a warning",),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -77,21 +103,21 @@ def _mutate_bytes(data: bytes, rng: np.random.Generator) -> bytes:
     span = int(rng.integers(1, 24))
     op = int(rng.integers(0, 7))
     if op == 0:  # one byte changed to any value
-        return data[:at] + bytes([int(rng.integers(0, 256))]) + data[at + 1:]
+        return data[:at] + bytes([int(rng.integers(0, 256))]) + data[at + 1 :]
     if op == 1:  # a span deleted
-        return data[:at] + data[at + span:]
+        return data[:at] + data[at + span :]
     if op == 2:  # random bytes inserted
         return data[:at] + rng.integers(0, 256, span, dtype=np.uint8).tobytes() + data[at:]
     if op == 3:  # a span repeated
-        return data[:at] + data[at:at + span] + data[at:]
+        return data[:at] + data[at : at + span] + data[at:]
     if op == 4:  # the file cut short
         return data[:at]
     if op == 5:  # a digit changed (the edit a hand makes to a number)
         digits = [i for i, b in enumerate(data) if 0x30 <= b <= 0x39]
         i = digits[int(rng.integers(0, len(digits)))]
-        return data[:i] + bytes([0x30 + (data[i] - 0x30 + int(rng.integers(1, 10))) % 10]) + data[i + 1:]
+        return data[:i] + bytes([0x30 + (data[i] - 0x30 + int(rng.integers(1, 10))) % 10]) + data[i + 1 :]
     # one bit flipped
-    return data[:at] + bytes([data[at] ^ (1 << int(rng.integers(0, 8)))]) + data[at + 1:]
+    return data[:at] + bytes([data[at] ^ (1 << int(rng.integers(0, 8)))]) + data[at + 1 :]
 
 
 @pytest.mark.parametrize("kind", ["built", *KINDS])
@@ -102,7 +128,7 @@ def test_seeded_byte_mutations_load_unchanged_or_are_refused_naming_the_file(ori
     data = text.encode("utf-8")
     rng = np.random.default_rng(20261222)
     counts = {"equal": 0, "refused": 0}
-    for number in range(250):
+    for _ in range(250):
         mutated = _mutate_bytes(data, rng)
         counts[_verdict(tmp_path / f"mutated-{kind}.json", mutated, expected)] += 1
     assert counts["refused"] > 200  # nearly every mutation changes the content
@@ -111,10 +137,14 @@ def test_seeded_byte_mutations_load_unchanged_or_are_refused_naming_the_file(ori
 # -- value mutations (hypothesis) ----------------------------------------------------------------------------------
 
 json_values = st.recursive(
-    st.none() | st.booleans() | st.integers(-10**20, 10**20)
-    | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=8),
+    st.none()
+    | st.booleans()
+    | st.integers(-(10**20), 10**20)
+    | st.floats(allow_nan=False, allow_infinity=False)
+    | st.text(max_size=8),
     lambda children: st.lists(children, max_size=3) | st.dictionaries(st.text(max_size=6), children, max_size=3),
-    max_leaves=6)
+    max_leaves=6,
+)
 
 
 def _places(value, path=()):

@@ -23,9 +23,8 @@ import pytest
 
 from limbkit import calibration as cal
 from limbkit import datasets
-from limbkit.calibration import Calibration, CalibrationError
+from limbkit.calibration import Calibration, CalibrationError, model
 from limbkit.calibration import dataset as ds
-from limbkit.calibration import model
 from limbkit.recording import read_recording
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,10 +32,11 @@ MOTION = ROOT / "data" / "raw" / "sub-bench" / "motion"
 COMMITTED = ROOT / "data" / "calibrated" / "calibration"
 needs_raw = pytest.mark.skipif(
     not (MOTION / "sub-bench_task-sixpos_tracksys-psmove1_motion.tsv").is_file(),
-    reason="the twin's raw dataset is not in data/raw; regenerate it with `make data` (limbkit simulate)")
+    reason="the twin's raw dataset is not in data/raw; regenerate it with `make data` (limbkit simulate)",
+)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _load(task, tracksys, run=None):
     stem = f"sub-bench_task-{task}_tracksys-{tracksys}" + (f"_run-{run}" if run else "")
     return read_recording(MOTION / f"{stem}_motion.tsv")
@@ -45,8 +45,13 @@ def _load(task, tracksys, run=None):
 def load(task, tracksys, run=None):
     """A deep copy of a raw twin recording (read once), free to corrupt."""
     recording = _load(task, tracksys, run)
-    return replace(recording, samples=recording.samples.copy(), channels=recording.channels.copy(),
-                   meta=copy.deepcopy(recording.meta), events=recording.events.copy())
+    return replace(
+        recording,
+        samples=recording.samples.copy(),
+        channels=recording.channels.copy(),
+        meta=copy.deepcopy(recording.meta),
+        events=recording.events.copy(),
+    )
 
 
 def event_range(recording, trial_type):
@@ -103,27 +108,37 @@ def test_saturated_gyro_during_a_turntable_spin_is_an_error_naming_the_run_and_t
     assert limit == 32767  # the PS Move's signed 16-bit word, as its decoder reads it
     # The ADC clips the spin axis for a second of the run.
     set_column(run, f"psmove1_gyr_{axis}", start + 30, start + 60, limit * np.sign(gyr[:, "xyz".index(axis)].mean()))
-    with pytest.raises(CalibrationError, match=rf"'{label}'.*gyroscope axis {axis} is saturated during the spin "
-                                               rf"'turntable_45rpm'.*ADC limit"):
+    with pytest.raises(
+        CalibrationError,
+        match=rf"'{label}'.*gyroscope axis {axis} is saturated during the spin "
+        rf"'turntable_45rpm'.*ADC limit",
+    ):
         ds.calibrate_unit(load("sixpos", "psmove1"), turntable=runs, date="2015-07-01")
 
 
 @needs_raw
-@pytest.mark.parametrize("unit, kind, axis, offset", [
-    ("wiimote1", "acc", "x", 0),  # the Wii Remote's 10-bit accelerometer at its top count
-    ("wiimote1", "acc", "z", -1),  # within a count of the limit (Y and Z lack their LSB: 1022 is the top)
-    ("psmove1", "gyr", "y", 0),
-])
-def test_saturated_sensor_during_a_pose_is_an_error_naming_the_recording_the_pose_and_the_axis(unit, kind, axis,
-                                                                                                 offset):
+@pytest.mark.parametrize(
+    "unit, kind, axis, offset",
+    [
+        ("wiimote1", "acc", "x", 0),  # the Wii Remote's 10-bit accelerometer at its top count
+        ("wiimote1", "acc", "z", -1),  # within a count of the limit (Y and Z lack their LSB: 1022 is the top)
+        ("psmove1", "gyr", "y", 0),
+    ],
+)
+def test_saturated_sensor_during_a_pose_is_an_error_naming_the_recording_the_pose_and_the_axis(
+    unit, kind, axis, offset
+):
     sixpos = load("sixpos", unit)
     start, stop = event_range(sixpos, "pose_y_up")
     device = sixpos.meta["limbkit"]["device"]
     high = ds.raw_count_limits(device, kind)[1][0]
     set_column(sixpos, f"{unit}_{kind}_{axis}", start + 50, start + 80, high + offset)
     sensor = {"acc": "accelerometer", "gyr": "gyroscope"}[kind]
-    with pytest.raises(CalibrationError, match=rf"recording 'sixpos-file.tsv': {sensor} axis {axis} is saturated "
-                                               rf"during pose y_up"):
+    with pytest.raises(
+        CalibrationError,
+        match=rf"recording 'sixpos-file.tsv': {sensor} axis {axis} is saturated "
+        rf"during pose y_up",
+    ):
         ds.calibrate_unit(sixpos, date="2015-07-01", source_recording="sixpos-file.tsv")
 
 
@@ -149,10 +164,18 @@ def test_a_rotation_during_a_static_pose_is_an_error_naming_the_pose_and_the_axi
     n = int(fs)
     bump = np.sin(np.pi * np.arange(n) / n) * np.radians(20.0) * np.pi / 2.0 * 939.0
     middle = (start + stop) // 2
-    set_column(sixpos, "psmove1_gyr_y", middle, middle + n,
-               sixpos.samples["psmove1_gyr_y"].to_numpy()[middle:middle + n] + np.round(bump).astype(int))
-    with pytest.raises(CalibrationError, match=r"the gyroscope moved during pose y_up .*axis y departs from its "
-                                               r"rest"):
+    set_column(
+        sixpos,
+        "psmove1_gyr_y",
+        middle,
+        middle + n,
+        sixpos.samples["psmove1_gyr_y"].to_numpy()[middle : middle + n] + np.round(bump).astype(int),
+    )
+    with pytest.raises(
+        CalibrationError,
+        match=r"the gyroscope moved during pose y_up .*axis y departs from its "
+        r"rest",
+    ):
         ds.calibrate_unit(sixpos, turntable=turntable(), date="2015-07-01")
 
 
@@ -162,7 +185,7 @@ def test_a_tilt_during_a_static_pose_is_an_error_naming_the_accelerometer_axis()
     start, stop = event_range(sixpos, "pose_z_down")
     # The last 3 s of the pose tilted 5 deg about y: x reads about sin(5 deg) g more (about 102 counts per g).
     values = sixpos.samples["wiimote1_acc_x"].to_numpy()
-    set_column(sixpos, "wiimote1_acc_x", stop - 150, stop, values[stop - 150:stop] + 9)
+    set_column(sixpos, "wiimote1_acc_x", stop - 150, stop, values[stop - 150 : stop] + 9)
     with pytest.raises(CalibrationError, match=r"accelerometer moved during pose z_down .*axis x departs"):
         ds.calibrate_unit(sixpos, date="2015-07-01")
 
@@ -178,8 +201,11 @@ def test_a_pose_cut_to_a_few_samples_is_an_error_naming_the_pose(samples):
     row = events.index[events["trial_type"] == "pose_z_up"][0]
     events.loc[row, "duration"] = (samples - 0.5) / sixpos.fs_hz
     sixpos = replace(sixpos, events=events)
-    with pytest.raises(CalibrationError, match=rf"pose z_up \(samples \d+-\d+\) holds {samples} sample\(s\); a "
-                                               rf"static pose needs at least {ds.MIN_POSE_SAMPLES}"):
+    with pytest.raises(
+        CalibrationError,
+        match=rf"pose z_up \(samples \d+-\d+\) holds {samples} sample\(s\); a "
+        rf"static pose needs at least {ds.MIN_POSE_SAMPLES}",
+    ):
         ds.calibrate_unit(sixpos, date="2015-07-01")
 
 
@@ -191,8 +217,11 @@ def test_a_pose_too_short_for_the_precision_of_its_mean_is_an_error_naming_the_p
     events = sixpos.events.copy()
     row = events.index[events["trial_type"] == "pose_x_down"][0]
     events.loc[row, "duration"] = 9.5 / sixpos.fs_hz
-    with pytest.raises(CalibrationError, match=r"pose x_down \(samples \d+-\d+\) holds 10 sample\(s\); at this "
-                                               r"accelerometer's noise .* only over \d+ samples"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"pose x_down \(samples \d+-\d+\) holds 10 sample\(s\); at this "
+        r"accelerometer's noise .* only over \d+ samples",
+    ):
         ds.calibrate_unit(replace(sixpos, events=events), date="2015-07-01")
 
 
@@ -212,10 +241,14 @@ def test_sessions_in_different_raw_units_are_an_error_naming_both_recordings_and
     runs = turntable()
     label, run = runs[1]
     runs[1] = (label, _with_units(run, "gyr", "rad/s", "n/a"))
-    with pytest.raises(CalibrationError, match=rf"recording '{label}': channel 'psmove1_gyr_x' is in 'rad/s' but "
-                                               rf"recording 'sixpos-file.tsv' has 'psmove1_gyr_x' in 'psmove counts'"):
-        ds.calibrate_unit(load("sixpos", "psmove1"), turntable=runs, date="2015-07-01",
-                          source_recording="sixpos-file.tsv")
+    with pytest.raises(
+        CalibrationError,
+        match=rf"recording '{label}': channel 'psmove1_gyr_x' is in 'rad/s' but "
+        rf"recording 'sixpos-file.tsv' has 'psmove1_gyr_x' in 'psmove counts'",
+    ):
+        ds.calibrate_unit(
+            load("sixpos", "psmove1"), turntable=runs, date="2015-07-01", source_recording="sixpos-file.tsv"
+        )
 
 
 @needs_raw
@@ -225,9 +258,12 @@ def test_two_devices_count_conventions_are_not_combined():
     run = load("turntable45", "wiimote1", 1)
     run.meta["limbkit"]["device_id"] = "simulated-psmove1"
     run.meta["DeviceSerialNumber"] = "simulated-psmove1"
-    with pytest.raises(CalibrationError, match=r"recording 'wii run': channel 'wiimote1_gyr_x' is in 'wiimote counts "
-                                               r"with range flags \(MotionPlus\)' but recording .*'psmove1_gyr_x' in "
-                                               r"'psmove counts'"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"recording 'wii run': channel 'wiimote1_gyr_x' is in 'wiimote counts "
+        r"with range flags \(MotionPlus\)' but recording .*'psmove1_gyr_x' in "
+        r"'psmove counts'",
+    ):
         ds.calibrate_unit(load("sixpos", "psmove1"), turntable=[("wii run", run)], date="2015-07-01")
 
 
@@ -242,12 +278,26 @@ def test_a_magnetometer_session_in_other_units_is_refused():
 
 
 def _calibration():
-    acc = cal.diagonal_sensor("acc", [1.77e-3, 1.79e-3, 1.84e-3], [-190.4, -182.1, 325.4], method="six-position",
-                              input_units="count", residuals={"face_norm_max_error_mps2": 2.0e-6})
-    gyr = cal.diagonal_sensor("gyr", [1.07e-3, 1.05e-3, 1.03e-3], [14.7, -2.9, 9.6], method="turntable",
-                              input_units="count")
-    return Calibration(device_id="simulated-psmove1", device_model="PS Move", date="2015-07-01", method="paper",
-                       sensors={"acc": acc, "gyr": gyr}, segments={"x_up": (240, 540)}, warnings=("a note",))
+    acc = cal.diagonal_sensor(
+        "acc",
+        [1.77e-3, 1.79e-3, 1.84e-3],
+        [-190.4, -182.1, 325.4],
+        method="six-position",
+        input_units="count",
+        residuals={"face_norm_max_error_mps2": 2.0e-6},
+    )
+    gyr = cal.diagonal_sensor(
+        "gyr", [1.07e-3, 1.05e-3, 1.03e-3], [14.7, -2.9, 9.6], method="turntable", input_units="count"
+    )
+    return Calibration(
+        device_id="simulated-psmove1",
+        device_model="PS Move",
+        date="2015-07-01",
+        method="paper",
+        sensors={"acc": acc, "gyr": gyr},
+        segments={"x_up": (240, 540)},
+        warnings=("a note",),
+    )
 
 
 def _write(path, document):
@@ -255,31 +305,43 @@ def _write(path, document):
     return path
 
 
-@pytest.mark.parametrize("edit", [
-    lambda d: (d["sensors"]["acc"]["bias"].__setitem__(0, -191.0), d.pop("calibration_id")),
-    lambda d: d.pop("calibration_id"),
-])
+@pytest.mark.parametrize(
+    "edit",
+    [
+        lambda d: (d["sensors"]["acc"]["bias"].__setitem__(0, -191.0), d.pop("calibration_id")),
+        lambda d: d.pop("calibration_id"),
+    ],
+)
 def test_a_file_whose_id_was_deleted_after_an_edit_is_refused_as_edited(tmp_path, edit):
     document = json.loads(_calibration().to_json())
     edit(document)
     path = _write(tmp_path / "psmove1.json", document)
-    with pytest.raises(CalibrationError, match=r"psmove1\.json: field 'calibration_id' is missing.*edited or "
-                                               r"damaged"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"psmove1\.json: field 'calibration_id' is missing.*edited or "
+        r"damaged",
+    ):
         Calibration.load(path)
 
 
-@pytest.mark.parametrize("edit", [
-    lambda d: d["sensors"]["acc"]["residuals"].update(face_norm_max_error_mps2=1e-9),  # not in the id
-    lambda d: d.update(warnings=[]),
-    lambda d: d["segments"].update(x_up=[0, 1]),
-    lambda d: d.update(source_recording="another.tsv"),
-])
+@pytest.mark.parametrize(
+    "edit",
+    [
+        lambda d: d["sensors"]["acc"]["residuals"].update(face_norm_max_error_mps2=1e-9),  # not in the id
+        lambda d: d.update(warnings=[]),
+        lambda d: d["segments"].update(x_up=[0, 1]),
+        lambda d: d.update(source_recording="another.tsv"),
+    ],
+)
 def test_an_edit_the_id_does_not_see_is_refused_by_the_content_digest(tmp_path, edit):
     document = json.loads(_calibration().to_json())
     edit(document)
     path = _write(tmp_path / "psmove1.json", document)
-    with pytest.raises(CalibrationError, match=r"psmove1\.json: field 'content_sha256' does not match the file's "
-                                               r"content; the file was edited by hand or damaged"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"psmove1\.json: field 'content_sha256' does not match the file's "
+        r"content; the file was edited by hand or damaged",
+    ):
         Calibration.load(path)
 
 
@@ -288,8 +350,11 @@ def test_a_current_file_without_its_digest_is_refused(tmp_path):
     assert document["schema_version"] == model.SCHEMA_VERSION == 2
     del document["content_sha256"]
     path = _write(tmp_path / "psmove1.json", document)
-    with pytest.raises(CalibrationError, match=r"psmove1\.json: field 'content_sha256' is missing .*edited or "
-                                               r"damaged"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"psmove1\.json: field 'content_sha256' is missing .*edited or "
+        r"damaged",
+    ):
         Calibration.load(path)
 
 
@@ -298,10 +363,16 @@ def test_the_digest_is_exact_and_the_id_stays_processor_independent(tmp_path):
     document = json.loads(original.to_json())
     assert document["content_sha256"] == model.content_digest(document)
     # A last-bit difference (another processor) keeps the id but is another content.
-    nudged = original.with_sensor(cal.diagonal_sensor("acc", np.diag(original.sensors["acc"].matrix) * (1 + 1e-13),
-                                                      original.sensors["acc"].bias, method="six-position",
-                                                      input_units="count",
-                                                      residuals=original.sensors["acc"].residuals))
+    nudged = original.with_sensor(
+        cal.diagonal_sensor(
+            "acc",
+            np.diag(original.sensors["acc"].matrix) * (1 + 1e-13),
+            original.sensors["acc"].bias,
+            method="six-position",
+            input_units="count",
+            residuals=original.sensors["acc"].residuals,
+        )
+    )
     assert nudged.calibration_id == original.calibration_id
     assert json.loads(nudged.to_json())["content_sha256"] != document["content_sha256"]
     # The layout of the file is not its content: the same object written compactly loads.
@@ -351,8 +422,11 @@ def test_unreadable_calibration_files_are_errors_naming_the_file(tmp_path):
         Calibration.load(huge)
     bad = tmp_path / "latin1.json"
     bad.write_bytes(text.replace('"a note"', '"a n\xf6te"').encode("latin-1"))
-    with pytest.raises(CalibrationError, match=r"latin1\.json, line \d+, column \d+: the calibration file is not "
-                                               r"UTF-8"):
+    with pytest.raises(
+        CalibrationError,
+        match=r"latin1\.json, line \d+, column \d+: the calibration file is not "
+        r"UTF-8",
+    ):
         Calibration.load(bad)
     deep = tmp_path / "deep.json"
     deep.write_text(text.replace('"a note"', '"a note", ' + "[" * 100 + "]" * 100), encoding="utf-8")

@@ -14,10 +14,11 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Mapping, Sequence
 
 import numpy as np
+from scipy.optimize import least_squares
 
 from limbkit.calibration._common import AXES, CalibrationError, as_vector3, as_vectors, check_fs, nan_rows
 from limbkit.calibration.model import SensorCalibration, diagonal_sensor
@@ -49,9 +50,15 @@ def ferraris_accel(poses: Mapping, *, g_mps2: float = GRAVITY_MPS2, input_units:
     sensing = (up - down) / (2.0 * g_mps2)
     bias = np.diag((up + down) / 2.0).copy()
     _check_invertible(sensing, "accelerometer six-face sensing matrix")
-    sensor = SensorCalibration(kind="acc", model="misalignment", method="six faces, Ferraris 3 x 3 model",
-                               matrix=np.linalg.inv(sensing), bias=bias, input_units=input_units,
-                               output_units="m/s^2")
+    sensor = SensorCalibration(
+        kind="acc",
+        model="misalignment",
+        method="six faces, Ferraris 3 x 3 model",
+        matrix=np.linalg.inv(sensing),
+        bias=bias,
+        input_units=input_units,
+        output_units="m/s^2",
+    )
     return replace(sensor, residuals=face_norm_residuals(sensor, poses, g_mps2))
 
 
@@ -59,14 +66,20 @@ def _pose_vectors(poses: Mapping, attribute: str) -> dict[str, np.ndarray]:
     missing = [pose for pose in POSES if pose not in poses]
     if missing:
         raise CalibrationError(f"six-face calibration needs all six poses; missing: {', '.join(missing)}")
-    return {pose: as_vector3(getattr(poses[pose], attribute) if isinstance(poses[pose], Segment) else poses[pose],
-                             f"pose {pose}") for pose in POSES}
+    return {
+        pose: as_vector3(
+            getattr(poses[pose], attribute) if isinstance(poses[pose], Segment) else poses[pose], f"pose {pose}"
+        )
+        for pose in POSES
+    }
 
 
 def _check_invertible(matrix: np.ndarray, what: str) -> None:
     if not np.all(np.isfinite(matrix)) or np.linalg.cond(matrix) > 1e8:
-        raise CalibrationError(f"{what} is singular (condition number {np.linalg.cond(matrix):.3g}); the poses or "
-                               f"turns do not span all three axes")
+        raise CalibrationError(
+            f"{what} is singular (condition number {np.linalg.cond(matrix):.3g}); the poses or "
+            f"turns do not span all three axes"
+        )
 
 
 def fit_accel_static_poses(
@@ -99,8 +112,6 @@ def fit_accel_static_poses(
     CalibrationError
         With too few poses, or poses that do not constrain every parameter (e.g. all in one plane).
     """
-    from scipy.optimize import least_squares
-
     means = as_vectors(pose_means, "pose_means")
     if len(nan_rows(means)):
         raise CalibrationError(f"pose_means: pose {int(nan_rows(means)[0])} is not finite")
@@ -108,8 +119,10 @@ def fit_accel_static_poses(
         raise CalibrationError(f"model must be 'misalignment' or 'diagonal', got {model!r}")
     n_params = 9 if model == "misalignment" else 6
     if len(means) < n_params:
-        raise CalibrationError(f"a {model} accelerometer fit has {n_params} unknowns and needs at least "
-                               f"{n_params} static poses in different attitudes; got {len(means)}")
+        raise CalibrationError(
+            f"a {model} accelerometer fit has {n_params} unknowns and needs at least "
+            f"{n_params} static poses in different attitudes; got {len(means)}"
+        )
     low, high = means.min(axis=0), means.max(axis=0)
     span = np.where(high - low > 0, high - low, 1.0)
     bias0 = (high + low) / 2.0
@@ -130,25 +143,35 @@ def fit_accel_static_poses(
         return np.linalg.norm((means - bias) @ matrix.T, axis=1) - g_mps2
 
     start = np.concatenate([bias0, scale0 if model == "diagonal" else np.diag(scale0)[rows, cols]])
-    result = least_squares(residual, start, x_scale="jac", method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
-                           max_nfev=2000)
+    result = least_squares(
+        residual, start, x_scale="jac", method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000
+    )
     jac = result.jac
     singular = np.linalg.svd(jac, compute_uv=False)
     if singular[-1] <= 1e-8 * singular[0]:
-        raise CalibrationError(f"the {len(means)} static poses do not constrain all {n_params} accelerometer "
-                               f"parameters (they need attitudes spread over the sphere, not in one plane)")
+        raise CalibrationError(
+            f"the {len(means)} static poses do not constrain all {n_params} accelerometer "
+            f"parameters (they need attitudes spread over the sphere, not in one plane)"
+        )
     matrix, bias = unpack(result.x)
     if np.linalg.det(matrix) < 0:
         # The norm cannot tell T from -T; keep the sign that leaves each axis's scale positive.
         matrix = -matrix
     errors = residual(result.x)
     return SensorCalibration(
-        kind="acc", model="misalignment" if model == "misalignment" else "diagonal",
+        kind="acc",
+        model="misalignment" if model == "misalignment" else "diagonal",
         method=f"least squares |T (x - b)| = g over {len(means)} static poses ({model})",
-        matrix=matrix, bias=bias, input_units=input_units, output_units="m/s^2",
-        residuals={"pose_norm_rms_error_mps2": float(np.sqrt(np.mean(errors ** 2))),
-                   "pose_norm_max_error_mps2": float(np.max(np.abs(errors))), "n_poses": len(means),
-                   "g_mps2": g_mps2},
+        matrix=matrix,
+        bias=bias,
+        input_units=input_units,
+        output_units="m/s^2",
+        residuals={
+            "pose_norm_rms_error_mps2": float(np.sqrt(np.mean(errors**2))),
+            "pose_norm_max_error_mps2": float(np.max(np.abs(errors))),
+            "n_poses": len(means),
+            "g_mps2": g_mps2,
+        },
     )
 
 
@@ -164,8 +187,9 @@ def turn_integrals(turns: Mapping, fs_hz: float, bias) -> dict[str, np.ndarray]:
     bias = as_vector3(bias, "gyro bias")
     missing = [turn for turn in TURNS if turn not in turns]
     if missing:
-        raise CalibrationError(f"gyro calibration from turns needs a turn about each axis; missing: "
-                               f"{', '.join(missing)}")
+        raise CalibrationError(
+            f"gyro calibration from turns needs a turn about each axis; missing: {', '.join(missing)}"
+        )
     out = {}
     for turn in TURNS:
         segment = turns[turn]
@@ -233,10 +257,15 @@ def ferraris_gyro(
     signs = _turn_signs(integrals, turn_sign)
     sensing = np.column_stack([integrals[turn] / (signs[i] * angle_rad) for i, turn in enumerate(TURNS)])
     _check_invertible(sensing, "gyro turn sensing matrix")
-    sensor = SensorCalibration(kind="gyr", model="misalignment",
-                               method=f"three turns of {math.degrees(angle_rad):.0f} deg, Ferraris 3 x 3 model",
-                               matrix=np.linalg.inv(sensing), bias=bias, input_units=input_units,
-                               output_units="rad/s")
+    sensor = SensorCalibration(
+        kind="gyr",
+        model="misalignment",
+        method=f"three turns of {math.degrees(angle_rad):.0f} deg, Ferraris 3 x 3 model",
+        matrix=np.linalg.inv(sensing),
+        bias=bias,
+        input_units=input_units,
+        output_units="rad/s",
+    )
     return replace(sensor, residuals=turn_angle_residuals(sensor, turns, fs_hz, angle_rad))
 
 
@@ -261,13 +290,19 @@ def known_angle_gyro_scale(
     if np.any(on_axis == 0):
         raise CalibrationError("a turn integrates to zero on its own axis")
     scale = signs * angle_rad / on_axis
-    sensor = diagonal_sensor("gyr", scale, bias, input_units=input_units,
-                             method=f"three turns of {math.degrees(angle_rad):.0f} deg, per-axis scale")
+    sensor = diagonal_sensor(
+        "gyr",
+        scale,
+        bias,
+        input_units=input_units,
+        method=f"three turns of {math.degrees(angle_rad):.0f} deg, per-axis scale",
+    )
     return replace(sensor, residuals=turn_angle_residuals(sensor, turns, fs_hz, angle_rad))
 
 
-def turn_angle_residuals(sensor: SensorCalibration, turns: Mapping, fs_hz: float,
-                         angle_rad: float = 2.0 * math.pi) -> dict:
+def turn_angle_residuals(
+    sensor: SensorCalibration, turns: Mapping, fs_hz: float, angle_rad: float = 2.0 * math.pi
+) -> dict:
     """Each turn's calibrated angle (deg, the norm of the integrated calibrated rate) and the largest error."""
     fs = check_fs(fs_hz)
     angles = {}
@@ -314,8 +349,9 @@ def _prepare_points(samples) -> np.ndarray:
     points = as_vectors(samples, "mag")
     bad = nan_rows(points)
     if len(bad):
-        raise CalibrationError(f"mag: {len(bad)} NaN sample(s), the first at sample {int(bad[0])}; drop them "
-                               f"before fitting")
+        raise CalibrationError(
+            f"mag: {len(bad)} NaN sample(s), the first at sample {int(bad[0])}; drop them before fitting"
+        )
     return points
 
 
@@ -326,8 +362,8 @@ def fit_ellipsoid(samples) -> EllipsoidFit:
     points under the constraint ``4J - I^2 = 1`` (``I = a + b + c``, ``J = ab + bc + ac - f^2 - g^2 - h^2``; k = 4
     in the paper), which guarantees an ellipsoid when the shortest semi-axis is at least half the longest (true
     of any magnetometer's soft iron). The constraint turns the fit into a generalised eigenproblem; the
-    solution is its one eigenvector that satisfies the constraint with a positive sign. Points are centred and scaled before the fit
-    for conditioning (raw counts are large), and the result mapped back.
+    solution is its one eigenvector that satisfies the constraint with a positive sign. Points are centred and
+    scaled before the fit for conditioning (raw counts are large), and the result mapped back.
 
     Parameters
     ----------
@@ -342,8 +378,9 @@ def fit_ellipsoid(samples) -> EllipsoidFit:
     if spread == 0:
         raise CalibrationError("mag: all samples are identical; rotate the sensor through many orientations")
     x, y, z = ((points - mean) / spread).T
-    design = np.column_stack([x * x, y * y, z * z, 2 * y * z, 2 * x * z, 2 * x * y, 2 * x, 2 * y, 2 * z,
-                              np.ones_like(x)])
+    design = np.column_stack(
+        [x * x, y * y, z * z, 2 * y * z, 2 * x * z, 2 * x * y, 2 * x, 2 * y, 2 * z, np.ones_like(x)]
+    )
     scatter = design.T @ design
     s11, s12, s22 = scatter[:6, :6], scatter[:6, 6:], scatter[6:, 6:]
     k = 4.0
@@ -381,24 +418,26 @@ def fit_ellipsoid(samples) -> EllipsoidFit:
     shape_n = shape / level
     eig_q, vec_q = np.linalg.eigh(shape_n)
     if not np.all(eig_q > 0):
-        raise CalibrationError("mag: the fitted quadric is not an ellipsoid; the samples do not cover enough "
-                               "orientations")
+        raise CalibrationError(
+            "mag: the fitted quadric is not an ellipsoid; the samples do not cover enough orientations"
+        )
     # Undo the normalisation: x_n = (x - mean) / spread.
-    shape_raw = shape_n / spread ** 2
+    shape_raw = shape_n / spread**2
     center = mean + spread * center_n
     eig_raw, vec_raw = np.linalg.eigh(shape_raw)
     transform = vec_raw @ np.diag(np.sqrt(eig_raw)) @ vec_raw.T
-    return EllipsoidFit(center=center, shape=shape_raw, transform=transform,
-                        radii=np.sort(1.0 / np.sqrt(eig_raw)))
+    return EllipsoidFit(center=center, shape=shape_raw, transform=transform, radii=np.sort(1.0 / np.sqrt(eig_raw)))
 
 
 def field_norm_errors(calibrated) -> dict:
     """How far calibrated field samples are from the unit sphere: RMS, mean and largest ``||m| - 1|``."""
     norms = np.linalg.norm(as_vectors(calibrated, "calibrated mag"), axis=1)
     errors = norms - 1.0
-    return {"field_norm_rms_error": float(np.sqrt(np.mean(errors ** 2))),
-            "field_norm_mean_error": float(np.mean(errors)),
-            "field_norm_max_error": float(np.max(np.abs(errors)))}
+    return {
+        "field_norm_rms_error": float(np.sqrt(np.mean(errors**2))),
+        "field_norm_mean_error": float(np.mean(errors)),
+        "field_norm_max_error": float(np.max(np.abs(errors))),
+    }
 
 
 def magnetometer_ellipsoid(samples, *, input_units: str = "count") -> SensorCalibration:
@@ -412,9 +451,15 @@ def magnetometer_ellipsoid(samples, *, input_units: str = "count") -> SensorCali
     """
     points = _prepare_points(samples)
     fit = fit_ellipsoid(points)
-    sensor = SensorCalibration(kind="mag", model="ellipsoid",
-                               method=f"ellipsoid fit (Li and Griffiths 2004) to {len(points)} samples",
-                               matrix=fit.transform, bias=fit.center, input_units=input_units, output_units="a.u.")
+    sensor = SensorCalibration(
+        kind="mag",
+        model="ellipsoid",
+        method=f"ellipsoid fit (Li and Griffiths 2004) to {len(points)} samples",
+        matrix=fit.transform,
+        bias=fit.center,
+        input_units=input_units,
+        output_units="a.u.",
+    )
     return replace(sensor, residuals=field_norm_errors(sensor.apply(points)))
 
 
@@ -432,18 +477,24 @@ def magnetometer_axis_aligned(samples, *, input_units: str = "count") -> SensorC
     if spread == 0:
         raise CalibrationError("mag: all samples are identical; rotate the sensor through many orientations")
     normalised = (points - mean) / spread
-    design = np.column_stack([normalised ** 2, 2.0 * normalised])
+    design = np.column_stack([normalised**2, 2.0 * normalised])
     coefficients, *_ = np.linalg.lstsq(design, np.ones(len(points)), rcond=None)
     quadratic, linear = coefficients[:3], coefficients[3:]
     if not np.all(quadratic > 0):
-        raise CalibrationError("mag: the axis-aligned fit is not an ellipsoid; the samples do not cover enough "
-                               "orientations")
+        raise CalibrationError(
+            "mag: the axis-aligned fit is not an ellipsoid; the samples do not cover enough orientations"
+        )
     center_n = -linear / quadratic
-    level = 1.0 + float(np.sum(quadratic * center_n ** 2))
+    level = 1.0 + float(np.sum(quadratic * center_n**2))
     scale = np.sqrt(quadratic / level) / spread
-    sensor = diagonal_sensor("mag", scale, mean + spread * center_n, input_units=input_units,
-                             output_units="a.u.",
-                             method=f"axis-aligned ellipsoid fit (diagonal model) to {len(points)} samples")
+    sensor = diagonal_sensor(
+        "mag",
+        scale,
+        mean + spread * center_n,
+        input_units=input_units,
+        output_units="a.u.",
+        method=f"axis-aligned ellipsoid fit (diagonal model) to {len(points)} samples",
+    )
     return replace(sensor, residuals=field_norm_errors(sensor.apply(points)))
 
 

@@ -45,12 +45,14 @@ import hashlib
 import json
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
+from limbkit._version import __version__
 from limbkit._io import (
     MAX_SIDECAR_BYTES,
     UnreadableFileError,
@@ -66,6 +68,7 @@ from limbkit.calibration._common import (
     as_vectors,
     to_builtin,
 )
+from limbkit.calibration.raw_channels import prepare_recording
 from limbkit.frames import GRAVITY_MPS2
 
 SCHEMA_NAME = "limbkit-calibration"
@@ -198,7 +201,7 @@ class SensorCalibration:
         }
 
     @classmethod
-    def from_dict(cls, kind: str, data: Mapping, *, where: str = "calibration") -> "SensorCalibration":
+    def from_dict(cls, kind: str, data: Mapping, *, where: str = "calibration") -> SensorCalibration:
         """Inverse of :meth:`to_dict`; ``where`` names the file in messages."""
         at = f"{where}: sensors.{kind}"
         if not isinstance(data, Mapping):
@@ -222,19 +225,41 @@ class SensorCalibration:
         if not isinstance(residuals, Mapping):
             raise CalibrationError(f"{at}.residuals must be an object")
         try:
-            return cls(kind=kind, model=data["model"], method=data["method"], matrix=matrix, bias=bias,
-                       input_units=data["input_units"], output_units=data["output_units"], residuals=residuals)
+            return cls(
+                kind=kind,
+                model=data["model"],
+                method=data["method"],
+                matrix=matrix,
+                bias=bias,
+                input_units=data["input_units"],
+                output_units=data["output_units"],
+                residuals=residuals,
+            )
         except CalibrationError as exc:
             raise CalibrationError(f"{where}: {exc}") from None
 
 
-def diagonal_sensor(kind: str, scale_factor, bias, *, method: str, input_units: str,
-                    output_units: str | None = None, residuals: Mapping | None = None) -> SensorCalibration:
+def diagonal_sensor(
+    kind: str,
+    scale_factor,
+    bias,
+    *,
+    method: str,
+    input_units: str,
+    output_units: str | None = None,
+    residuals: Mapping | None = None,
+) -> SensorCalibration:
     """A :class:`SensorCalibration` with per-axis scale factors (output per input unit) and input-side bias."""
-    return SensorCalibration(kind=kind, model="diagonal", method=method,
-                             matrix=np.diag(np.asarray(scale_factor, dtype=np.float64)), bias=bias,
-                             input_units=input_units, output_units=output_units or OUTPUT_UNITS[kind],
-                             residuals=residuals or {})
+    return SensorCalibration(
+        kind=kind,
+        model="diagonal",
+        method=method,
+        matrix=np.diag(np.asarray(scale_factor, dtype=np.float64)),
+        bias=bias,
+        input_units=input_units,
+        output_units=output_units or OUTPUT_UNITS[kind],
+        residuals=residuals or {},
+    )
 
 
 ID_BITS = 20
@@ -251,7 +276,7 @@ def _id_content(value):
     """
     if isinstance(value, dict):
         return {key: _id_content(item) for key, item in value.items()}
-    if isinstance(value, (list, tuple)) or isinstance(value, float):
+    if isinstance(value, (list, tuple, float)):
         numbers = np.asarray(value, dtype=object)
         if numbers.size and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in numbers.flat):
             array = np.asarray(value, dtype=np.float64)
@@ -347,15 +372,20 @@ class Calibration:
         The parameters enter the hash at about six significant digits (:func:`_id_content`): the same session
         calibrated on another processor, whose floats differ in the last bits, gets the same id.
         """
-        return self._id_with(json.dumps({k: _id_content(_parameters_of(s.to_dict()))
-                                         for k, s in sorted(self.sensors.items())}, sort_keys=True))
+        return self._id_with(
+            json.dumps(
+                {k: _id_content(_parameters_of(s.to_dict())) for k, s in sorted(self.sensors.items())}, sort_keys=True
+            )
+        )
 
     def _residual_calibration_id(self) -> str:
         """The id of files written while the hash also took in the fit's residuals (diagnostics that are not
         parameters, and that an ill-conditioned fit leaves different in the 8th digit from one processor to
-        another)."""
-        return self._id_with(json.dumps({k: _id_content(s.to_dict()) for k, s in sorted(self.sensors.items())},
-                                        sort_keys=True))
+        another).
+        """
+        return self._id_with(
+            json.dumps({k: _id_content(s.to_dict()) for k, s in sorted(self.sensors.items())}, sort_keys=True)
+        )
 
     def _legacy_calibration_id(self) -> str:
         """The id of files written before ids were processor-independent (the hash of the full-precision floats)."""
@@ -365,15 +395,13 @@ class Calibration:
         digest = hashlib.sha256(f"{self.device_id}|{self.date}|{self.method}|{content}".encode()).hexdigest()[:10]
         return f"{_slug(self.device_id)}_{self.date.replace('-', '')}_{digest}"
 
-    def with_sensor(self, sensor: SensorCalibration) -> "Calibration":
+    def with_sensor(self, sensor: SensorCalibration) -> Calibration:
         """A copy with ``sensor`` added or replaced (e.g. a magnetometer calibrated from another recording)."""
         return replace(self, sensors={**self.sensors, sensor.kind: sensor})
 
     # -- files -------------------------------------------------------------------------------------------------
     def to_dict(self) -> dict:
         """The calibration file's JSON object, in the current schema (:data:`SCHEMA_VERSION`), with its digest."""
-        from limbkit import __version__
-
         document = {
             "schema": SCHEMA_NAME,
             "schema_version": SCHEMA_VERSION,
@@ -400,7 +428,7 @@ class Calibration:
         return json.dumps(self.to_dict(), indent=indent, allow_nan=False) + "\n"
 
     @classmethod
-    def from_dict(cls, data: Mapping, *, where: str = "calibration") -> "Calibration":
+    def from_dict(cls, data: Mapping, *, where: str = "calibration") -> Calibration:
         """Read a calibration file's object; errors name ``where`` (the file) and the field.
 
         Besides the fields, the file's integrity is checked (see the module docstring): its ``calibration_id``
@@ -413,11 +441,13 @@ class Calibration:
             raise
         except (TypeError, ValueError, KeyError, AttributeError, OverflowError, RecursionError) as exc:
             detail = " ".join(str(exc).split())  # one line, whatever the error's text
-            raise CalibrationError(f"{where}: not a calibration file this limbkit can read ({type(exc).__name__}: "
-                                   f"{detail}); the file was edited or damaged, write it again with limbkit") from None
+            raise CalibrationError(
+                f"{where}: not a calibration file this limbkit can read ({type(exc).__name__}: "
+                f"{detail}); the file was edited or damaged, write it again with limbkit"
+            ) from None
 
     @classmethod
-    def _from_dict(cls, data: Mapping, where: str) -> "Calibration":
+    def _from_dict(cls, data: Mapping, where: str) -> Calibration:
         if not isinstance(data, Mapping):
             raise CalibrationError(f"{where}: a calibration file holds one JSON object")
         if data.get("schema") != SCHEMA_NAME:
@@ -426,8 +456,10 @@ class Calibration:
         if isinstance(version, bool) or not isinstance(version, int):
             raise CalibrationError(f"{where}: field 'schema_version' must be an integer, got {version!r}")
         if version > SCHEMA_VERSION or version < 1:
-            raise CalibrationError(f"{where}: schema_version {version} is not supported (this limbkit reads "
-                                   f"1 to {SCHEMA_VERSION}); update limbkit")
+            raise CalibrationError(
+                f"{where}: schema_version {version} is not supported (this limbkit reads "
+                f"1 to {SCHEMA_VERSION}); update limbkit"
+            )
         for key in ("device", "date", "method", "sensors"):
             if key not in data:
                 raise CalibrationError(f"{where}: required field '{key}' is missing")
@@ -444,8 +476,10 @@ class Calibration:
             sensors[kind] = SensorCalibration.from_dict(kind, sensor, where=where)
         segments = data.get("segments") or {}
         if not isinstance(segments, Mapping) or not all(
-            isinstance(v, (list, tuple)) and len(v) == 2 and all(isinstance(i, int) and not isinstance(i, bool)
-                                                                 for i in v) for v in segments.values()
+            isinstance(v, (list, tuple))
+            and len(v) == 2
+            and all(isinstance(i, int) and not isinstance(i, bool) for i in v)
+            for v in segments.values()
         ):
             raise CalibrationError(f"{where}: field 'segments' must map labels to [start, stop] sample numbers")
         warnings = data.get("warnings") or []
@@ -462,37 +496,56 @@ class Calibration:
             raise CalibrationError(f"{where}: field 'source_recording' must be a file name, got {source!r}")
         try:
             calibration = cls(
-                device_id=device["id"], device_model=str(device.get("model", "")), date=data["date"],
-                method=data["method"], sensors=sensors, source_recording=source,
-                g_mps2=float(g), segments=segments, warnings=tuple(warnings), schema_version=version,
+                device_id=device["id"],
+                device_model=str(device.get("model", "")),
+                date=data["date"],
+                method=data["method"],
+                sensors=sensors,
+                source_recording=source,
+                g_mps2=float(g),
+                segments=segments,
+                warnings=tuple(warnings),
+                schema_version=version,
             )
         except CalibrationError as exc:
             raise CalibrationError(f"{where}: {exc}") from None
         stored_id = data.get("calibration_id")
         if stored_id is None:
-            raise CalibrationError(f"{where}: field 'calibration_id' is missing, so the parameters cannot be "
-                                   f"checked; the file was edited or damaged (write it again with limbkit)")
-        if stored_id not in (calibration.calibration_id, calibration._residual_calibration_id(),
-                             calibration._legacy_calibration_id()):
+            raise CalibrationError(
+                f"{where}: field 'calibration_id' is missing, so the parameters cannot be "
+                f"checked; the file was edited or damaged (write it again with limbkit)"
+            )
+        if stored_id not in (
+            calibration.calibration_id,
+            calibration._residual_calibration_id(),
+            calibration._legacy_calibration_id(),
+        ):
             raise CalibrationError(
                 f"{where}: field 'calibration_id' is {stored_id!r} but the parameters give "
                 f"{calibration.calibration_id!r}; the file was edited by hand or damaged"
             )
         stored_digest = data.get(DIGEST_FIELD)
         if stored_digest is None and version >= _FIRST_VERSION_WITH_DIGEST:
-            raise CalibrationError(f"{where}: field '{DIGEST_FIELD}' is missing (schema_version {version} files "
-                                   f"carry it), so the content cannot be checked; the file was edited or damaged "
-                                   f"(write it again with limbkit)")
+            raise CalibrationError(
+                f"{where}: field '{DIGEST_FIELD}' is missing (schema_version {version} files "
+                f"carry it), so the content cannot be checked; the file was edited or damaged "
+                f"(write it again with limbkit)"
+            )
         # The id is a function of the parameters, checked above in any of its forms; the digest was taken with
         # the id the writer computed, which a file may carry in an earlier form (``_legacy_calibration_id``).
-        if stored_digest is not None and stored_digest != content_digest(data) and stored_digest != content_digest(
-                {**data, "calibration_id": calibration.calibration_id}):
-            raise CalibrationError(f"{where}: field '{DIGEST_FIELD}' does not match the file's content; the file "
-                                   f"was edited by hand or damaged (write it again with limbkit)")
+        if (
+            stored_digest is not None
+            and stored_digest != content_digest(data)
+            and stored_digest != content_digest({**data, "calibration_id": calibration.calibration_id})
+        ):
+            raise CalibrationError(
+                f"{where}: field '{DIGEST_FIELD}' does not match the file's content; the file "
+                f"was edited by hand or damaged (write it again with limbkit)"
+            )
         return calibration
 
     @classmethod
-    def from_json(cls, text: str, *, source: str = "<calibration JSON>") -> "Calibration":
+    def from_json(cls, text: str, *, source: str = "<calibration JSON>") -> Calibration:
         """Parse the text of a calibration file (``source`` names it in messages).
 
         Strict JSON only (no NaN or Infinity), nested at most :data:`limbkit._io.MAX_JSON_DEPTH` deep.
@@ -508,7 +561,7 @@ class Calibration:
         return atomic_write_text(Path(path), self.to_json())
 
     @classmethod
-    def load(cls, path: Path | str) -> "Calibration":
+    def load(cls, path: Path | str) -> Calibration:
         """Read a calibration file: a regular file of at most :data:`limbkit._io.MAX_SIDECAR_BYTES`, UTF-8 JSON.
 
         Raises
@@ -532,12 +585,18 @@ class Calibration:
     def apply_arrays(self, kind: str, raw) -> np.ndarray:
         """Calibrated samples of one sensor (``raw`` (N, 3) in the sensor's input units)."""
         if kind not in self.sensors:
-            raise CalibrationError(f"calibration {self.calibration_id} has no {SENSOR_NAMES.get(kind, kind)} "
-                                   f"(it calibrates {', '.join(self.sensors)})")
+            raise CalibrationError(
+                f"calibration {self.calibration_id} has no {SENSOR_NAMES.get(kind, kind)} "
+                f"(it calibrates {', '.join(self.sensors)})"
+            )
         return self.sensors[kind].apply(as_vectors(raw, kind))
 
     def apply(self, recording, *, tracked_points=None, allow_partial: bool = False):
         """A new Recording in SI units: every calibrated sensor's channels converted, the rest copied.
+
+        A range-switching MotionPlus gyro (raw counts beside ``<point>_flag_<axis>`` channels) is first decoded to
+        nominal deg/s with its range flags (:func:`~limbkit.calibration.raw_channels.prepare_recording`), which
+        is what its calibration converts.
 
         Parameters
         ----------
@@ -565,17 +624,24 @@ class Calibration:
             calibration converts or raw sensor channels it does not convert, or when it was calibrated already.
         """
         name = f"recording '{recording.tracksys}'"
+        recording = prepare_recording(recording)
         limbkit_meta = recording.meta.get("limbkit") or {}
         device_id = limbkit_meta.get("device_id")
         if device_id is None:
-            raise CalibrationError(f"{name} has no meta['limbkit']['device_id'], so it cannot be matched to "
-                                   f"calibration {self.calibration_id} of device {self.device_id!r}")
+            raise CalibrationError(
+                f"{name} has no meta['limbkit']['device_id'], so it cannot be matched to "
+                f"calibration {self.calibration_id} of device {self.device_id!r}"
+            )
         if str(device_id) != self.device_id:
-            raise CalibrationError(f"{name} is from device {device_id!r} but calibration {self.calibration_id} is "
-                                   f"of device {self.device_id!r}; use that device's calibration")
+            raise CalibrationError(
+                f"{name} is from device {device_id!r} but calibration {self.calibration_id} is "
+                f"of device {self.device_id!r}; use that device's calibration"
+            )
         if limbkit_meta.get("calibration_id"):
-            raise CalibrationError(f"{name} is already calibrated (calibration_id "
-                                   f"{limbkit_meta['calibration_id']!r}); apply a calibration to raw data only")
+            raise CalibrationError(
+                f"{name} is already calibrated (calibration_id "
+                f"{limbkit_meta['calibration_id']!r}); apply a calibration to raw data only"
+            )
         channels = recording.channels.copy()
         samples = recording.samples.copy()
         has_raw_units = "raw_units" in channels.columns
@@ -591,11 +657,12 @@ class Calibration:
                 if not any(present):
                     continue
                 if not all(present):
-                    missing = [n for n, p in zip(names, present) if not p]
-                    raise CalibrationError(f"{name}: channel(s) {missing} missing; a {SENSOR_NAMES[kind]} "
-                                           f"calibration needs x, y and z")
+                    missing = [n for n, p in zip(names, present, strict=False) if not p]
+                    raise CalibrationError(
+                        f"{name}: channel(s) {missing} missing; a {SENSOR_NAMES[kind]} calibration needs x, y and z"
+                    )
                 rows = [int(np.flatnonzero(channels["name"].to_numpy() == n)[0]) for n in names]
-                for channel_name, row in zip(names, rows):
+                for channel_name, row in zip(names, rows, strict=False):
                     units = str(channels.iloc[row, units_col])
                     raw = str(channels.iloc[row, raw_col]) if has_raw_units else _NA
                     actual = raw if raw != _NA else units
@@ -613,13 +680,19 @@ class Calibration:
                         channels.iloc[row, raw_col] = _NA
                 converted.append(f"{point}_{kind}")
         if not converted:
-            raise CalibrationError(f"{name} has no channel this calibration converts ({', '.join(self.sensors)} "
-                                   f"of tracked points {points})")
+            raise CalibrationError(
+                f"{name} has no channel this calibration converts ({', '.join(self.sensors)} "
+                f"of tracked points {points})"
+            )
         if has_raw_units and not allow_partial:
             # A sensor channel still in device units afterwards would make the result only partly SI.
-            left = [str(n) for n, t, u, r in zip(channels["name"], channels["type"], channels["units"],
-                                                 channels["raw_units"])
-                    if t in _SENSOR_TYPES and u == _NA and r != _NA]
+            left = [
+                str(n)
+                for n, t, u, r in zip(
+                    channels["name"], channels["type"], channels["units"], channels["raw_units"], strict=False
+                )
+                if t in _SENSOR_TYPES and u == _NA and r != _NA
+            ]
             if left:
                 raise CalibrationError(
                     f"{name}: channel(s) {left} would stay in raw device units (calibration "
@@ -629,15 +702,20 @@ class Calibration:
         meta = copy.deepcopy(recording.meta)
         meta.setdefault("limbkit", {})["calibration_id"] = self.calibration_id
         # Every other attribute of the Recording (sidecar descriptions ...) is kept, as a copy.
-        others = {f.name: copy.deepcopy(getattr(recording, f.name)) for f in fields(recording)
-                  if f.name not in ("samples", "channels", "meta", "events")}
-        return replace(recording, samples=samples, channels=channels, meta=meta, events=recording.events.copy(),
-                       **others)
+        others = {
+            f.name: copy.deepcopy(getattr(recording, f.name))
+            for f in fields(recording)
+            if f.name not in ("samples", "channels", "meta", "events")
+        }
+        return replace(
+            recording, samples=samples, channels=channels, meta=meta, events=recording.events.copy(), **others
+        )
 
 
 def _json_error_message(text: str, source: str, error: UnreadableFileError) -> str:
     """The message for a calibration file that is not strict JSON: a syntax error as ``not valid JSON (line,
-    column)``, anything else (NaN, nesting too deep) as :mod:`limbkit._io` words it."""
+    column)``, anything else (NaN, nesting too deep) as :mod:`limbkit._io` words it.
+    """
     if str(error).startswith(f"{source}: the calibration file nests"):
         return str(error)
     try:

@@ -9,8 +9,8 @@ difference is derived in the docstring.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -21,10 +21,11 @@ from limbkit.calibration._common import (
     as_vectors,
     check_fs,
     check_saturation,
+    describe_range,
     nan_rows,
 )
 from limbkit.calibration.model import SensorCalibration, diagonal_sensor
-from limbkit.calibration.segments import POSES, Segment
+from limbkit.calibration.segments import POSES, Segment, summarise_segment
 from limbkit.frames import GRAVITY_MPS2
 
 # -- eq. 17-19: accelerometer, six positions --------------------------------------------------------------------
@@ -48,7 +49,8 @@ def adc_to_range_units(adc_counts, full_scale: float, *, adc_bits: int = 12) -> 
 def apply_scale_offset(x, scale_factor, offset) -> np.ndarray:
     """Paper eq. 17: ``y = scalefactor * x + offset`` per axis (broadcast over the samples)."""
     return np.asarray(x, dtype=np.float64) * np.asarray(scale_factor, dtype=np.float64) + np.asarray(
-        offset, dtype=np.float64)
+        offset, dtype=np.float64
+    )
 
 
 def accel_scale_factor(x_max, x_min, g_mps2: float = GRAVITY_MPS2) -> np.ndarray:
@@ -62,9 +64,11 @@ def accel_scale_factor(x_max, x_min, g_mps2: float = GRAVITY_MPS2) -> np.ndarray
     span = x_max - x_min
     if np.any(span <= 0):
         bad = AXES[int(np.flatnonzero(np.atleast_1d(span) <= 0)[0])]
-        raise CalibrationError(f"accelerometer axis {bad}: the reading pointing up must exceed the reading "
-                               f"pointing down (x_max - x_min = {np.atleast_1d(span).tolist()}); are the up "
-                               f"and down poses swapped?")
+        raise CalibrationError(
+            f"accelerometer axis {bad}: the reading pointing up must exceed the reading "
+            f"pointing down (x_max - x_min = {np.atleast_1d(span).tolist()}); are the up "
+            f"and down poses swapped?"
+        )
     return 2.0 * g_mps2 / span
 
 
@@ -153,8 +157,13 @@ def six_position_accel(
     scale = accel_scale_factor(x_max, x_min, g_mps2)
     offset = accel_offset(x_max, x_min, scale)
     bias = -offset / scale
-    sensor = diagonal_sensor("acc", scale, bias, method="six-position, paper eq. 17-19 (offset in its "
-                             "physically consistent form)", input_units=input_units)
+    sensor = diagonal_sensor(
+        "acc",
+        scale,
+        bias,
+        method="six-position, paper eq. 17-19 (offset in its physically consistent form)",
+        input_units=input_units,
+    )
     return _with_face_residuals(sensor, poses, g_mps2)
 
 
@@ -224,7 +233,7 @@ def gyro_offset(static: Mapping | Sequence) -> GyroOffset:
     if not segments:
         raise CalibrationError("gyro offset (eq. 20) needs at least one static phase")
     means = np.array([s.mean_gyr for s in segments])
-    variances = np.array([s.std_gyr ** 2 / s.n_valid for s in segments])
+    variances = np.array([s.std_gyr**2 / s.n_valid for s in segments])
     k = len(segments)
     return GyroOffset(
         offset=means.mean(axis=0),
@@ -233,6 +242,59 @@ def gyro_offset(static: Mapping | Sequence) -> GyroOffset:
         n_poses=k,
         n_samples=int(sum(s.n_valid for s in segments)),
     )
+
+
+def rest_gyro_offset(gyr, time_s, *, rest_s: float, acc=None, max_rest_sd: float | None = 0.1):
+    """The gyro offset of the day: the mean rate over a recording's initial rest (paper eq. 20 on one phase).
+
+    A gyro's offset changes at each power-up (its turn-on bias), so a factory or calibration-day offset leaves
+    this power-up's part in the data; a subject at rest before a test (the paper asks for one) shows it. The rest
+    is the samples with ``time_s < time_s[0] + rest_s``, summarised by
+    :func:`~limbkit.calibration.segments.summarise_segment` and turned into
+    an offset by :func:`gyro_offset` (eq. 20) with that single static phase. Subtract the
+    returned ``offset`` from the recording's rates.
+
+    Parameters
+    ----------
+    gyr : array_like, shape (N, 3)
+        Angular rate (calibrated, e.g. rad/s, or raw counts).
+    time_s : array_like, shape (N,)
+        The recording's time base (s).
+    rest_s : float
+        Length of the initial rest (s), e.g. up to the first motion onset (:func:`limbkit.sync.motion_bounds`)
+        or the end of the first ``rest`` event.
+    acc : array_like, shape (N, 3), optional
+        Accelerometer samples, kept in the segment's statistics only.
+    max_rest_sd : float or None
+        Largest per-axis standard deviation of the rate over the rest (input units) that still counts as rest;
+        None: no check.
+
+    Returns
+    -------
+    GyroOffset
+        ``offset`` (3,) in the input units, its white-noise ``standard_error``, ``n_poses`` 1.
+
+    Raises
+    ------
+    CalibrationError
+        When the rest holds fewer than 2 samples or NaN rates, or moves more than ``max_rest_sd``.
+    """
+    gyr = as_vectors(gyr, "gyr")
+    time_s = np.asarray(time_s, dtype=np.float64)
+    if time_s.shape != (len(gyr),):
+        raise CalibrationError(f"time_s has shape {time_s.shape}, expected ({len(gyr)},) like gyr")
+    if not rest_s > 0:
+        raise CalibrationError(f"rest_s must be positive, got {rest_s}")
+    stop = int(np.searchsorted(time_s, time_s[0] + float(rest_s), side="left")) if len(time_s) else 0
+    acc = np.zeros_like(gyr) if acc is None else acc
+    rest = summarise_segment(gyr, acc, 0, stop, "initial rest")
+    if max_rest_sd is not None and np.any(rest.std_gyr > max_rest_sd):
+        raise CalibrationError(
+            f"initial rest ({describe_range(0, stop)}): the rate varies by "
+            f"{np.round(rest.std_gyr, 4).tolist()} (SD per axis) > {max_rest_sd}; it is not "
+            "at rest (pass a shorter rest_s)"
+        )
+    return gyro_offset([rest])
 
 
 # -- eq. 21-24: magnetometer ------------------------------------------------------------------------------------
@@ -274,8 +336,10 @@ def magnetometer_scale_factor(m_max, m_min, reference_field: float) -> np.ndarra
     span = m_max - m_min
     if np.any(span <= 0):
         bad = AXES[int(np.flatnonzero(np.atleast_1d(span) <= 0)[0])]
-        raise CalibrationError(f"magnetometer axis {bad}: the reading along the field must exceed the reading "
-                               f"against it (m_max - m_min = {np.atleast_1d(span).tolist()}); poses swapped?")
+        raise CalibrationError(
+            f"magnetometer axis {bad}: the reading along the field must exceed the reading "
+            f"against it (m_max - m_min = {np.atleast_1d(span).tolist()}); poses swapped?"
+        )
     return 2.0 * float(reference_field) / span
 
 
@@ -328,18 +392,24 @@ def magnetometer_scale_offset(
     else:
         raise CalibrationError(f"along must be 'horizontal' or 'vertical', got {along!r}")
     if reference < 0.05:
-        raise CalibrationError(f"the {along} field component is only {reference:.3f} of the total at an "
-                               f"inclination of {math.degrees(inclination_rad):.1f} deg: too small to scale "
-                               f"by; use the other component")
+        raise CalibrationError(
+            f"the {along} field component is only {reference:.3f} of the total at an "
+            f"inclination of {math.degrees(inclination_rad):.1f} deg: too small to scale "
+            f"by; use the other component"
+        )
     m_max = as_vector3(m_max, "m_max")
     m_min = as_vector3(m_min, "m_min")
     scale = magnetometer_scale_factor(m_max, m_min, reference)
     offset = magnetometer_offset(m_max, m_min, scale)
-    return diagonal_sensor("mag", scale, -offset / scale, input_units=input_units,
-                           method=f"axis pointed along/against the {along} field, paper eq. 21-24 (offset in "
-                                  f"its physically consistent form)",
-                           residuals={"inclination_deg": math.degrees(inclination_rad),
-                                      "reference_field": reference})
+    return diagonal_sensor(
+        "mag",
+        scale,
+        -offset / scale,
+        input_units=input_units,
+        method=f"axis pointed along/against the {along} field, paper eq. 21-24 (offset in "
+        f"its physically consistent form)",
+        residuals={"inclination_deg": math.degrees(inclination_rad), "reference_field": reference},
+    )
 
 
 # -- eq. 25: turntable gyro scale -------------------------------------------------------------------------------
@@ -449,8 +519,10 @@ def turntable_run(
     name = label or f"{AXES[index]} axis at {rpm:g} rpm"
     bad = nan_rows(gyr)
     if len(bad):
-        raise CalibrationError(f"turntable run '{name}': {len(bad)} NaN sample(s), the first at sample "
-                               f"{int(bad[0])}; cut the run to a clean stretch")
+        raise CalibrationError(
+            f"turntable run '{name}': {len(bad)} NaN sample(s), the first at sample "
+            f"{int(bad[0])}; cut the run to a clean stretch"
+        )
     if len(gyr) < 2:
         raise CalibrationError(f"turntable run '{name}': fewer than 2 samples")
     check_saturation(gyr, gyr_saturation, sensor="gyroscope", where=f"turntable run '{name}'")
@@ -476,9 +548,18 @@ def turntable_run(
             f"({n} samples) give +-{relative:.2%} on axis {AXES[index]}; at least {needed_n / fs:.1f} s "
             f"({math.ceil(needed_n)} samples) are needed at this noise level"
         )
-    return TurntableRun(label=name, axis=index, rpm=float(rpm), rate_ideal_radps=rate, mean_output=mean,
-                        std_output=std, standard_error=error, duration_s=duration, revolutions=revolutions,
-                        n_samples=n)
+    return TurntableRun(
+        label=name,
+        axis=index,
+        rpm=float(rpm),
+        rate_ideal_radps=rate,
+        mean_output=mean,
+        std_output=std,
+        standard_error=error,
+        duration_s=duration,
+        revolutions=revolutions,
+        n_samples=n,
+    )
 
 
 def turntable_gyro_calibration(
@@ -515,8 +596,10 @@ def turntable_gyro_calibration(
         by_axis[run.axis].append(run)
     missing = [AXES[a] for a, axis_runs in by_axis.items() if not axis_runs]
     if missing:
-        raise CalibrationError(f"turntable gyro calibration: no run about axis {', '.join(missing)}; each sensor "
-                               f"axis needs at least one run with it along the spin axis")
+        raise CalibrationError(
+            f"turntable gyro calibration: no run about axis {', '.join(missing)}; each sensor "
+            f"axis needs at least one run with it along the spin axis"
+        )
     sensitivity = np.zeros(3)
     bias = offset.copy()
     spread = {}
@@ -533,13 +616,21 @@ def turntable_gyro_calibration(
         spread[AXES[a]] = float(per_run.std(ddof=1)) if len(per_run) > 1 else 0.0
     if np.any(sensitivity <= 0):
         bad = AXES[int(np.flatnonzero(sensitivity <= 0)[0])]
-        raise CalibrationError(f"turntable gyro calibration: axis {bad} has a non-positive scale factor "
-                               f"({sensitivity.tolist()}); is a run's direction wrong?")
+        raise CalibrationError(
+            f"turntable gyro calibration: axis {bad} has a non-positive scale factor "
+            f"({sensitivity.tolist()}); is a run's direction wrong?"
+        )
     return diagonal_sensor(
-        "gyr", 1.0 / sensitivity, bias, input_units=input_units,
+        "gyr",
+        1.0 / sensitivity,
+        bias,
+        input_units=input_units,
         method="turntable runs at known rates, paper eq. 25" + (" with fitted offset" if fit_offset else ""),
-        residuals={"sensitivity_per_radps": sensitivity.tolist(), "sensitivity_spread_per_radps": spread,
-                   "runs": [r.label for r in runs]},
+        residuals={
+            "sensitivity_per_radps": sensitivity.tolist(),
+            "sensitivity_spread_per_radps": spread,
+            "runs": [r.label for r in runs],
+        },
     )
 
 
@@ -574,8 +665,10 @@ class TurntableRateCheck:
     def format(self) -> str:
         """``3.488 +- 0.012 rad/s against 3.487 rad/s (+0.03 %, within 0.1 %)``."""
         verdict = "within" if self.within_tolerance else "NOT within"
-        return (f"{self.mean_radps:.3f} +- {self.sd_radps:.3f} rad/s against {self.nominal_radps:.3f} rad/s at "
-                f"{self.rpm:g} rpm ({self.relative_error:+.2%}, {verdict} {self.tolerance:.1%})")
+        return (
+            f"{self.mean_radps:.3f} +- {self.sd_radps:.3f} rad/s against {self.nominal_radps:.3f} rad/s at "
+            f"{self.rpm:g} rpm ({self.relative_error:+.2%}, {verdict} {self.tolerance:.1%})"
+        )
 
 
 def mean_rate_radps(gyr_radps) -> float:
@@ -601,7 +694,13 @@ def check_turntable_rate(rates_radps, rpm: float, *, tolerance: float = 1e-3) ->
     nominal = turntable_rate_radps(rpm)
     mean = float(rates.mean())
     relative = (mean - nominal) / nominal
-    return TurntableRateCheck(rpm=float(rpm), nominal_radps=nominal, mean_radps=mean,
-                              sd_radps=float(rates.std(ddof=1)) if len(rates) > 1 else 0.0, n=len(rates),
-                              relative_error=relative, tolerance=float(tolerance),
-                              within_tolerance=bool(abs(relative) <= tolerance))
+    return TurntableRateCheck(
+        rpm=float(rpm),
+        nominal_radps=nominal,
+        mean_radps=mean,
+        sd_radps=float(rates.std(ddof=1)) if len(rates) > 1 else 0.0,
+        n=len(rates),
+        relative_error=relative,
+        tolerance=float(tolerance),
+        within_tolerance=bool(abs(relative) <= tolerance),
+    )

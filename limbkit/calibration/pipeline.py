@@ -1,19 +1,19 @@
-"""One call from a raw calibration recording to a :class:`~limbkit.calibration.Calibration`.
+"""One call from the raw samples of a calibration recording to a :class:`~limbkit.calibration.Calibration`.
 
 :func:`calibrate_imu` finds (or takes) the six faces and the three turns, then computes the accelerometer and
 gyro calibration by the paper's method (``method="paper"``: eq. 17-20, gyro scale from turntable runs by eq. 25
 or from the turns) or with cross-axis misalignment (``method="misalignment"``: Ferraris 3 x 3 models).
 :func:`calibrate_from_segments` does the second half on segments already chosen (e.g. the first half of every
-face, for an out-of-sample check); :func:`calibrate_recording` reads the arrays, units, device id and events of
-a :class:`~limbkit.recording.Recording`.
+face, for an out-of-sample check). The calibration of a device unit from its raw recordings is
+:func:`limbkit.calibration.unit.calibrate_unit`.
 """
 
 from __future__ import annotations
 
 import math
 import warnings as _warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -34,11 +34,9 @@ from limbkit.calibration.extended import (
 from limbkit.calibration.model import Calibration, diagonal_sensor, today
 from limbkit.calibration.paper import TurntableRun, gyro_offset, six_position_accel, turntable_gyro_calibration
 from limbkit.calibration.segments import (
-    POSES,
     TURNS,
     Segment,
     detect_static_segments,
-    ranges_from_events,
     six_position_segments,
     turn_segments,
 )
@@ -116,41 +114,59 @@ def calibrate_from_segments(
     offset = gyro_offset(poses)
     nominal = gyr_si_per_unit if gyr_si_per_unit is not None else unit_factor("gyr", gyr_units)
     if turntable and method == "misalignment":
-        raise CalibrationError("turntable runs give per-axis gyro scales (eq. 25): use method='paper', or turns "
-                               "for the misalignment model")
+        raise CalibrationError(
+            "turntable runs give per-axis gyro scales (eq. 25): use method='paper', or turns for the misalignment model"
+        )
     if turntable:
         gyr = turntable_gyro_calibration(turntable, offset.offset, input_units=gyr_units)
     elif turns:
         calibrate = ferraris_gyro if method == "misalignment" else known_angle_gyro_scale
-        gyr = calibrate(turns, fs, offset.offset, angle_rad=turn_angle_rad, turn_sign=turn_sign,
-                        input_units=gyr_units)
+        gyr = calibrate(turns, fs, offset.offset, angle_rad=turn_angle_rad, turn_sign=turn_sign, input_units=gyr_units)
     elif nominal is not None:
-        gyr = diagonal_sensor("gyr", np.full(3, nominal), offset.offset, input_units=gyr_units,
-                              method=f"offset from static phases, paper eq. 20; nominal scale {nominal:.6g} "
-                                     f"rad/s per {gyr_units} (scale not calibrated)")
-        notes.append("gyroscope scale not calibrated: no turns or turntable runs, so the nominal scale of "
-                     f"'{gyr_units}' is used and only the offset (eq. 20) is calibrated")
+        gyr = diagonal_sensor(
+            "gyr",
+            np.full(3, nominal),
+            offset.offset,
+            input_units=gyr_units,
+            method=f"offset from static phases, paper eq. 20; nominal scale {nominal:.6g} "
+            f"rad/s per {gyr_units} (scale not calibrated)",
+        )
+        notes.append(
+            "gyroscope scale not calibrated: no turns or turntable runs, so the nominal scale of "
+            f"'{gyr_units}' is used and only the offset (eq. 20) is calibrated"
+        )
     else:
         raise CalibrationError(
             f"the gyroscope in '{gyr_units}' has no known scale: give turns about each axis, turntable runs, "
             f"or a nominal gyr_si_per_unit"
         )
     residuals = dict(gyr.residuals)
-    residuals.update({
-        "offset_standard_error": offset.standard_error.tolist(),
-        "offset_spread_over_poses": offset.spread.tolist(),
-        "offset_units": gyr_units,
-        "offset_n_samples": offset.n_samples,
-    })
+    residuals.update(
+        {
+            "offset_standard_error": offset.standard_error.tolist(),
+            "offset_spread_over_poses": offset.spread.tolist(),
+            "offset_units": gyr_units,
+            "offset_n_samples": offset.n_samples,
+        }
+    )
     if turns and "turn_angle_deg" not in residuals:
         residuals.update(turn_angle_residuals(gyr, turns, fs, turn_angle_rad))
-    gyr = replace(gyr, method=gyr.method + ("; offset paper eq. 20" if "eq. 20" not in gyr.method else ""),
-                  residuals=residuals)
+    gyr = replace(
+        gyr, method=gyr.method + ("; offset paper eq. 20" if "eq. 20" not in gyr.method else ""), residuals=residuals
+    )
     segments = {label: (s.start, s.stop) for label, s in poses.items()}
     segments.update({label: (s.start, s.stop) for label, s in (turns or {}).items()})
-    result = Calibration(device_id=device_id, device_model=device_model, date=date or today(), method=method,
-                         sensors={"acc": acc, "gyr": gyr}, source_recording=source_recording, g_mps2=g_mps2,
-                         segments=segments, warnings=tuple(dict.fromkeys(notes)))
+    result = Calibration(
+        device_id=device_id,
+        device_model=device_model,
+        date=date or today(),
+        method=method,
+        sensors={"acc": acc, "gyr": gyr},
+        source_recording=source_recording,
+        g_mps2=g_mps2,
+        segments=segments,
+        warnings=tuple(dict.fromkeys(notes)),
+    )
     for note in result.warnings:
         _warnings.warn(note, CalibrationWarning, stacklevel=2)
     return result
@@ -232,27 +248,40 @@ def calibrate_imu(
     checks = dict(acc_saturation=acc_saturation, gyr_saturation=gyr_saturation)
     nominal = gyr_si_per_unit if gyr_si_per_unit is not None else unit_factor("gyr", gyr_units)
     if ranges is not None:
-        poses = six_position_segments(gyr, acc, fs, ranges=ranges, max_tilt_deg=max_tilt_deg,
-                                      nan_policy=nan_policy, **checks)
+        poses = six_position_segments(
+            gyr, acc, fs, ranges=ranges, max_tilt_deg=max_tilt_deg, nan_policy=nan_policy, **checks
+        )
         has_turns = all(turn in ranges for turn in TURNS)
         if turns and not has_turns:
             missing = [turn for turn in TURNS if turn not in ranges]
             raise CalibrationError(f"turn(s) {', '.join(missing)} missing from the given sample ranges")
-        found_turns = (turn_segments(gyr, acc, fs, ranges=ranges, gyr_saturation=gyr_saturation)
-                       if has_turns and turns is not False else None)
+        found_turns = (
+            turn_segments(gyr, acc, fs, ranges=ranges, gyr_saturation=gyr_saturation)
+            if has_turns and turns is not False
+            else None
+        )
     else:
         n_bad = len(np.union1d(nan_rows(gyr), nan_rows(acc)))
         if n_bad:
             notes.append(f"{n_bad} sample(s) with NaN were excluded from static detection")
         static = detect_static_segments(gyr, acc, fs, max_tilt_deg=max_tilt_deg, **detect_options)
-        poses = six_position_segments(gyr, acc, fs, segments=static, max_tilt_deg=max_tilt_deg,
-                                      nan_policy=nan_policy, **checks)
+        poses = six_position_segments(
+            gyr, acc, fs, segments=static, max_tilt_deg=max_tilt_deg, nan_policy=nan_policy, **checks
+        )
         found_turns = None
         if turns is not False:
             bias = gyro_offset(poses).offset
             try:
-                found_turns = turn_segments(gyr, acc, fs, static=static, gyr_bias=bias, angle_rad=turn_angle_rad,
-                                            gyr_si_per_unit=nominal, gyr_saturation=gyr_saturation)
+                found_turns = turn_segments(
+                    gyr,
+                    acc,
+                    fs,
+                    static=static,
+                    gyr_bias=bias,
+                    angle_rad=turn_angle_rad,
+                    gyr_si_per_unit=nominal,
+                    gyr_saturation=gyr_saturation,
+                )
             except CalibrationError as exc:
                 if turns:
                     raise
@@ -260,69 +289,20 @@ def calibrate_imu(
                     raise
                 notes.append(f"no turns used: {exc}")
     return calibrate_from_segments(
-        poses, fs, device_id=device_id, turns=found_turns, turntable=turntable, method=method,
-        acc_units=acc_units, gyr_units=gyr_units, gyr_si_per_unit=gyr_si_per_unit, turn_angle_rad=turn_angle_rad,
-        turn_sign=turn_sign, g_mps2=g_mps2, device_model=device_model, date=date,
-        source_recording=source_recording, warnings=notes,
-    )
-
-
-def raw_units_of(recording, tracked_point: str, kind: str) -> str:
-    """The raw unit of a recording's channels of one kind: ``raw_units`` when given, else ``units``.
-
-    Raises when the three axes disagree.
-    """
-    names = [f"{tracked_point}_{kind}_{axis}" for axis in ("x", "y", "z")]
-    units = set()
-    for name in names:
-        row = recording.channel(name)
-        raw = str(row["raw_units"]) if "raw_units" in row.index else "n/a"
-        units.add(raw if raw != "n/a" else str(row["units"]))
-    if len(units) != 1:
-        raise CalibrationError(f"recording '{recording.tracksys}': channels {names} have different units "
-                               f"{sorted(units)}")
-    return units.pop()
-
-
-def calibrate_recording(
-    recording,
-    *,
-    tracked_point: str | None = None,
-    method: str = "paper",
-    use_events: bool = True,
-    source_recording: str | None = None,
-    **options,
-) -> Calibration:
-    """Calibrate the device of a raw calibration :class:`~limbkit.recording.Recording`.
-
-    Reads ``<tracked_point>_gyr_*`` and ``<tracked_point>_acc_*``, their raw units, the sampling frequency, the
-    device id and model (``meta["limbkit"]["device_id"]``, ``["device"]``) and, when ``use_events`` and the
-    events name the poses (``pose_x_up`` ...), their sample ranges. Other options go to :func:`calibrate_imu`.
-    """
-    points = recording.tracked_points()
-    if tracked_point is None:
-        if len(points) != 1:
-            raise CalibrationError(f"recording '{recording.tracksys}' has tracked points {points}; say which one "
-                                   f"to calibrate (tracked_point=...)")
-        tracked_point = points[0]
-    meta = recording.meta.get("limbkit") or {}
-    device_id = options.pop("device_id", None) or meta.get("device_id")
-    if not device_id:
-        raise CalibrationError(f"recording '{recording.tracksys}' has no meta['limbkit']['device_id'] and none "
-                               f"was given; a calibration belongs to one device")
-    if meta.get("calibration_id"):
-        raise CalibrationError(f"recording '{recording.tracksys}' is already calibrated "
-                               f"({meta['calibration_id']}); calibrate raw recordings only")
-    gyr = recording.vectors(tracked_point, "gyr").astype(np.float64)
-    acc = recording.vectors(tracked_point, "acc").astype(np.float64)
-    if use_events and options.get("ranges") is None and len(recording.events):
-        ranges = ranges_from_events(recording.events, recording.fs_hz, time=recording.time)
-        if all(pose in ranges for pose in POSES):
-            options["ranges"] = ranges
-    options.setdefault("device_model", str(meta.get("device", "")))
-    return calibrate_imu(
-        gyr, acc, recording.fs_hz, device_id=str(device_id), method=method,
-        acc_units=raw_units_of(recording, tracked_point, "acc"),
-        gyr_units=raw_units_of(recording, tracked_point, "gyr"),
-        source_recording=source_recording or f"tracksys-{recording.tracksys}", **options,
+        poses,
+        fs,
+        device_id=device_id,
+        turns=found_turns,
+        turntable=turntable,
+        method=method,
+        acc_units=acc_units,
+        gyr_units=gyr_units,
+        gyr_si_per_unit=gyr_si_per_unit,
+        turn_angle_rad=turn_angle_rad,
+        turn_sign=turn_sign,
+        g_mps2=g_mps2,
+        device_model=device_model,
+        date=date,
+        source_recording=source_recording,
+        warnings=notes,
     )

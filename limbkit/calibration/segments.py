@@ -15,9 +15,9 @@ from __future__ import annotations
 import json
 import math
 import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -39,8 +39,15 @@ TURNS = ("x_rot", "y_rot", "z_rot")
 
 #: imucal's section names -> limbkit labels (``p``: the positive axis up, ``a``: the axis down).
 IMUCAL_SECTION_NAMES = {
-    "x_p": "x_up", "x_a": "x_down", "y_p": "y_up", "y_a": "y_down", "z_p": "z_up", "z_a": "z_down",
-    "x_rot": "x_rot", "y_rot": "y_rot", "z_rot": "z_rot",
+    "x_p": "x_up",
+    "x_a": "x_down",
+    "y_p": "y_up",
+    "y_a": "y_down",
+    "z_p": "z_up",
+    "z_a": "z_down",
+    "x_rot": "x_rot",
+    "y_rot": "y_rot",
+    "z_rot": "z_rot",
 }
 
 _POSE_RE = re.compile(r"^(?:pose_)?([xyz])_(up|down|p|a|pos|neg)$")
@@ -179,8 +186,10 @@ def summarise_segment(
     start, stop = int(start), int(stop)
     name = f"{label or 'segment'} ({describe_range(start, stop)})"
     if not 0 <= start < stop <= len(acc):
-        raise CalibrationError(f"{label or 'segment'}: sample range [{start}, {stop}) is empty or outside the "
-                               f"recording of {len(acc)} samples")
+        raise CalibrationError(
+            f"{label or 'segment'}: sample range [{start}, {stop}) is empty or outside the "
+            f"recording of {len(acc)} samples"
+        )
     if nan_policy not in ("raise", "omit"):
         raise CalibrationError(f"nan_policy must be 'raise' or 'omit', got {nan_policy!r}")
     blocks = {"acc": acc[start:stop], "gyr": gyr[start:stop]}
@@ -196,7 +205,7 @@ def summarise_segment(
         bad = nan_rows(block)
         if len(bad) == 0:
             continue
-        text = (f"{name}: {len(bad)} NaN sample(s) in {sensor}, the first at sample {start + int(bad[0])}")
+        text = f"{name}: {len(bad)} NaN sample(s) in {sensor}, the first at sample {start + int(bad[0])}"
         if nan_policy == "raise":
             raise CalibrationError(text + "; pass nan_policy='omit' to leave them out of the means")
         keep[bad] = False
@@ -254,23 +263,28 @@ def ranges_from_section_list(source: Mapping | str | Path) -> dict[str, tuple[in
         except FileNotFoundError:
             raise CalibrationError(f"{path}: section list file not found") from None
         except json.JSONDecodeError as exc:
-            raise CalibrationError(f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") \
-                from None
+            raise CalibrationError(
+                f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
+            ) from None
     if not isinstance(source, Mapping):
         raise CalibrationError(f"{where}: expected an object of sections, got {type(source).__name__}")
     ranges: dict[str, tuple[int, int]] = {}
     for name, entry in source.items():
         label = label_from_name(name)
         if label is None:
-            raise CalibrationError(f"{where}: section '{name}' is not a pose or turn name "
-                                   f"(expected one of {sorted(IMUCAL_SECTION_NAMES)} or {list(POSES + TURNS)})")
+            raise CalibrationError(
+                f"{where}: section '{name}' is not a pose or turn name "
+                f"(expected one of {sorted(IMUCAL_SECTION_NAMES)} or {list(POSES + TURNS)})"
+            )
         if not isinstance(entry, Mapping) or "start" not in entry or "end" not in entry:
             raise CalibrationError(f"{where}: section '{name}' needs fields 'start' and 'end'")
         try:
             start, stop = _as_index(entry["start"]), _as_index(entry["end"])
         except (TypeError, ValueError):
-            raise CalibrationError(f"{where}: section '{name}': 'start' and 'end' must be sample numbers, got "
-                                   f"{entry['start']!r} and {entry['end']!r}") from None
+            raise CalibrationError(
+                f"{where}: section '{name}': 'start' and 'end' must be sample numbers, got "
+                f"{entry['start']!r} and {entry['end']!r}"
+            ) from None
         if stop <= start:
             raise CalibrationError(f"{where}: section '{name}': 'end' ({stop}) must be after 'start' ({start})")
         if label in ranges:
@@ -315,7 +329,7 @@ def ranges_from_events(events, fs_hz: float, *, time=None) -> dict[str, tuple[in
     times = None if time is None else np.asarray(time, dtype=np.float64)
     ranges: dict[str, tuple[int, int]] = {}
     for row_number, (onset, duration, trial_type) in enumerate(
-        zip(events["onset"], events["duration"], events["trial_type"]), start=1
+        zip(events["onset"], events["duration"], events["trial_type"], strict=False), start=1
     ):
         label = label_from_name(trial_type) if isinstance(trial_type, str) else None
         if label is None:
@@ -326,8 +340,9 @@ def ranges_from_events(events, fs_hz: float, *, time=None) -> dict[str, tuple[in
         except (TypeError, ValueError):
             raise CalibrationError(f"{where}: onset and duration must be numbers") from None
         if not (math.isfinite(onset_s) and math.isfinite(duration_s) and duration_s > 0):
-            raise CalibrationError(f"{where}: needs a finite onset and a positive duration, got "
-                                   f"onset={onset!r}, duration={duration!r}")
+            raise CalibrationError(
+                f"{where}: needs a finite onset and a positive duration, got onset={onset!r}, duration={duration!r}"
+            )
         if times is None:
             start = int(round(onset_s * fs))
             stop = int(round((onset_s + duration_s) * fs))
@@ -373,7 +388,7 @@ def moving_std(values, window_n: int) -> np.ndarray:
     windowed = np.sqrt(variance)
     windowed[(bad[n:] - bad[:-n]) > 0] = np.inf
     first = (n - 1) // 2
-    out[first:first + len(windowed)] = windowed
+    out[first : first + len(windowed)] = windowed
     return out
 
 
@@ -492,8 +507,16 @@ def detect_static_segments(
         In time order. Samples with NaN are never static, so they split or shorten segments.
     """
     fs = check_fs(fs_hz)
-    mask = static_mask(gyr, acc, fs, window_s=window_s, gyr_threshold=gyr_threshold, acc_threshold=acc_threshold,
-                       threshold_factor=threshold_factor, noise_percentile=noise_percentile)
+    mask = static_mask(
+        gyr,
+        acc,
+        fs,
+        window_s=window_s,
+        gyr_threshold=gyr_threshold,
+        acc_threshold=acc_threshold,
+        threshold_factor=threshold_factor,
+        noise_percentile=noise_percentile,
+    )
     edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.static.astype(np.int8), [0]])))
     min_n = max(2, int(math.ceil(min_duration_s * fs)))
     segments = []
@@ -578,8 +601,11 @@ def six_position_segments(
             chosen[pose] = segment
         return chosen
 
-    found = tuple(segments) if segments is not None else detect_static_segments(
-        gyr, acc, fs, max_tilt_deg=max_tilt_deg, **detect_options)
+    found = (
+        tuple(segments)
+        if segments is not None
+        else detect_static_segments(gyr, acc, fs, max_tilt_deg=max_tilt_deg, **detect_options)
+    )
     by_pose: dict[str, list[Segment]] = {pose: [] for pose in POSES}
     for segment in found:
         if segment.label in by_pose and segment.tilt_deg <= max_tilt_deg:
@@ -591,9 +617,11 @@ def six_position_segments(
         for pose in missing:
             near = [s for s in found if s.nearest_pose == pose]
             if near:
-                parts.append(f"pose {pose} is ambiguous: the closest static segment(s) "
-                             f"{'; '.join(s.describe() for s in near)} are more than {max_tilt_deg:g} deg from "
-                             f"the axis")
+                parts.append(
+                    f"pose {pose} is ambiguous: the closest static segment(s) "
+                    f"{'; '.join(s.describe() for s in near)} are more than {max_tilt_deg:g} deg from "
+                    f"the axis"
+                )
             else:
                 parts.append(f"pose {pose} is missing: no static segment has {pose.replace('_', ' ')}")
         raise CalibrationError(
@@ -658,22 +686,22 @@ def turn_segments(
     if ranges is not None:
         missing = [turn for turn in TURNS if turn not in ranges]
         if missing:
-            raise CalibrationError(f"turn(s) {', '.join(missing)} missing from the given sample ranges "
-                                   f"(given: {', '.join(ranges) or 'none'})")
-        return {turn: summarise_segment(gyr, acc, *ranges[turn], turn, gyr_saturation=gyr_saturation)
-                for turn in TURNS}
+            raise CalibrationError(
+                f"turn(s) {', '.join(missing)} missing from the given sample ranges "
+                f"(given: {', '.join(ranges) or 'none'})"
+            )
+        return {turn: summarise_segment(gyr, acc, *ranges[turn], turn, gyr_saturation=gyr_saturation) for turn in TURNS}
     rests = tuple(static) if static is not None else detect_static_segments(gyr, acc, fs, **detect_options)
     if not rests:
         raise CalibrationError("turn detection needs static rests between the turns; found no static segment")
-    bias = (np.mean([s.mean_gyr for s in rests], axis=0) if gyr_bias is None
-            else np.asarray(gyr_bias, dtype=np.float64))
+    bias = np.mean([s.mean_gyr for s in rests], axis=0) if gyr_bias is None else np.asarray(gyr_bias, dtype=np.float64)
     best: dict[str, tuple[float, int, int]] = {}
     # Motions between consecutive rests, and before the first / after the last rest (a recording may start or
     # end with a turn).
     # A full turn ends in the attitude it started from, so a motion between rests on different faces (a change
     # of face) is not one.
     gaps = [(0, rests[0].start)]
-    gaps += [(a.stop, b.start) for a, b in zip(rests[:-1], rests[1:]) if a.nearest_pose == b.nearest_pose]
+    gaps += [(a.stop, b.start) for a, b in zip(rests[:-1], rests[1:], strict=False) if a.nearest_pose == b.nearest_pose]
     gaps.append((rests[-1].stop, len(gyr)))
     for start, stop in gaps:
         if stop - start < 2:
@@ -693,64 +721,17 @@ def turn_segments(
             best[label] = (abs(float(integral[axis])), start, stop)
     missing = [turn for turn in TURNS if turn not in best]
     if missing:
-        condition = (f" that integrates to {math.degrees(angle_rad):.0f} deg within {angle_tolerance:.0%}"
-                     if gyr_si_per_unit is not None else "")
+        condition = (
+            f" that integrates to {math.degrees(angle_rad):.0f} deg within {angle_tolerance:.0%}"
+            if gyr_si_per_unit is not None
+            else ""
+        )
         raise CalibrationError(
             f"turn(s) {', '.join(missing)} missing: no motion between two rests turns about that axis alone"
             f"{condition} (found: {', '.join(sorted(best)) or 'none'}); record one turn about each axis with a "
             f"rest before and after it, or give the sample ranges explicitly"
         )
-    return {turn: summarise_segment(gyr, acc, best[turn][1], best[turn][2], turn, gyr_saturation=gyr_saturation)
-            for turn in TURNS}
-
-
-def rest_gyro_offset(gyr, time_s, *, rest_s: float, acc=None, max_rest_sd: float | None = 0.1):
-    """The gyro offset of the day: the mean rate over a recording's initial rest (paper eq. 20 on one phase).
-
-    A gyro's offset changes at each power-up (its turn-on bias), so a factory or calibration-day offset leaves
-    this power-up's part in the data; a subject at rest before a test (the paper asks for one) shows it. The rest
-    is the samples with ``time_s < time_s[0] + rest_s``, summarised by :func:`summarise_segment` and turned into
-    an offset by :func:`~limbkit.calibration.gyro_offset` (eq. 20) with that single static phase. Subtract the
-    returned ``offset`` from the recording's rates.
-
-    Parameters
-    ----------
-    gyr : array_like, shape (N, 3)
-        Angular rate (calibrated, e.g. rad/s, or raw counts).
-    time_s : array_like, shape (N,)
-        The recording's time base (s).
-    rest_s : float
-        Length of the initial rest (s), e.g. up to the first motion onset (:func:`limbkit.sync.motion_bounds`)
-        or the end of the first ``rest`` event.
-    acc : array_like, shape (N, 3), optional
-        Accelerometer samples, kept in the segment's statistics only.
-    max_rest_sd : float or None
-        Largest per-axis standard deviation of the rate over the rest (input units) that still counts as rest;
-        None: no check.
-
-    Returns
-    -------
-    GyroOffset
-        ``offset`` (3,) in the input units, its white-noise ``standard_error``, ``n_poses`` 1.
-
-    Raises
-    ------
-    CalibrationError
-        When the rest holds fewer than 2 samples or NaN rates, or moves more than ``max_rest_sd``.
-    """
-    from limbkit.calibration.paper import gyro_offset
-
-    gyr = as_vectors(gyr, "gyr")
-    time_s = np.asarray(time_s, dtype=np.float64)
-    if time_s.shape != (len(gyr),):
-        raise CalibrationError(f"time_s has shape {time_s.shape}, expected ({len(gyr)},) like gyr")
-    if not rest_s > 0:
-        raise CalibrationError(f"rest_s must be positive, got {rest_s}")
-    stop = int(np.searchsorted(time_s, time_s[0] + float(rest_s), side="left")) if len(time_s) else 0
-    acc = np.zeros_like(gyr) if acc is None else acc
-    rest = summarise_segment(gyr, acc, 0, stop, "initial rest")
-    if max_rest_sd is not None and np.any(rest.std_gyr > max_rest_sd):
-        raise CalibrationError(f"initial rest ({describe_range(0, stop)}): the rate varies by "
-                               f"{np.round(rest.std_gyr, 4).tolist()} (SD per axis) > {max_rest_sd}; it is not "
-                               "at rest (pass a shorter rest_s)")
-    return gyro_offset([rest])
+    return {
+        turn: summarise_segment(gyr, acc, best[turn][1], best[turn][2], turn, gyr_saturation=gyr_saturation)
+        for turn in TURNS
+    }

@@ -27,10 +27,12 @@ detection thresholds fall below one quantisation step (a window in which the cou
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
 
 from limbkit.calibration._common import AXES, CalibrationError, as_vectors, check_fs, nan_rows
 from limbkit.calibration.model import SensorCalibration, diagonal_sensor
@@ -56,8 +58,9 @@ def quantisation_step(values) -> np.ndarray:
     return steps
 
 
-def detect_static_quantised(gyr, acc, fs_hz: float, *, threshold_factor: float = 3.0, noise_percentile: float = 10.0,
-                            **options) -> tuple[Segment, ...]:
+def detect_static_quantised(
+    gyr, acc, fs_hz: float, *, threshold_factor: float = 3.0, noise_percentile: float = 10.0, **options
+) -> tuple[Segment, ...]:
     """:func:`~limbkit.calibration.detect_static_segments` with thresholds of at least one quantisation step.
 
     The default thresholds are a multiple of the quietest windows' moving standard deviation; when the noise is
@@ -67,16 +70,25 @@ def detect_static_quantised(gyr, acc, fs_hz: float, *, threshold_factor: float =
     """
     fs = check_fs(fs_hz)
     window_s = options.get("window_s", 0.5)
-    mask = static_mask(gyr, acc, fs, window_s=window_s, threshold_factor=threshold_factor,
-                       noise_percentile=noise_percentile)
+    mask = static_mask(
+        gyr, acc, fs, window_s=window_s, threshold_factor=threshold_factor, noise_percentile=noise_percentile
+    )
     gyr_threshold = options.pop("gyr_threshold", None)
     acc_threshold = options.pop("acc_threshold", None)
     if gyr_threshold is None:
         gyr_threshold = max(mask.gyr_threshold, float(np.linalg.norm(quantisation_step(gyr))))
     if acc_threshold is None:
         acc_threshold = max(mask.acc_threshold, float(np.linalg.norm(quantisation_step(acc))))
-    return detect_static_segments(gyr, acc, fs, gyr_threshold=gyr_threshold, acc_threshold=acc_threshold,
-                                  threshold_factor=threshold_factor, noise_percentile=noise_percentile, **options)
+    return detect_static_segments(
+        gyr,
+        acc,
+        fs,
+        gyr_threshold=gyr_threshold,
+        acc_threshold=acc_threshold,
+        threshold_factor=threshold_factor,
+        noise_percentile=noise_percentile,
+        **options,
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,8 +119,9 @@ class Transition:
     tilt_change_deg: float
 
 
-def static_transitions(gyr, static: Sequence[Segment], acc_calibration: SensorCalibration, *,
-                       min_tilt_change_deg: float = 10.0) -> list[Transition]:
+def static_transitions(
+    gyr, static: Sequence[Segment], acc_calibration: SensorCalibration, *, min_tilt_change_deg: float = 10.0
+) -> list[Transition]:
     """The moves between consecutive static segments whose gravity direction changes by at least a threshold.
 
     Parameters
@@ -131,7 +144,7 @@ def static_transitions(gyr, static: Sequence[Segment], acc_calibration: SensorCa
     gyr = as_vectors(gyr, "gyr")
     ordered = sorted(static, key=lambda s: s.start)
     moves = []
-    for before, after in zip(ordered[:-1], ordered[1:]):
+    for before, after in zip(ordered[:-1], ordered[1:], strict=False):
         start, stop = before.stop - 1, after.start + 1
         if stop - start < 2:
             continue
@@ -144,11 +157,22 @@ def static_transitions(gyr, static: Sequence[Segment], acc_calibration: SensorCa
             continue
         bad = nan_rows(gyr[start:stop])
         if len(bad):
-            raise CalibrationError(f"the move between samples {before.stop - 1} and {after.start} has a NaN gyro "
-                                   f"sample at {start + int(bad[0])}; a move must be integrated over every sample")
-        moves.append(Transition(before=before, after=after, start=start, stop=stop,
-                                direction_before=directions[0], direction_after=directions[1],
-                                bias=(before.mean_gyr + after.mean_gyr) / 2.0, tilt_change_deg=change))
+            raise CalibrationError(
+                f"the move between samples {before.stop - 1} and {after.start} has a NaN gyro "
+                f"sample at {start + int(bad[0])}; a move must be integrated over every sample"
+            )
+        moves.append(
+            Transition(
+                before=before,
+                after=after,
+                start=start,
+                stop=stop,
+                direction_before=directions[0],
+                direction_after=directions[1],
+                bias=(before.mean_gyr + after.mean_gyr) / 2.0,
+                tilt_change_deg=change,
+            )
+        )
     return moves
 
 
@@ -156,7 +180,7 @@ def _rotation_quaternions(rotation_vectors: np.ndarray) -> np.ndarray:
     angle = np.linalg.norm(rotation_vectors, axis=-1, keepdims=True)
     half = 0.5 * angle
     # sin(x/2)/x -> 1/2 at 0; the series keeps full precision for the tiny increments of one sample.
-    factor = np.where(angle > 1e-8, np.sin(half) / np.where(angle > 1e-8, angle, 1.0), 0.5 - angle ** 2 / 48.0)
+    factor = np.where(angle > 1e-8, np.sin(half) / np.where(angle > 1e-8, angle, 1.0), 0.5 - angle**2 / 48.0)
     return np.concatenate([np.cos(half), factor * rotation_vectors], axis=-1)
 
 
@@ -259,8 +283,6 @@ def gravity_matching_gyro(
     CalibrationError
         With too few moves, or moves that leave an axis unconstrained (e.g. all about the vertical).
     """
-    from scipy.optimize import least_squares
-
     fs = check_fs(fs_hz)
     gyr = as_vectors(gyr, "gyr")
     bias = np.asarray(bias, dtype=np.float64).reshape(3)
@@ -277,7 +299,7 @@ def gravity_matching_gyro(
             f"tilt gravity by {min_tilt_change_deg:g} deg or more; found {len(moves)} among {len(static)} static "
             f"segment(s). Record more poses (e.g. the six faces) with a rest of a second or more between moves"
         )
-    blocks = [gyr[m.start:m.stop] - m.bias for m in moves]
+    blocks = [gyr[m.start : m.stop] - m.bias for m in moves]
     if initial_si_per_unit is None:
         largest = max(range(len(moves)), key=lambda i: moves[i].tilt_change_deg)
         raw_angle = float(np.linalg.norm(blocks[largest].sum(axis=0))) / fs
@@ -297,54 +319,74 @@ def gravity_matching_gyro(
     def frame_of(params: np.ndarray) -> np.ndarray:
         if not fit_frame_rotation:
             return np.eye(3)
-        from scipy.spatial.transform import Rotation
-
         return Rotation.from_rotvec(params[n_free:]).as_matrix()
 
     def predictions(params: np.ndarray) -> list[np.ndarray]:
         scale = scales_of(params[:n_free])
         frame = frame_of(params)
-        return [_rotate_to_end(integrate_rotation((block * scale) @ frame.T, fs), move.direction_before)
-                for move, block in zip(moves, blocks)]
+        return [
+            _rotate_to_end(integrate_rotation((block * scale) @ frame.T, fs), move.direction_before)
+            for move, block in zip(moves, blocks, strict=False)
+        ]
 
     def residuals(params: np.ndarray) -> np.ndarray:
-        return np.concatenate([p - m.direction_after for p, m in zip(predictions(params), moves)])
+        return np.concatenate([p - m.direction_after for p, m in zip(predictions(params), moves, strict=False)])
 
     start = np.concatenate([initial[free], np.zeros(3 if fit_frame_rotation else 0)])
     typical = np.concatenate([initial[free], np.full(3 if fit_frame_rotation else 0, 1e-2)])
-    result = least_squares(residuals, start, x_scale=typical, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
-                           max_nfev=200 * (len(start) + 1))
+    result = least_squares(
+        residuals,
+        start,
+        x_scale=typical,
+        method="lm",
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
+        max_nfev=200 * (len(start) + 1),
+    )
     singular = np.linalg.svd(result.jac * typical, compute_uv=False)
     if singular[-1] <= 1e-6 * singular[0]:
-        raise CalibrationError(f"the {len(moves)} moves between static poses do not constrain the scale of every "
-                               f"gyro axis {', '.join(AXES[a] for a in free)}"
-                               f"{' and the gyro-to-accelerometer rotation' if fit_frame_rotation else ''}; the "
-                               f"moves must turn about each axis while it is horizontal")
+        raise CalibrationError(
+            f"the {len(moves)} moves between static poses do not constrain the scale of every "
+            f"gyro axis {', '.join(AXES[a] for a in free)}"
+            f"{' and the gyro-to-accelerometer rotation' if fit_frame_rotation else ''}; the "
+            f"moves must turn about each axis while it is horizontal"
+        )
     scale = scales_of(result.x[:n_free])
     if not np.all(scale > 0):
-        raise CalibrationError(f"the gravity-matching gyro fit gave a non-positive scale ({scale.tolist()}); is a "
-                               f"gyro axis wired in the opposite sense to the accelerometer's?")
+        raise CalibrationError(
+            f"the gravity-matching gyro fit gave a non-positive scale ({scale.tolist()}); is a "
+            f"gyro axis wired in the opposite sense to the accelerometer's?"
+        )
     # atan2 of |p x m| and p . m, not acos(p . m): a small angle stays exact to the last bits, so the residuals
     # agree across processors (acos near 1 turns a 1e-16 difference of the cosine into 1e-8 deg).
-    errors_deg = [math.degrees(math.atan2(float(np.linalg.norm(np.cross(p, m.direction_after))),
-                                          float(p @ m.direction_after)))
-                  for p, m in zip(predictions(result.x), moves)]
-    method = (f"gravity matching over {len(moves)} moves between static poses (Tedaldi et al. 2014), per-axis "
-              f"scale of axis {', '.join(AXES[a] for a in free)}")
+    errors_deg = [
+        math.degrees(math.atan2(float(np.linalg.norm(np.cross(p, m.direction_after))), float(p @ m.direction_after)))
+        for p, m in zip(predictions(result.x), moves, strict=False)
+    ]
+    method = (
+        f"gravity matching over {len(moves)} moves between static poses (Tedaldi et al. 2014), per-axis "
+        f"scale of axis {', '.join(AXES[a] for a in free)}"
+    )
     residual = {
         "transition_direction_error_deg": errors_deg,
         "transition_direction_rms_error_deg": float(np.sqrt(np.mean(np.square(errors_deg)))),
         "n_transitions": len(moves),
         "transition_samples": [[m.start, m.stop] for m in moves],
-        "frame_rotation_deg": (math.degrees(float(np.linalg.norm(result.x[n_free:]))) if fit_frame_rotation
-                               else None),
+        "frame_rotation_deg": (math.degrees(float(np.linalg.norm(result.x[n_free:]))) if fit_frame_rotation else None),
         "frame_rotation_vector_rad": result.x[n_free:].tolist() if fit_frame_rotation else None,
     }
     if express_in_accelerometer_frame:
         if not fit_frame_rotation:
             raise CalibrationError("express_in_accelerometer_frame needs fit_frame_rotation=True")
-        return SensorCalibration(kind="gyr", model="misalignment", input_units=input_units, output_units="rad/s",
-                                 method=method + "; expressed in the accelerometer calibration's frame by the "
-                                                 "fitted rotation", matrix=frame_of(result.x) @ np.diag(scale),
-                                 bias=bias, residuals=residual)
+        return SensorCalibration(
+            kind="gyr",
+            model="misalignment",
+            input_units=input_units,
+            output_units="rad/s",
+            method=method + "; expressed in the accelerometer calibration's frame by the fitted rotation",
+            matrix=frame_of(result.x) @ np.diag(scale),
+            bias=bias,
+            residuals=residual,
+        )
     return diagonal_sensor("gyr", scale, bias, input_units=input_units, method=method, residuals=residual)
