@@ -23,7 +23,7 @@ byte, the two lowest, or higher) and the largest change per channel.
 
 Usage: ``python benchmarks/corruption.py [--frames N] [--rates 0.01 0.05] [--only NAME ...] [--out FILE]``.
 Prints a table and writes the figures as JSON (default ``reports/results/corruption_decoders.json``). It takes
-several minutes at the default 10^6 frames per case; never part of the tests (``tests/test_integrity_decoders.py``
+several minutes at the default 10^6 frames per case; never part of the tests (``tests/devices/test_integrity_decoders.py``
 runs a small version of the same code).
 """
 
@@ -45,9 +45,17 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from limbkit.devices import xsens  # noqa: E402
+# The imports below need the repository on sys.path (set just above) when run as a script.
+from limbkit.devices import psmove, xsens  # noqa: E402
 from limbkit.devices.errors import DeviceDisconnected  # noqa: E402
+from limbkit.devices.psmove_reader import PSMoveReader  # noqa: E402
 from limbkit.devices.transport import Transport  # noqa: E402
+from limbkit.devices.twins.psmove import PSMoveTwin  # noqa: E402
+from limbkit.devices.twins.source import _rows_of, twin_recording  # noqa: E402
+from limbkit.devices.twins.wiimote import WiimoteTwin  # noqa: E402
+from limbkit.devices.twins.xsens import mtdata_sample  # noqa: E402
+from limbkit.devices.wiimote_reader import WiimoteReader  # noqa: E402
+from limbkit.devices.xsens_reader import MTxReader, XbusMasterReader  # noqa: E402
 
 DEFAULT_OUT = REPO / "reports" / "results" / "corruption_decoders.json"
 
@@ -56,7 +64,7 @@ MTX_RESOLUTION = {
     "acc": 100.0 / 65536.0,  # m/s^2: 16-bit ADC over +-50 m/s^2
     "gyr": math.radians(2400.0) / 65536.0,  # rad/s: 16-bit ADC over +-1200 deg/s
     "mag": 4.0 / 65536.0,  # field units: 16-bit ADC over +-2
-    "ori": 2.0 ** -23,  # one float32 step of a component in [0.5, 1)
+    "ori": 2.0**-23,  # one float32 step of a component in [0.5, 1)
     "temp": 1.0 / 16.0,
     "counter": 0.0,
 }
@@ -69,8 +77,10 @@ MTX_NOISE = {
     "counter": 0.0,
 }
 RAW_RESOLUTION = {"acc": 1.0, "gyr": 1.0, "mag": 1.0, "temp": 1.0, "counter": 0.0}
-RAW_NOISE = {kind: MTX_NOISE[kind] / step for kind, step in
-             (("acc", 100.0 / 65536.0), ("gyr", math.radians(2400.0) / 65536.0), ("mag", 4.0 / 65536.0))}
+RAW_NOISE = {
+    kind: MTX_NOISE[kind] / step
+    for kind, step in (("acc", 100.0 / 65536.0), ("gyr", math.radians(2400.0) / 65536.0), ("mag", 4.0 / 65536.0))
+}
 RAW_NOISE.update({"temp": 1.0, "counter": 0.0})
 
 
@@ -120,8 +130,14 @@ class Tally:
     wrong_counter: int = 0
     reader_corrupt: int = 0
     reader_skipped_bytes: int = 0
-    wrong_bytes: dict = field(default_factory=lambda: {"lowest mantissa byte only": 0, "two lowest bytes": 0,
-                                                        "higher bytes": 0, "integer or counter": 0})
+    wrong_bytes: dict = field(
+        default_factory=lambda: {
+            "lowest mantissa byte only": 0,
+            "two lowest bytes": 0,
+            "higher bytes": 0,
+            "integer or counter": 0,
+        }
+    )
     largest_change: dict = field(default_factory=dict)
     examples: list = field(default_factory=list)
     seconds: float = 0.0
@@ -165,17 +181,20 @@ def compare(values: dict, truth: dict, resolution: dict, noise: dict, tally: Tal
             beyond_resolution = beyond_noise = True
             worst_class = "integer or counter"
             continue
-        change = max(abs(g - s) for g, s in zip(got, sent))
+        change = max(abs(g - s) for g, s in zip(got, sent, strict=True))
         previous = tally.largest_change.get(kind, 0.0)
         tally.largest_change[kind] = max(previous, change)
         beyond_resolution |= change > resolution[kind]
         beyond_noise |= change > noise[kind]
         if floats:
-            for g, s in zip(got, sent):
+            for g, s in zip(got, sent, strict=True):
                 if g != s:
                     klass = _changed_bytes(g, s)
-                    if worst_class is None or klass == "higher bytes" or (
-                            klass == "two lowest bytes" and worst_class == "lowest mantissa byte only"):
+                    if (
+                        worst_class is None
+                        or klass == "higher bytes"
+                        or (klass == "two lowest bytes" and worst_class == "lowest mantissa byte only")
+                    ):
                         worst_class = klass
         else:
             worst_class = "integer or counter"
@@ -183,13 +202,15 @@ def compare(values: dict, truth: dict, resolution: dict, noise: dict, tally: Tal
     tally.wrong_beyond_resolution += beyond_resolution
     tally.wrong_beyond_noise += beyond_noise
     if len(tally.examples) < 5:
-        tally.examples.append({"sent": {k: list(v) for k, v in truth.items()},
-                               "recorded": {k: list(v) for k, v in values.items()}})
+        tally.examples.append(
+            {"sent": {k: list(v) for k, v in truth.items()}, "recorded": {k: list(v) for k, v in values.items()}}
+        )
 
 
 # ----------------------------------------------------------------------------------------------------------------
 # Xsens MTx and Xbus Master
 # ----------------------------------------------------------------------------------------------------------------
+
 
 @dataclass
 class XsensCase:
@@ -198,8 +219,6 @@ class XsensCase:
     mts: int | None  # None: one MTx connected directly
 
     def reader(self, transport):
-        from limbkit.devices.xsens_reader import MTxReader, XbusMasterReader
-
         if self.mts is None:
             return MTxReader(transport, output_mode=self.output_mode, output_settings=0x00000001)
         return XbusMasterReader(transport, output_mode=self.output_mode, output_settings=0x00000001, mts=self.mts)
@@ -207,12 +226,10 @@ class XsensCase:
     def templates(self):
         """Per sample of the session: the payload with counter 0, the counter's offset, and the values the
         reader gives for it (without the counter)."""
-        from limbkit.devices.twins.source import _rows_of, twin_recording
-        from limbkit.devices.twins.xsens import _mtdata_sample
-
         mts = 1 if self.mts is None else self.mts
-        recordings = [twin_recording("mtx", seed=0)] + [twin_recording("mtx", tracksys=f"mtx{i}", seed=i - 1)
-                                                       for i in range(2, mts + 1)]
+        recordings = [twin_recording("mtx", seed=0)] + [
+            twin_recording("mtx", tracksys=f"mtx{i}", seed=i - 1) for i in range(2, mts + 1)
+        ]
         rows = [_rows_of(recording) for recording in recordings]
         n = min(len(r) for r in rows)
         decoder = self.reader(ChunkTransport([], packet=False))
@@ -220,13 +237,14 @@ class XsensCase:
             layout = xsens.mtdata_layout(self.output_mode, 0x00000001)
 
             def payload(k, counter):
-                return xsens.encode_mtdata(_mtdata_sample(layout, rows[0][k], counter), layout)
+                return xsens.encode_mtdata(mtdata_sample(layout, rows[0][k], counter), layout)
         else:
             layout = xsens.mtdata_layout(self.output_mode, 0x00000001, sample_counter=False)
 
             def payload(k, counter):
-                blocks = tuple(_mtdata_sample(layout, rows[i][k], None) for i in range(mts))
+                blocks = tuple(mtdata_sample(layout, rows[i][k], None) for i in range(mts))
                 return xsens.encode_master_mtdata(xsens.MasterMTData(counter, blocks), [layout] * mts)
+
         zero, one = payload(0, 0), payload(0, 0x0101)
         offset = next(i for i in range(len(zero)) if zero[i] != one[i])
         templates, truths = [], []
@@ -252,7 +270,7 @@ def run_xsens(case: XsensCase, n_frames: int, p: float, seed: int) -> Tally:
     def frames():
         for k in range(n_frames):
             body = bytearray(templates[k % n_rows])
-            body[offset:offset + 2] = (k % 65536).to_bytes(2, "big")
+            body[offset : offset + 2] = (k % 65536).to_bytes(2, "big")
             yield xsens.encode_frame(xsens.MID.MTDATA, bytes(body))
 
     hit_frames: set[int] = set()
@@ -278,7 +296,7 @@ def run_xsens(case: XsensCase, n_frames: int, p: float, seed: int) -> Tally:
         for size in sizes:
             if position >= len(corrupted):
                 break
-            yield corrupted[position:position + int(size)]
+            yield corrupted[position : position + int(size)]
             position += int(size)
 
     reader = case.reader(ChunkTransport(reads(), packet=False))
@@ -345,10 +363,6 @@ parts, and the ADXL330's 280 ug/sqrt(Hz) over a 50 Hz band is about 0.2 count; 2
 def run_psmove(model: str, n_reports: int, p: float, seed: int) -> Tally:
     """PS Move input reports of the twin, corrupted, through the reader's report handling (``_decode``, what
     ``poll`` calls for each report it reads); a sample is matched to the report and half-frame it came from."""
-    from limbkit.devices import psmove
-    from limbkit.devices.psmove_reader import PSMoveReader
-    from limbkit.devices.twins.psmove import PSMoveTwin
-
     started = time.perf_counter()
     twin = PSMoveTwin(model=model, realtime=False)
     reader = PSMoveReader(twin)
@@ -387,9 +401,6 @@ def run_psmove(model: str, n_reports: int, p: float, seed: int) -> Tally:
 def run_wiimote(n_reports: int, p: float, seed: int) -> Tally:
     """Wii Remote + MotionPlus data reports (0x35) of the twin, corrupted, through the reader's report handling
     (``_handle``, what ``poll`` calls for each report it reads)."""
-    from limbkit.devices.twins.wiimote import WiimoteTwin
-    from limbkit.devices.wiimote_reader import WiimoteReader
-
     started = time.perf_counter()
     twin = WiimoteTwin(realtime=False)
     reader = WiimoteReader(twin)
@@ -431,6 +442,7 @@ HID_CASES = {
 # main
 # ----------------------------------------------------------------------------------------------------------------
 
+
 def run_case(name: str, n_frames: int, p: float, seed: int = 1) -> Tally:
     if name in XSENS_CASES:
         return run_xsens(XSENS_CASES[name], n_frames, p, seed)
@@ -452,16 +464,21 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     names = args.only or all_cases()
     results = {"description": __doc__.split("\n\n")[0], "python": platform.python_version(), "cases": {}}
-    print(f"{'case':28s} {'p':>5s} {'sent':>9s} {'accepted':>9s} {'lost':>8s} {'wrong(a)':>9s} {'wrong(b)':>9s} "
-          f"{'wrong(c)':>9s} {'s':>6s}")
+    print(
+        f"{'case':28s} {'p':>5s} {'sent':>9s} {'accepted':>9s} {'lost':>8s} {'wrong(a)':>9s} {'wrong(b)':>9s} "
+        f"{'wrong(c)':>9s} {'s':>6s}"
+    )
     for name in names:
         n = args.frames if name in XSENS_CASES else args.hid_frames
         for p in args.rates:
             tally = run_case(name, n, p, args.seed)
             results["cases"].setdefault(name, []).append(tally.as_dict(p))
-            print(f"{name:28s} {p:5.2f} {tally.frames_sent:9d} {tally.samples_accepted:9d} {tally.samples_lost:8d} "
-                  f"{tally.wrong_any_bit:9d} {tally.wrong_beyond_resolution:9d} {tally.wrong_beyond_noise:9d} "
-                  f"{tally.seconds:6.0f}", flush=True)
+            print(
+                f"{name:28s} {p:5.2f} {tally.frames_sent:9d} {tally.samples_accepted:9d} {tally.samples_lost:8d} "
+                f"{tally.wrong_any_bit:9d} {tally.wrong_beyond_resolution:9d} {tally.wrong_beyond_noise:9d} "
+                f"{tally.seconds:6.0f}",
+                flush=True,
+            )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=1, default=float) + "\n")
     print(f"figures written to {args.out}")

@@ -23,8 +23,12 @@ import time
 import warnings
 from pathlib import Path
 
+import numba
 import numpy as np
+import scipy
+from scipy.io import loadmat
 
+from limbkit import frames
 from limbkit import orientation as ori
 
 REPO = Path(__file__).resolve().parents[1]
@@ -56,8 +60,16 @@ ROWS = [  # (registry name, implementation, timed on the reference slice only)
     ("imufusion", "imufusion (C, per-sample calls)", False),
 ]
 
-COMPILED = ("gyro", "gyro_small_angle", "complementary", "complementary_quaternion", "kalman", "complementary_bias",
-            "kalman_bias", "limbkit")
+COMPILED = (
+    "gyro",
+    "gyro_small_angle",
+    "complementary",
+    "complementary_quaternion",
+    "kalman",
+    "complementary_bias",
+    "kalman_bias",
+    "limbkit",
+)
 """The estimators with a compiled kernel and a readable reference (compiled before timing, compared after)."""
 
 
@@ -65,8 +77,6 @@ def load_input(data_dir: Path, trial: str, n_samples: int):
     """gyr, acc, mag, fs_hz and a description of the source, repeated to at least ``n_samples``."""
     path = data_dir / trial
     if path.exists():
-        from scipy.io import loadmat
-
         data = loadmat(path)
         gyr, acc, mag = (np.asarray(data[k], dtype=float) for k in ("imu_gyr", "imu_acc", "imu_mag"))
         fs_hz = float(data["sampling_rate"][0, 0])
@@ -74,8 +84,6 @@ def load_input(data_dir: Path, trial: str, n_samples: int):
     else:
         # Without the real data, a synthetic slow tumble keeps the benchmark runnable; say so loudly.
         print(f"WARNING: {path} not found; timing on synthetic data instead", file=sys.stderr)
-        from limbkit import frames
-
         fs_hz = 100.0
         t = np.arange(60000) / fs_hz
         gyr = np.column_stack([0.5 * np.sin(0.3 * t), 0.4 * np.cos(0.2 * t), 0.3 * np.sin(0.1 * t)])
@@ -110,9 +118,6 @@ def machine_description() -> str:
                 break
     except OSError:
         pass
-    import numba
-    import scipy
-
     return (
         f"{cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.machine()}; "
         f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
@@ -211,8 +216,12 @@ def main(argv=None) -> int:
     parser.add_argument("--reference-samples", type=int, default=10_000, help="slice for the slow implementations")
     parser.add_argument("--repeats", type=int, default=3, help="timing repeats (best kept) for the fast ones")
     parser.add_argument("--markdown", type=Path, help="also write the table to this file")
-    parser.add_argument("--only", action="append", metavar="NAME",
-                        help="time only this estimator (repeatable; VQF 9D, the yardstick, is always timed)")
+    parser.add_argument(
+        "--only",
+        action="append",
+        metavar="NAME",
+        help="time only this estimator (repeatable; VQF 9D, the yardstick, is always timed)",
+    )
     args = parser.parse_args(argv)
     table = run(args)
     print(table)

@@ -14,6 +14,7 @@ every timed run, which is most of the difference on a small dataset.
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import platform
 import shutil
@@ -21,6 +22,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from limbkit.pipeline import process
 
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ("abductionHealthy", "abductionPatient", "ninePeg", "beanBag")
@@ -34,8 +37,13 @@ def make_dataset(source: Path, target: Path) -> tuple[int, int]:
     if not files:
         sys.exit(f"{source} has no arm-task recordings: run `make data`")
     (target / "sub-bench" / "motion").mkdir(parents=True)
-    for name in ("dataset_description.json", "README.md", "participants.tsv", "participants.json",
-                 "sub-bench/sub-bench_scans.tsv"):
+    for name in (
+        "dataset_description.json",
+        "README.md",
+        "participants.tsv",
+        "participants.json",
+        "sub-bench/sub-bench_scans.tsv",
+    ):
         if (source / name).is_file():
             shutil.copyfile(source / name, target / name)
     if (source / "calibration").is_dir():
@@ -64,9 +72,7 @@ def main(argv=None) -> int:
     parser.add_argument("--markdown", type=Path, help="also write the table here")
     args = parser.parse_args(argv)
 
-    import distributed
-
-    from limbkit.pipeline import process
+    import distributed  # optional (the dask extra), needed only by this benchmark
 
     rows = []
     with tempfile.TemporaryDirectory(prefix="limbkit-bench-process-") as tmp:
@@ -75,26 +81,37 @@ def main(argv=None) -> int:
         process(dataset, Path(tmp) / "warm", placements=PLACEMENTS, jobs=1, progress=False)  # numba cache
         for workers in args.workers:
             out = Path(tmp) / f"pool{workers}"
-            seconds = timed(lambda: process(dataset, out, placements=PLACEMENTS, jobs=workers, progress=False,
-                                            force=True), args.repeats)
+            run = functools.partial(
+                process, dataset, out, placements=PLACEMENTS, jobs=workers, progress=False, force=True
+            )
+            seconds = timed(run, args.repeats)
             rows.append(("local process pool", workers, seconds))
         for workers in args.workers:
             out = Path(tmp) / f"dask{workers}"
-            with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                          dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+            with (
+                distributed.LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+                ) as cluster,
+                distributed.Client(cluster) as client,
+            ):
                 client.run(lambda: __import__("limbkit.pipeline.run"))
-                seconds = timed(lambda: process(dataset, out, placements=PLACEMENTS, scheduler=client,
-                                                progress=False, force=True), args.repeats)
+                run = functools.partial(
+                    process, dataset, out, placements=PLACEMENTS, scheduler=client, progress=False, force=True
+                )
+                seconds = timed(run, args.repeats)
             rows.append(("Dask LocalCluster", workers, seconds))
 
-    header = (f"limbkit process: {n_recordings} sensor recordings in {n_sessions} sessions (simulated twin), "
-              f"{os.cpu_count()} cores, {platform.processor() or platform.machine()}, Python "
-              f"{platform.python_version()}")
+    header = (
+        f"limbkit process: {n_recordings} sensor recordings in {n_sessions} sessions (simulated twin), "
+        f"{os.cpu_count()} cores, {platform.processor() or platform.machine()}, Python "
+        f"{platform.python_version()}"
+    )
     base = {kind: seconds for kind, workers, seconds in rows if workers == min(args.workers)}
     lines = [header, "", "| executor | workers | time (s) | recordings / min | speed-up |", "|---|---:|---:|---:|---:|"]
     for kind, workers, seconds in rows:
-        lines.append(f"| {kind} | {workers} | {seconds:.1f} | {60 * n_recordings / seconds:.1f} | "
-                     f"{base[kind] / seconds:.2f} |")
+        lines.append(
+            f"| {kind} | {workers} | {seconds:.1f} | {60 * n_recordings / seconds:.1f} | {base[kind] / seconds:.2f} |"
+        )
     text = "\n".join(lines)
     print(text)
     if args.markdown:

@@ -192,8 +192,9 @@ def parse_validator_json(text: str) -> tuple[list[ValidationIssue], str | None]:
     return issues, schema_version
 
 
-def run_bids_validator(root: Path, *, max_rows: int = 1000, executable: Path | None = None,
-                       timeout_s: float = 600.0) -> tuple[list[ValidationIssue], str]:
+def run_bids_validator(
+    root: Path, *, max_rows: int = 1000, executable: Path | None = None, timeout_s: float = 600.0
+) -> tuple[list[ValidationIssue], str]:
     """Run the official BIDS validator on a dataset.
 
     Parameters

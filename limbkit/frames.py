@@ -40,7 +40,7 @@ def _as_quat_array(q) -> np.ndarray:
 
 
 def as_rotation(q_wxyz) -> Rotation:
-    """scipy ``Rotation`` from scalar-first quaternion(s) ``[w, x, y, z]`` (shape ``(4,)`` or ``(N, 4)``)."""
+    """The scipy ``Rotation`` of scalar-first quaternion(s) ``[w, x, y, z]`` (shape ``(4,)`` or ``(N, 4)``)."""
     q = _as_quat_array(q_wxyz)
     return Rotation.from_quat(q[..., [1, 2, 3, 0]])
 

@@ -16,16 +16,24 @@ then measured from a static pose or a movement (:func:`limbkit.kinematics.refere
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
+
+import numpy as np
+
+from limbkit import frames
 
 SEGMENTS = ("trunk", "upperarm", "forearm", "hand")
 """Segments limbkit knows (lower case, as in channel names)."""
 SIDES = ("right", "left")
 DIRECTIONS = ("anterior", "posterior", "medial", "lateral", "proximal", "distal")
 
-DEFAULT_AXES = {"psmove": ("proximal", "lateral"), "mtx": ("proximal", "lateral"), "wiimote": ("proximal", "lateral"),
-                "phone": ("anterior", "lateral")}
+DEFAULT_AXES = {
+    "psmove": ("proximal", "lateral"),
+    "mtx": ("proximal", "lateral"),
+    "wiimote": ("proximal", "lateral"),
+    "phone": ("anterior", "lateral"),
+}
 """Nominal (sensor x, sensor z) when a placement names only the segment: x along the segment towards the proximal
 joint and z out of the lateral surface (a controller strapped along the segment), the phone's screen facing out."""
 
@@ -37,8 +45,14 @@ class PlacementError(ValueError):
 def direction_vector(direction: str, side: str = "right") -> tuple[float, float, float]:
     """The unit vector of an anatomical direction in segment axes (see the module docstring)."""
     lateral_y = -1.0 if side == "right" else 1.0
-    vectors = {"anterior": (1.0, 0.0, 0.0), "posterior": (-1.0, 0.0, 0.0), "lateral": (0.0, lateral_y, 0.0),
-               "medial": (0.0, -lateral_y, 0.0), "proximal": (0.0, 0.0, 1.0), "distal": (0.0, 0.0, -1.0)}
+    vectors = {
+        "anterior": (1.0, 0.0, 0.0),
+        "posterior": (-1.0, 0.0, 0.0),
+        "lateral": (0.0, lateral_y, 0.0),
+        "medial": (0.0, -lateral_y, 0.0),
+        "proximal": (0.0, 0.0, 1.0),
+        "distal": (0.0, 0.0, -1.0),
+    }
     if side not in SIDES:
         raise PlacementError(f"side must be one of {SIDES}, got {side!r}")
     if direction not in vectors:
@@ -60,16 +74,12 @@ class Placement:
             raise PlacementError(f"unknown segment {self.segment!r}; known: {', '.join(SEGMENTS)}")
         x = direction_vector(self.sensor_x, self.side)
         z = direction_vector(self.sensor_z, self.side)
-        if abs(sum(a * b for a, b in zip(x, z))) > 1e-12:
+        if abs(sum(a * b for a, b in zip(x, z, strict=True))) > 1e-12:
             raise PlacementError(f"sensor x ({self.sensor_x}) and z ({self.sensor_z}) must be perpendicular")
 
     @property
     def q_segment_sensor(self):
         """The nominal mounting ``R_segment,S`` as a scalar-first quaternion (columns: sensor axes in segment axes)."""
-        import numpy as np
-
-        from limbkit import frames
-
         x = np.array(direction_vector(self.sensor_x, self.side))
         z = np.array(direction_vector(self.sensor_z, self.side))
         return frames.quat_from_matrix(np.column_stack([x, np.cross(z, x), z]))
@@ -100,8 +110,9 @@ def parse_placement(text: str, device: str | None = None) -> Placement:
         options[key.strip()] = value.strip().lower()
     x_default, z_default = DEFAULT_AXES.get(device or "", ("proximal", "lateral"))
     try:
-        return Placement(segment, options.get("x", x_default), options.get("z", z_default),
-                         options.get("side", "right"))
+        return Placement(
+            segment, options.get("x", x_default), options.get("z", z_default), options.get("side", "right")
+        )
     except PlacementError as error:
         raise PlacementError(f"placement {text!r}: {error}") from None
 
@@ -110,8 +121,10 @@ def parse_assignment(text: str) -> tuple[str, str]:
     """``TRACKSYS=PLACEMENT`` (as given to ``--placement``) as ``(tracksys, placement text)``."""
     tracksys, sep, placement = str(text).partition("=")
     if not sep or not tracksys.strip() or not placement.strip():
-        raise PlacementError(f"--placement {text!r} must be TRACKSYS=SEGMENT[,x=DIRECTION][,z=DIRECTION], "
-                             f"e.g. psmove1=forearm,x=proximal,z=lateral")
+        raise PlacementError(
+            f"--placement {text!r} must be TRACKSYS=SEGMENT[,x=DIRECTION][,z=DIRECTION], "
+            f"e.g. psmove1=forearm,x=proximal,z=lateral"
+        )
     return tracksys.strip(), placement.strip()
 
 
@@ -125,8 +138,12 @@ def placement_from_meta(meta: Mapping, device: str | None = None) -> Placement |
     if not isinstance(own, Mapping) or "segment" not in own:
         raise PlacementError(f"limbkit.placement must be a text or an object with 'segment', got {own!r}")
     x_default, z_default = DEFAULT_AXES.get(device or "", ("proximal", "lateral"))
-    return Placement(str(own["segment"]), str(own.get("sensor_x", x_default)), str(own.get("sensor_z", z_default)),
-                     str(own.get("side", "right")))
+    return Placement(
+        str(own["segment"]),
+        str(own.get("sensor_x", x_default)),
+        str(own.get("sensor_z", z_default)),
+        str(own.get("side", "right")),
+    )
 
 
 def placement_of(recording) -> Placement | None:
@@ -146,6 +163,8 @@ def placement_of(recording) -> Placement | None:
     if not values:
         return None
     if len(values) > 1:
-        raise PlacementError(f"{recording.tracksys}: channels.tsv gives several placements {sorted(values)}; "
-                             f"one sensor has one placement")
+        raise PlacementError(
+            f"{recording.tracksys}: channels.tsv gives several placements {sorted(values)}; "
+            f"one sensor has one placement"
+        )
     return parse_placement(values.pop(), device)

@@ -7,6 +7,11 @@ matplotlib is imported by the functions, not at import time. An animation is ret
 
 from __future__ import annotations
 
+import hashlib
+import re
+import tempfile
+from pathlib import Path
+
 import numpy as np
 
 
@@ -19,8 +24,19 @@ def _positions(name: str, values, n: int | None = None) -> np.ndarray:
     return values
 
 
-def arm_animation(time_s, elbow_m, wrist_m, *, shoulder_m=None, max_frames: int = 40, interval_ms: int = 100,
-                  title: str = "", labels=("x", "y", "z"), trace: bool = True, size_in: float = 3.6):
+def arm_animation(
+    time_s,
+    elbow_m,
+    wrist_m,
+    *,
+    shoulder_m=None,
+    max_frames: int = 40,
+    interval_ms: int = 100,
+    title: str = "",
+    labels=("x", "y", "z"),
+    trace: bool = True,
+    size_in: float = 3.6,
+):
     """A matplotlib ``FuncAnimation`` of the shoulder-elbow-wrist chain in 3D.
 
     Parameters
@@ -43,6 +59,7 @@ def arm_animation(time_s, elbow_m, wrist_m, *, shoulder_m=None, max_frames: int 
     matplotlib.animation.FuncAnimation
         The figure is closed (so a notebook does not show it twice); use :func:`animation_html`.
     """
+    # matplotlib loads when a figure is drawn, not with the module.
     import matplotlib.pyplot as plt
     from matplotlib import animation
     from matplotlib.ticker import MaxNLocator
@@ -91,16 +108,20 @@ def arm_animation(time_s, elbow_m, wrist_m, *, shoulder_m=None, max_frames: int 
     return movie
 
 
+def arm_animation_between(time_s, elbow_m, wrist_m, start_s: float, stop_s: float, **options):
+    """:func:`arm_animation` of the samples from ``start_s`` to ``stop_s`` (both included); ``options`` as there."""
+    time_s = np.asarray(time_s, dtype=float)
+    keep = (time_s >= start_s) & (time_s <= stop_s)
+    return arm_animation(time_s[keep], np.asarray(elbow_m)[keep], np.asarray(wrist_m)[keep], **options)
+
+
 def animation_html(movie, *, fps: float = 10.0, dpi: float = 72.0, frame_format: str = "png") -> str:
     """The animation as self-contained HTML: matplotlib's JavaScript player with the frames embedded.
 
     Like ``FuncAnimation.to_jshtml``, but at a chosen resolution and frame format: a few lines in 3D are far
     smaller at a low resolution than at the notebook's savefig resolution.
     """
-    import tempfile
-    from pathlib import Path
-
-    from matplotlib.animation import HTMLWriter
+    from matplotlib.animation import HTMLWriter  # matplotlib loads when a figure is drawn, not with the module
 
     writer = HTMLWriter(fps=fps, embed_frames=True, default_mode="loop")
     writer.frame_format = frame_format
@@ -117,9 +138,6 @@ def _stable_element_ids(html: str) -> str:
     Re-running a notebook then leaves its committed output unchanged; two different animations on one page
     still get different ids.
     """
-    import hashlib
-    import re
-
     random_ids = set(re.findall(r"_anim_img([0-9a-f]{32})", html))
     if len(random_ids) != 1:
         return html

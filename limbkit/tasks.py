@@ -8,7 +8,8 @@ Wrist trajectories (nine-hole peg test, bean bag test; Bai et al. 2020, Sec. IV.
     ``min_pause_s`` are merged. For each transfer it reports the start and end points (median position over the
     adjoining pauses, robust to sensor noise), the displacement and straight-line distance between them, the path
     length, movement time, peak speed, and smoothness (SPARC and log dimensionless jerk,
-    :mod:`limbkit.smoothness`). :func:`successive_distances` gives the distances between successive placement
+    :mod:`limbkit.smoothness`); :func:`transfer_speed_peaks` counts a transfer's submovements.
+    :func:`successive_distances` gives the distances between successive placement
     points (pegs), :func:`baseline_wander` the drift of one coordinate (e.g. wrist height)
     over the rest phases.
 
@@ -29,9 +30,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.signal import butter, filtfilt, find_peaks
 
 from limbkit import smoothness
-
 
 # ---------------------------------------------------------------------------------------------------------------
 # Smoothing and checks of a series.
@@ -75,8 +76,10 @@ def _finite_1d(values, name: str) -> np.ndarray:
     if x.ndim != 1 or len(x) < 3:
         raise ValueError(f"{name} must be a 1-D series of at least 3 samples, got shape {x.shape}")
     if not np.all(np.isfinite(x)):
-        raise ValueError(f"{name} holds a non-finite sample at index {int(np.flatnonzero(~np.isfinite(x))[0])}; "
-                         "drop missing samples first")
+        raise ValueError(
+            f"{name} holds a non-finite sample at index {int(np.flatnonzero(~np.isfinite(x))[0])}; "
+            "drop missing samples first"
+        )
     return x
 
 
@@ -114,8 +117,9 @@ class Repetitions:
         return self.peak_deg - np.minimum(self.start_deg, self.end_deg)
 
 
-def segment_repetitions(angle_deg, *, min_peak_deg: float, min_prominence_deg: float,
-                        max_repetitions: int | None = None) -> Repetitions:
+def segment_repetitions(
+    angle_deg, *, min_peak_deg: float, min_prominence_deg: float, max_repetitions: int | None = None
+) -> Repetitions:
     """Segment a joint-angle series into repetitions, one per prominent peak.
 
     Parameters
@@ -134,23 +138,22 @@ def segment_repetitions(angle_deg, *, min_peak_deg: float, min_prominence_deg: f
     -------
     Repetitions
     """
-    from scipy.signal import find_peaks
-
     x = _finite_1d(angle_deg, "angle_deg")
     peaks, _ = find_peaks(x, height=min_peak_deg, prominence=min_prominence_deg)
     if max_repetitions is not None:
-        peaks = peaks[:int(max_repetitions)]
+        peaks = peaks[: int(max_repetitions)]
     starts, ends = [], []
     for j, peak in enumerate(peaks):
         left = peaks[j - 1] if j > 0 else 0
         right = peaks[j + 1] if j + 1 < len(peaks) else len(x) - 1
-        starts.append(left + int(np.argmin(x[left:peak + 1])))
-        ends.append(peak + int(np.argmin(x[peak:right + 1])))
+        starts.append(left + int(np.argmin(x[left : peak + 1])))
+        ends.append(peak + int(np.argmin(x[peak : right + 1])))
     start = np.asarray(starts, dtype=int)
     end = np.asarray(ends, dtype=int)
     peaks = np.asarray(peaks, dtype=int)
-    return Repetitions(start_index=start, peak_index=peaks, end_index=end, peak_deg=x[peaks], start_deg=x[start],
-                       end_deg=x[end])
+    return Repetitions(
+        start_index=start, peak_index=peaks, end_index=end, peak_deg=x[peaks], start_deg=x[start], end_deg=x[end]
+    )
 
 
 def peaks_per_repetition(angle_deg, repetitions: Repetitions) -> np.ndarray:
@@ -169,15 +172,15 @@ def peaks_per_repetition(angle_deg, repetitions: Repetitions) -> np.ndarray:
     """
     x = np.asarray(angle_deg, dtype=float)
     if len(repetitions) and repetitions.end_index.max() >= len(x):
-        raise ValueError(f"angle_deg has {len(x)} samples but the repetitions reach sample "
-                         f"{int(repetitions.end_index.max())}; segment the same samples")
-    return np.array([np.max(x[s:e + 1]) for s, e in zip(repetitions.start_index, repetitions.end_index)])
+        raise ValueError(
+            f"angle_deg has {len(x)} samples but the repetitions reach sample "
+            f"{int(repetitions.end_index.max())}; segment the same samples"
+        )
+    return np.array([np.max(x[s : e + 1]) for s, e in zip(repetitions.start_index, repetitions.end_index, strict=True)])
 
 
 def find_troughs(angle_deg, *, max_trough_deg: float, min_prominence_deg: float) -> np.ndarray:
     """Indices of the prominent troughs (local minima at or below ``max_trough_deg``) of a series."""
-    from scipy.signal import find_peaks
-
     x = _finite_1d(angle_deg, "angle_deg")
     troughs, _ = find_peaks(-x, height=-max_trough_deg, prominence=min_prominence_deg)
     return troughs.astype(int)
@@ -234,6 +237,7 @@ def wise_start_index(time_s) -> int:
         return int(hits[0]) + 1
     later = np.flatnonzero(t >= WISE_SKIP_S - 0.5)
     return int(later[0]) if len(later) else len(t)
+
 
 WISE_SMOOTH_SAMPLES = 3
 """Moving-average span of the WISE analysis: about one second at the files' 3.6 Hz."""
@@ -304,8 +308,9 @@ def wise_repetition_peaks(time_s, kinect_deg, imu_deg, *, joint: str) -> WiseRep
     k = np.asarray(kinect_deg, dtype=float)
     i = np.asarray(imu_deg, dtype=float)
     if not (t.ndim == k.ndim == i.ndim == 1 and len(t) == len(k) == len(i)):
-        raise ValueError(f"time_s, kinect_deg and imu_deg must be 1-D and equally long, got {t.shape}, {k.shape}, "
-                         f"{i.shape}")
+        raise ValueError(
+            f"time_s, kinect_deg and imu_deg must be 1-D and equally long, got {t.shape}, {k.shape}, {i.shape}"
+        )
     after_skip = np.arange(len(t)) >= wise_start_index(t)
     valid = after_skip & np.isfinite(k) & np.isfinite(i)
     if joint == "elbow_flexion":
@@ -313,24 +318,43 @@ def wise_repetition_peaks(time_s, kinect_deg, imu_deg, *, joint: str) -> WiseRep
     t, k, i = t[valid], k[valid], i[valid]
     if len(t) < 3:
         last = f"{t[-1]:g} s" if len(t) else "no sample"
-        raise ValueError(f"fewer than 3 valid samples after the first sample that rounds to {WISE_SKIP_S:g} s "
-                         f"({int(np.count_nonzero(valid))} valid; the trial ends at {last})")
+        raise ValueError(
+            f"fewer than 3 valid samples after the first sample that rounds to {WISE_SKIP_S:g} s "
+            f"({int(np.count_nonzero(valid))} valid; the trial ends at {last})"
+        )
     offset = 0.0
     if joint == "shoulder_rotation":
         neutral = np.abs(k) < WISE_ROTATION_NEUTRAL_DEG
         if not neutral.any():
-            raise ValueError(f"no sample with the Kinect rotation within {WISE_ROTATION_NEUTRAL_DEG:g} deg of 0; "
-                             "cannot re-zero the IMU angle")
+            raise ValueError(
+                f"no sample with the Kinect rotation within {WISE_ROTATION_NEUTRAL_DEG:g} deg of 0; "
+                "cannot re-zero the IMU angle"
+            )
         offset = float(np.mean(i[neutral]))
         i = i - offset
     k = moving_average(k, WISE_SMOOTH_SAMPLES)
     i = moving_average(i, WISE_SMOOTH_SAMPLES)
     min_peak, min_prominence = WISE_PEAK_CRITERIA[joint]
     repetitions = segment_repetitions(k, min_peak_deg=min_peak, min_prominence_deg=min_prominence)
-    return WiseRepetitions(time_s=t, kinect_deg=k, imu_deg=i, repetitions=repetitions,
-                           kinect_peak_deg=repetitions.peak_deg.copy(),
-                           imu_peak_deg=peaks_per_repetition(i, repetitions), imu_offset_deg=offset,
-                           dropped_samples=int(np.count_nonzero(after_skip & ~valid)))
+    return WiseRepetitions(
+        time_s=t,
+        kinect_deg=k,
+        imu_deg=i,
+        repetitions=repetitions,
+        kinect_peak_deg=repetitions.peak_deg.copy(),
+        imu_peak_deg=peaks_per_repetition(i, repetitions),
+        imu_offset_deg=offset,
+        dropped_samples=int(np.count_nonzero(after_skip & ~valid)),
+    )
+
+
+def wise_trial_peaks(samples, kinect_column: str, imu_column: str, joint: str) -> WiseRepetitions:
+    """:func:`wise_repetition_peaks` of two columns of a WISE trial's samples (a DataFrame indexed by time in s, as
+    :func:`limbkit.datasets.load_wise_trial` returns it).
+    """
+    return wise_repetition_peaks(
+        samples.index.to_numpy(), samples[kinect_column].to_numpy(), samples[imu_column].to_numpy(), joint=joint
+    )
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -399,8 +423,6 @@ def _lowpass(position: np.ndarray, fs_hz: float, cutoff_hz: float | None) -> np.
     """Zero-phase 2nd-order Butterworth low-pass of each column (none when ``cutoff_hz`` is None)."""
     if cutoff_hz is None:
         return position
-    from scipy.signal import butter, filtfilt
-
     if not 0 < cutoff_hz < fs_hz / 2:
         raise ValueError(f"lowpass_hz must be between 0 and the Nyquist frequency {fs_hz / 2:g} Hz, got {cutoff_hz}")
     b, a = butter(2, cutoff_hz / (fs_hz / 2))
@@ -413,13 +435,20 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """Inclusive (start, end) index pairs of the True runs of a boolean array."""
     padded = np.concatenate(([False], mask, [False]))
     edges = np.flatnonzero(np.diff(padded.astype(int)))
-    return [(int(s), int(e) - 1) for s, e in zip(edges[::2], edges[1::2])]
+    return [(int(s), int(e) - 1) for s, e in zip(edges[::2], edges[1::2], strict=True)]
 
 
-def segment_transfers(position_m, fs_hz: float, *, lowpass_hz: float | None = 5.0,
-                      speed_threshold_m_s: float | None = None, threshold_fraction: float = 0.1,
-                      min_pause_s: float = 0.2, min_transfer_s: float = 0.2,
-                      rest_window_s: float = 0.5) -> Transfers:
+def segment_transfers(
+    position_m,
+    fs_hz: float,
+    *,
+    lowpass_hz: float | None = 5.0,
+    speed_threshold_m_s: float | None = None,
+    threshold_fraction: float = 0.1,
+    min_pause_s: float = 0.2,
+    min_transfer_s: float = 0.2,
+    rest_window_s: float = 0.5,
+) -> Transfers:
     """Split a wrist trajectory into transfers between pauses (peg or bag transfers).
 
     Parameters
@@ -507,23 +536,23 @@ def segment_transfers(position_m, fs_hz: float, *, lowpass_hz: float | None = 5.
         before_s, before_e = pauses[j]
         after_s, after_e = pauses[j + 1]
         if before_e >= before_s:
-            start_points.append(np.median(position[max(before_s, before_e - rest + 1):before_e + 1], axis=0))
+            start_points.append(np.median(position[max(before_s, before_e - rest + 1) : before_e + 1], axis=0))
         else:
             start_points.append(position[s])
         if after_e >= after_s:
-            end_points.append(np.median(position[after_s:min(after_e, after_s + rest - 1) + 1], axis=0))
+            end_points.append(np.median(position[after_s : min(after_e, after_s + rest - 1) + 1], axis=0))
         else:
             end_points.append(position[e])
         starts.append(s)
         ends.append(e)
-        lengths.append(float(np.sum(np.linalg.norm(np.diff(position[s:e + 1], axis=0), axis=1))))
-        peaks.append(float(speed[s:e + 1].max()))
+        lengths.append(float(np.sum(np.linalg.norm(np.diff(position[s : e + 1], axis=0), axis=1))))
+        peaks.append(float(speed[s : e + 1].max()))
         try:
-            sparcs.append(smoothness.sparc(speed[s:e + 1], fs_hz))
+            sparcs.append(smoothness.sparc(speed[s : e + 1], fs_hz))
         except ValueError:
             sparcs.append(float("nan"))
         try:
-            ldljs.append(smoothness.log_dimensionless_jerk(velocity[s:e + 1], fs_hz))
+            ldljs.append(smoothness.log_dimensionless_jerk(velocity[s : e + 1], fs_hz))
         except ValueError:
             ldljs.append(float("nan"))
 
@@ -533,14 +562,34 @@ def segment_transfers(position_m, fs_hz: float, *, lowpass_hz: float | None = 5.
     end_point = np.asarray(end_points, dtype=float).reshape(-1, 3)
     displacement = end_point - start_point
     return Transfers(
-        start_index=start_index, end_index=end_index, start_s=start_index / fs_hz, end_s=end_index / fs_hz,
-        movement_time_s=(end_index - start_index) / fs_hz, start_point_m=start_point, end_point_m=end_point,
-        displacement_m=displacement, distance_m=np.linalg.norm(displacement, axis=1),
-        path_length_m=np.asarray(lengths), peak_speed_m_s=np.asarray(peaks), sparc=np.asarray(sparcs),
-        log_dimensionless_jerk=np.asarray(ldljs), speed_m_s=speed, threshold_m_s=threshold,
+        start_index=start_index,
+        end_index=end_index,
+        start_s=start_index / fs_hz,
+        end_s=end_index / fs_hz,
+        movement_time_s=(end_index - start_index) / fs_hz,
+        start_point_m=start_point,
+        end_point_m=end_point,
+        displacement_m=displacement,
+        distance_m=np.linalg.norm(displacement, axis=1),
+        path_length_m=np.asarray(lengths),
+        peak_speed_m_s=np.asarray(peaks),
+        sparc=np.asarray(sparcs),
+        log_dimensionless_jerk=np.asarray(ldljs),
+        speed_m_s=speed,
+        threshold_m_s=threshold,
         pause_start_index=np.asarray([s for s, _ in pauses_kept], dtype=int),
-        pause_end_index=np.asarray([e for _, e in pauses_kept], dtype=int), fs_hz=fs_hz,
+        pause_end_index=np.asarray([e for _, e in pauses_kept], dtype=int),
+        fs_hz=fs_hz,
     )
+
+
+def transfer_speed_peaks(transfers: Transfers, index: int) -> int:
+    """The number of speed peaks of transfer ``index``: the submovements a segmented, patient-like transfer is
+    made of (peaks above 10 % of the transfer's peak speed with a prominence of 5 % of it).
+    """
+    speed = transfers.speed_m_s[transfers.start_index[index] : transfers.end_index[index] + 1]
+    peaks, _ = find_peaks(speed, height=0.1 * speed.max(), prominence=0.05 * speed.max())
+    return len(peaks)
 
 
 def successive_distances(points_m) -> np.ndarray:
@@ -605,9 +654,13 @@ def baseline_wander(coordinate_m, fs_hz: float, pause_start_index, pause_end_ind
         raise ValueError("need at least one rest phase, with as many starts as ends")
     if np.any(ends < starts) or starts.min() < 0 or ends.max() >= len(z):
         raise ValueError(f"rest phases must be inclusive index ranges inside the {len(z)} samples")
-    levels = np.array([np.median(z[s:e + 1]) for s, e in zip(starts, ends)])
+    levels = np.array([np.median(z[s : e + 1]) for s, e in zip(starts, ends, strict=True)])
     times = (starts + ends) / 2.0 / float(fs_hz)
     baseline = np.interp(np.arange(len(z)) / float(fs_hz), times, levels)
-    return BaselineWander(time_s=times, level_m=levels, baseline_m=baseline,
-                          half_range_m=float((levels.max() - levels.min()) / 2),
-                          max_deviation_m=float(np.max(np.abs(levels - levels[0]))))
+    return BaselineWander(
+        time_s=times,
+        level_m=levels,
+        baseline_m=baseline,
+        half_range_m=float((levels.max() - levels.min()) / 2),
+        max_deviation_m=float(np.max(np.abs(levels - levels[0]))),
+    )

@@ -39,24 +39,35 @@ def user_study(tmp_path_factory):
     raw = root / "recorded"
     guide = ProtocolGuide("six-position", hold_s=3.0)
     six = record(["sim-psmove", "sim-mtx"], 200.0, raw, task="sixpos", protocol=guide)
-    assert all(device.complete for device in guide.devices.values()), {t: d.missing() for t, d in
-                                                                        guide.devices.items()}
+    assert all(device.complete for device in guide.devices.values()), {t: d.missing() for t, d in guide.devices.items()}
     assert not any(run.disconnected for run in six.runs)
     truths = {}
     for task, duration in TASK_S.items():
-        result = record([f"sim-psmove:task={task},segment=forearm", f"sim-mtx:task={task},segment=upperarm"],
-                        duration, raw, task=task, placements=PLACEMENTS)
+        result = record(
+            [f"sim-psmove:task={task},segment=forearm", f"sim-mtx:task={task},segment=upperarm"],
+            duration,
+            raw,
+            task=task,
+            placements=PLACEMENTS,
+        )
         runs = {run.tracksys: run for run in result.runs}
         assert set(runs) == {"psmove1", "mtx1"}
         for run in runs.values():
             assert not run.disconnected, run.tracksys
-            # Both cores saturated by other processes (fresh-clone-test --busy) can make the twins' real-time streams
-            # lose reports: the loss must be counted (samples_missed events, gaps for `process`) and stay small; the
-            # angles below are checked whatever it was.
-            assert run.stats.missed <= 0.01 * max(run.stats.samples, 1), (run.tracksys, run.stats)
+            # Both cores saturated by other processes can make the twins' real-time streams lose reports (seen: 150
+            # of 2,807 MTx frames with nine processes on two cores). How many is the host's speed, not limbkit's;
+            # what limbkit owes is that every loss is counted (samples_missed events, gaps for `process`). The MTx's
+            # 16-bit counter sees every lost frame, so recorded + missed frames must make up the task's duration.
+            # A loss that would starve the angle check below (over 10 %) still fails here, with its figure.
+            assert run.stats.missed <= 0.10 * max(run.stats.samples, 1), (run.tracksys, run.stats)
+            if run.tracksys.startswith("mtx"):
+                expected = duration * run.device.reader.rate_hz
+                accounted = run.stats.samples + run.stats.missed
+                assert abs(accounted - expected) <= 0.01 * expected, (run.tracksys, run.stats, expected)
         # The truth as a function of recording time (the same origin as every written `time` column).
-        truths[task] = (lambda times, run=runs["mtx1"], start=result.start_monotonic:
-                        run_truth(run, np.asarray(times, dtype=float), start))
+        truths[task] = lambda times, run=runs["mtx1"], start=result.start_monotonic: run_truth(
+            run, np.asarray(times, dtype=float), start
+        )
     calibrated = root / "calibrated"
     assert cli.main(["calibrate", str(raw), "--out", str(calibrated), "--quiet"]) == 0
     processed = root / "processed"
@@ -96,8 +107,11 @@ def _rms_after_lag(time_s, measured, truth_of, angle):
 def test_nothing_of_the_truth_is_in_the_recorded_dataset(user_study):
     raw, _calibrated, _processed, _truths = user_study
     for path in raw.rglob("*.json"):
-        own = json.loads(path.read_text(encoding="utf-8")).get("limbkit", {}) if path.name.endswith(
-            "_motion.json") else {}
+        own = (
+            json.loads(path.read_text(encoding="utf-8")).get("limbkit", {})
+            if path.name.endswith("_motion.json")
+            else {}
+        )
         assert own.get("synthetic") is True or not path.name.endswith("_motion.json"), path
         assert not ({"true_parameters", "mount", "mounts", "truth"} & set(own)), f"{path}: {sorted(own)}"
     assert not list(raw.rglob("*tracksys-truth*"))
@@ -109,8 +123,10 @@ def test_shoulder_elevation_within_three_degrees_of_the_truth(user_study):
     truth = truths["abductionHealthy"](joints.time)
     measured = joints.samples["shoulder_jntang_elevation"].to_numpy()
     at_zero, rms, lag = _rms_after_lag(joints.time, measured, truths["abductionHealthy"], "shoulder_elevation_deg")
-    print(f"shoulder elevation RMS error against the twin's truth: {at_zero:.2f} deg at the recorded times, "
-          f"{rms:.2f} deg with the samples {1e3 * lag:+.0f} ms later (MTx on the upper arm)")
+    print(
+        f"shoulder elevation RMS error against the twin's truth: {at_zero:.2f} deg at the recorded times, "
+        f"{rms:.2f} deg with the samples {1e3 * lag:+.0f} ms later (MTx on the upper arm)"
+    )
     assert rms <= RMS_BOUND_DEG and abs(lag) < MAX_LAG_S
     # The elbow stays nearly straight while the whole arm abducts: a 6D PS Move (no magnetometer calibration)
     # whose heading is arbitrary must not turn the forearm's abduction into flexion.
@@ -132,8 +148,10 @@ def test_elbow_flexion_within_three_degrees_of_the_truth(user_study):
     joints = _joints(processed, "elbowExtension")
     measured = joints.samples["elbow_jntang_flexion"].to_numpy()
     at_zero, rms, lag = _rms_after_lag(joints.time, measured, truths["elbowExtension"], "elbow_flexion_deg")
-    print(f"elbow flexion RMS error against the twin's truth: {at_zero:.2f} deg at the recorded times, "
-          f"{rms:.2f} deg with the samples {1e3 * lag:+.0f} ms later (PS Move on the forearm, MTx above)")
+    print(
+        f"elbow flexion RMS error against the twin's truth: {at_zero:.2f} deg at the recorded times, "
+        f"{rms:.2f} deg with the samples {1e3 * lag:+.0f} ms later (PS Move on the forearm, MTx above)"
+    )
     assert rms <= RMS_BOUND_DEG and abs(lag) < MAX_LAG_S
 
 

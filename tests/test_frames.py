@@ -11,9 +11,11 @@ from limbkit import frames
 angle = st.floats(-np.pi, np.pi, allow_nan=False)
 # Pitch away from +-90 deg, where yaw and roll stop being separable (gimbal lock).
 pitch_angle = st.floats(-1.55, 1.55, allow_nan=False)
-unit_quat = st.lists(st.floats(-1, 1, allow_nan=False), min_size=4, max_size=4).filter(
-    lambda v: np.linalg.norm(v) > 0.1
-).map(lambda v: np.asarray(v) / np.linalg.norm(v))
+unit_quat = (
+    st.lists(st.floats(-1, 1, allow_nan=False), min_size=4, max_size=4)
+    .filter(lambda v: np.linalg.norm(v) > 0.1)
+    .map(lambda v: np.asarray(v) / np.linalg.norm(v))
+)
 
 
 def random_euler(n, seed=1):
@@ -81,9 +83,7 @@ def test_nwu_enu_orientation_moves_the_frame_not_the_sensor():
     v_enu = frames.rotate_to_global(q_enu, v_sensor)
     q_nwu = frames.quat_nwu_from_enu(q_enu)
     np.testing.assert_allclose(frames.rotate_to_global(q_nwu, v_sensor), frames.vec_nwu_from_enu(v_enu), atol=1e-12)
-    np.testing.assert_allclose(
-        frames.quat_align_sign(frames.quat_enu_from_nwu(q_nwu), q_enu), q_enu, atol=1e-12
-    )
+    np.testing.assert_allclose(frames.quat_align_sign(frames.quat_enu_from_nwu(q_nwu), q_enu), q_enu, atol=1e-12)
 
 
 def test_quaternion_sign_handling():

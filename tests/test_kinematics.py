@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from limbkit import frames
+from limbkit import frames, kinematics
 from limbkit import kinematics as kin
 from limbkit.sim import arm
 
@@ -46,33 +46,43 @@ def test_sensor_orientations_with_alignment_from_the_hanging_pose_give_true_posi
     _, motion = moving_arm
     rng = np.random.default_rng(5)
     nominal = {"upperarm": rot([0, 1, 0], -90.0), "forearm": rot([0, 1, 0], -90.0)}  # sensor x proximal
-    actual = {k: frames.quat_multiply(q, frames.quat_from_axis_angle(rng.normal(size=3), 0.2)) for k, q in
-              nominal.items()}
-    q_gs = {"upperarm": frames.quat_multiply(motion.upperarm.q_gb, actual["upperarm"]),
-            "forearm": frames.quat_multiply(motion.forearm.q_gb, actual["forearm"])}
+    actual = {
+        k: frames.quat_multiply(q, frames.quat_from_axis_angle(rng.normal(size=3), 0.2)) for k, q in nominal.items()
+    }
+    q_gs = {
+        "upperarm": frames.quat_multiply(motion.upperarm.q_gb, actual["upperarm"]),
+        "forearm": frames.quat_multiply(motion.forearm.q_gb, actual["forearm"]),
+    }
     rest = slice(0, 100)  # the first second: arm hanging, the reference pose
     q_gt = np.asarray(arm.ArmGeometry().q_gt)  # the trunk's heading known (a trunk sensor, a marked chair)
     alignment = kin.reference_pose_alignment({k: v[rest] for k, v in q_gs.items()}, nominal, q_gt=q_gt)
     q_t = {k: kin.segment_orientations(q_gs[k], alignment.q_sensor_segment[k], alignment.q_gt) for k in q_gs}
-    positions = kin.two_segment_positions(q_t["upperarm"], q_t["forearm"], upper_arm_m=arm.UPPER_ARM_M,
-                                          forearm_m=arm.FOREARM_M)
+    positions = kin.two_segment_positions(
+        q_t["upperarm"], q_t["forearm"], upper_arm_m=arm.UPPER_ARM_M, forearm_m=arm.FOREARM_M
+    )
     assert np.max(np.abs(positions.wrist_m - motion.wrist_t_m)) < 1e-9
     assert np.max(np.abs(positions.elbow_m - motion.elbow_t_m)) < 1e-9
     # The misalignment was 0.2 rad about a random axis: the tilt the alignment had to correct is at most that.
     assert all(0.0 < t <= 0.2 + 1e-12 for t in alignment.tilt_correction_rad.values())
 
-    model = kin.TwoSegmentArm.from_reference_pose(q_gs["upperarm"][rest], q_gs["forearm"][rest],
-                                                  upper_arm_m=arm.UPPER_ARM_M, forearm_m=arm.FOREARM_M,
-                                                  nominal_upperarm=nominal["upperarm"],
-                                                  nominal_forearm=nominal["forearm"], q_gt=q_gt)
+    model = kin.TwoSegmentArm.from_reference_pose(
+        q_gs["upperarm"][rest],
+        q_gs["forearm"][rest],
+        upper_arm_m=arm.UPPER_ARM_M,
+        forearm_m=arm.FOREARM_M,
+        nominal_upperarm=nominal["upperarm"],
+        nominal_forearm=nominal["forearm"],
+        q_gt=q_gt,
+    )
     assert np.max(np.abs(model.positions(q_gs["upperarm"], q_gs["forearm"]).wrist_m - motion.wrist_t_m)) < 1e-9
 
     # Without the trunk's heading, T faces the segments' mean nominal heading, which the misalignment shifts:
     # the arm's shape and heights are still exact, the whole trajectory is turned about the vertical.
     free = kin.reference_pose_alignment({k: v[rest] for k, v in q_gs.items()}, nominal)
     q_t = {k: kin.segment_orientations(q_gs[k], free.q_sensor_segment[k], free.q_gt) for k in q_gs}
-    turned = kin.two_segment_positions(q_t["upperarm"], q_t["forearm"], upper_arm_m=arm.UPPER_ARM_M,
-                                       forearm_m=arm.FOREARM_M)
+    turned = kin.two_segment_positions(
+        q_t["upperarm"], q_t["forearm"], upper_arm_m=arm.UPPER_ARM_M, forearm_m=arm.FOREARM_M
+    )
     heading_error = frames.quat_multiply(frames.quat_conjugate(free.q_gt), q_gt)
     assert 1e-3 < frames.angle_between_quats(free.q_gt, q_gt) < 0.2
     assert np.max(np.abs(turned.wrist_m - frames.rotate_to_global(heading_error, motion.wrist_t_m))) < 1e-9
@@ -107,8 +117,10 @@ def test_the_printed_equation_16_is_the_special_case_of_sensor_x_along_the_segme
 def test_chain_with_a_moving_origin_is_a_three_segment_model(moving_arm):
     """A trunk segment (length 0.5 m, tilted forward 30 deg) carries the shoulder: positions shift by it."""
     _, motion = moving_arm
-    q_t = [kin.segment_orientations(seg.q_gb, [1, 0, 0, 0], np.asarray(arm.ArmGeometry().q_gt))
-           for seg in (motion.upperarm, motion.forearm)]
+    q_t = [
+        kin.segment_orientations(seg.q_gb, [1, 0, 0, 0], np.asarray(arm.ArmGeometry().q_gt))
+        for seg in (motion.upperarm, motion.forearm)
+    ]
     trunk = np.tile(rot([0, 1, 0], 180.0 + 30.0), (len(q_t[0]), 1))  # segment axis pointing up and forward
     hip, shoulder, elbow, wrist = kin.chain_positions([trunk] + q_t, [0.5, arm.UPPER_ARM_M, arm.FOREARM_M])
     expected_shoulder = 0.5 * np.array([math.sin(30 * DEG), 0.0, math.cos(30 * DEG)])
@@ -211,7 +223,7 @@ def test_bad_input_gets_clear_errors():
 
 
 def test_arm_animation_plays_as_html(moving_arm):
-    from limbkit import plots
+    from limbkit import plots  # matplotlib, loaded only by the test that draws
 
     _, motion = moving_arm
     movie = plots.arm_animation(motion.joints.time_s, motion.elbow_t_m, motion.wrist_t_m, max_frames=4)
@@ -224,12 +236,12 @@ def test_6d_sensors_with_arbitrary_headings_give_the_true_elbow_in_an_abduction(
     # Each sensor's 6D estimate carries its own arbitrary heading offset (60 and -45 deg about the vertical).
     # With one trunk frame for both, the forearm's abduction is turned by the heading difference about the
     # vertical and read as flexion; with a trunk frame per segment (shared_heading=False) each offset cancels.
-    from limbkit import frames, kinematics
-
     angles = np.radians(np.linspace(0.0, 120.0, 50))
     q_gt = frames.quat_from_axis_angle([0, 0, 1], np.radians(20.0))
-    nominal = {"upperarm": frames.quat_from_matrix(np.column_stack([[0, 0, 1], [-1, 0, 0], [0, -1, 0]])),
-               "forearm": frames.quat_from_matrix(np.column_stack([[0, 0, 1], [-1, 0, 0], [0, -1, 0]]))}
+    nominal = {
+        "upperarm": frames.quat_from_matrix(np.column_stack([[0, 0, 1], [-1, 0, 0], [0, -1, 0]])),
+        "forearm": frames.quat_from_matrix(np.column_stack([[0, 0, 1], [-1, 0, 0], [0, -1, 0]])),
+    }
     abduction = np.array([frames.quat_from_axis_angle([1, 0, 0], -a) for a in angles])  # about anterior x
     offsets = {"upperarm": np.radians(60.0), "forearm": np.radians(-45.0)}
     q_gs = {}
@@ -240,8 +252,10 @@ def test_6d_sensors_with_arbitrary_headings_give_the_true_elbow_in_an_abduction(
     reference = {segment: q[:1] for segment, q in q_gs.items()}
     for shared, expect_ok in ((False, True), (True, False)):
         alignment = kinematics.reference_pose_alignment(reference, nominal, shared_heading=shared)
-        q_t = {s: kinematics.segment_orientations(q_gs[s], alignment.q_sensor_segment[s], alignment.trunk_of(s))
-               for s in q_gs}
+        q_t = {
+            s: kinematics.segment_orientations(q_gs[s], alignment.q_sensor_segment[s], alignment.trunk_of(s))
+            for s in q_gs
+        }
         elbow = kinematics.elbow_angles(q_t["upperarm"], q_t["forearm"])
         elevation = kinematics.shoulder_angles(q_t["upperarm"]).elevation_rad
         largest = np.degrees(np.max(np.abs(elbow.flexion_rad)))

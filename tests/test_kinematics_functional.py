@@ -23,8 +23,9 @@ def _body_rates(q_gs: np.ndarray, fs_hz: float) -> np.ndarray:
     return rates
 
 
-def _arm(seed: int = 1, *, flexion_deg: float = 120.0, pronation_deg: float = 60.0, shoulder_deg: float = 40.0,
-         n: int = 3000):
+def _arm(
+    seed: int = 1, *, flexion_deg: float = 120.0, pronation_deg: float = 60.0, shoulder_deg: float = 40.0, n: int = 3000
+):
     """Sensor orientations and rates of a two-segment arm with known mountings.
 
     Upper arm: a still hanging pose for 2 s, then shoulder flexion/abduction/rotation; elbow: flexion about the
@@ -35,12 +36,16 @@ def _arm(seed: int = 1, *, flexion_deg: float = 120.0, pronation_deg: float = 60
     phase = 2 * np.pi * 0.25 * np.maximum(t - 2.0, 0.0)
     flex = np.radians(flexion_deg) * ramp * 0.5 * (1 - np.cos(phase))
     pron = np.radians(pronation_deg) * ramp * 0.5 * (1 - np.cos(phase + 0.7))
-    shoulder = np.radians(shoulder_deg) * ramp[:, None] * np.stack([np.sin(0.31 * phase), np.sin(0.23 * phase + 1.0),
-                                                           np.sin(0.17 * phase + 2.0)], axis=1)
+    shoulder = (
+        np.radians(shoulder_deg)
+        * ramp[:, None]
+        * np.stack([np.sin(0.31 * phase), np.sin(0.23 * phase + 1.0), np.sin(0.17 * phase + 2.0)], axis=1)
+    )
     q_gt = frames.quat_from_axis_angle([0, 0, 1], 0.6)
     r_t_upper = Rotation.from_rotvec(shoulder)
     r_upper_fore = Rotation.from_rotvec(np.outer(flex, kinematics.FLEXION_AXIS_SEGMENT)) * Rotation.from_rotvec(
-        np.outer(pron, [0, 0, 1]))
+        np.outer(pron, [0, 0, 1])
+    )
     r_gt = Rotation.from_quat(q_gt[[1, 2, 3, 0]])
     mounts = {s: Rotation.random(random_state=int(rng.integers(1 << 30))) for s in ("upperarm", "forearm")}  # R_seg,S
     r_g_seg = {"upperarm": r_gt * r_t_upper, "forearm": r_gt * r_t_upper * r_upper_fore}
@@ -57,8 +62,15 @@ def _angle_deg(a, b) -> float:
 
 def test_known_axis_is_recovered_from_noisy_rates_with_pronation():
     t, q, gyr, true_axis, long_fore, _, flex = _arm()
-    fit = kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                             forearm_axis_fore=long_fore, reference_index=100, name="synthetic")
+    fit = kinematics.flexion_axis_in_sensors(
+        gyr["upperarm"],
+        gyr["forearm"],
+        q["upperarm"],
+        q["forearm"],
+        forearm_axis_fore=long_fore,
+        reference_index=100,
+        name="synthetic",
+    )
     assert fit.excited
     assert _angle_deg(fit.axis_upper, true_axis["upperarm"]) < 0.5
     assert _angle_deg(fit.axis_fore_reference, true_axis["forearm"]) < 0.5  # pronation 0 at the reference
@@ -72,37 +84,60 @@ def test_pronation_biases_the_fit_when_the_forearm_axis_is_not_given():
     """Without removing the rotation about the forearm's long axis, coupled pronation pulls the principal direction
     off the flexion axis: the reason the pipeline gives the long axis."""
     _, q, gyr, true_axis, long_fore, _, _ = _arm(pronation_deg=80.0)
-    plain = kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                               reference_index=100, require=False)
-    full = kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                              forearm_axis_fore=long_fore, reference_index=100)
-    assert _angle_deg(full.axis_upper, true_axis["upperarm"]) < 0.5 < _angle_deg(plain.axis_upper,
-                                                                                  true_axis["upperarm"])
+    plain = kinematics.flexion_axis_in_sensors(
+        gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"], reference_index=100, require=False
+    )
+    full = kinematics.flexion_axis_in_sensors(
+        gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"], forearm_axis_fore=long_fore, reference_index=100
+    )
+    assert (
+        _angle_deg(full.axis_upper, true_axis["upperarm"]) < 0.5 < _angle_deg(plain.axis_upper, true_axis["upperarm"])
+    )
 
 
 def test_pure_hinge_needs_no_forearm_axis():
     _, q, gyr, true_axis, _, _, _ = _arm(seed=3, pronation_deg=0.0)
-    fit = kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                             reference_index=100)
+    fit = kinematics.flexion_axis_in_sensors(
+        gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"], reference_index=100
+    )
     assert _angle_deg(fit.axis_upper, true_axis["upperarm"]) < 0.5
 
 
 def test_a_movement_without_elbow_flexion_is_refused_with_its_name():
     _, q, gyr, _, long_fore, _, _ = _arm(seed=2, flexion_deg=0.0, pronation_deg=0.0, shoulder_deg=90.0)
     with pytest.raises(kinematics.HingeAxisError, match=r"sub-01_task-abduction mtxjoints \(mtx1.*flexion range"):
-        kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                           forearm_axis_fore=long_fore, reference_index=100,
-                                           name="sub-01_task-abduction mtxjoints (mtx1 upper arm, mtx2 forearm)")
-    fit = kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                             forearm_axis_fore=long_fore, reference_index=100, require=False)
+        kinematics.flexion_axis_in_sensors(
+            gyr["upperarm"],
+            gyr["forearm"],
+            q["upperarm"],
+            q["forearm"],
+            forearm_axis_fore=long_fore,
+            reference_index=100,
+            name="sub-01_task-abduction mtxjoints (mtx1 upper arm, mtx2 forearm)",
+        )
+    fit = kinematics.flexion_axis_in_sensors(
+        gyr["upperarm"],
+        gyr["forearm"],
+        q["upperarm"],
+        q["forearm"],
+        forearm_axis_fore=long_fore,
+        reference_index=100,
+        require=False,
+    )
     assert not fit.excited and np.degrees(fit.flexion_range_rad) < 5.0
 
 
 def test_small_flexion_is_refused():
     _, q, gyr, _, long_fore, _, _ = _arm(seed=4, flexion_deg=10.0)
     with pytest.raises(kinematics.HingeAxisError, match="needs 30"):
-        kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                           forearm_axis_fore=long_fore, reference_index=100)
+        kinematics.flexion_axis_in_sensors(
+            gyr["upperarm"],
+            gyr["forearm"],
+            q["upperarm"],
+            q["forearm"],
+            forearm_axis_fore=long_fore,
+            reference_index=100,
+        )
 
 
 def test_bad_input_is_named():
@@ -110,22 +145,27 @@ def test_bad_input_is_named():
     with pytest.raises(ValueError, match="same samples"):
         kinematics.flexion_axis_in_sensors(gyr["upperarm"][:-1], gyr["forearm"], q["upperarm"], q["forearm"])
     with pytest.raises(ValueError, match="reference_index 999"):
-        kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                           reference_index=999)
+        kinematics.flexion_axis_in_sensors(
+            gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"], reference_index=999
+        )
     with pytest.raises(ValueError, match="forearm_axis_fore"):
-        kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                           forearm_axis_fore=[0, 0, 0])
+        kinematics.flexion_axis_in_sensors(
+            gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"], forearm_axis_fore=[0, 0, 0]
+        )
 
 
 def test_functional_alignment_recovers_the_mounting_whatever_the_nominal_strap():
     """Segment z from gravity in the still pose, y from the flexion axis: the full R_S,segment of both sensors,
     while the nominal mounting given is wrong by 90 deg about the segment axis."""
     t, q, gyr, _, long_fore, mounts, _ = _arm(seed=5)
-    fit = kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                             forearm_axis_fore=long_fore, reference_index=150)
+    fit = kinematics.flexion_axis_in_sensors(
+        gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"], forearm_axis_fore=long_fore, reference_index=150
+    )
     rest = t < 1.5
-    wrong = {s: frames.quat_multiply(frames.quat_from_axis_angle([0, 0, 1], np.pi / 2),
-                                     mounts[s].as_quat()[[3, 0, 1, 2]]) for s in mounts}
+    wrong = {
+        s: frames.quat_multiply(frames.quat_from_axis_angle([0, 0, 1], np.pi / 2), mounts[s].as_quat()[[3, 0, 1, 2]])
+        for s in mounts
+    }
     alignment = kinematics.functional_hinge_alignment({s: q[s][rest] for s in q}, fit, wrong)
     assert alignment.mode == "functional"
     for segment in ("upperarm", "forearm"):
@@ -139,7 +179,14 @@ def test_functional_alignment_recovers_the_mounting_whatever_the_nominal_strap()
 
 def test_functional_alignment_needs_both_segments():
     _, q, gyr, _, long_fore, _, _ = _arm(n=600)
-    fit = kinematics.flexion_axis_in_sensors(gyr["upperarm"], gyr["forearm"], q["upperarm"], q["forearm"],
-                                             forearm_axis_fore=long_fore, reference_index=50, require=False)
+    fit = kinematics.flexion_axis_in_sensors(
+        gyr["upperarm"],
+        gyr["forearm"],
+        q["upperarm"],
+        q["forearm"],
+        forearm_axis_fore=long_fore,
+        reference_index=50,
+        require=False,
+    )
     with pytest.raises(ValueError, match="missing \\['forearm'\\]"):
         kinematics.functional_hinge_alignment({"upperarm": q["upperarm"][:100]}, fit)

@@ -3,11 +3,15 @@
 import subprocess
 import sys
 
+import pytest
+
+import limbkit
+
 HEAVY = ("numpy", "pandas", "scipy", "matplotlib", "numba", "filterpy")
 
 
 def test_import_limbkit_loads_no_heavy_module():
-    code = "import sys, limbkit; print(','.join(m for m in %r if m in sys.modules))" % (HEAVY,)
+    code = f"import sys, limbkit; print(','.join(m for m in {HEAVY!r} if m in sys.modules))"
     loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert loaded == "", f"import limbkit pulled in {loaded}"
 
@@ -21,8 +25,6 @@ def test_cli_help_lists_every_subcommand():
 
 
 def test_every_public_name_resolves_and_is_documented():
-    import limbkit
-
     missing = [name for name in limbkit.__all__ if getattr(limbkit, name, None) is None]
     assert not missing, f"limbkit exports names that do not resolve: {missing}"
     undocumented = [name for name in limbkit.__all__ if name not in limbkit.__doc__]
@@ -30,8 +32,5 @@ def test_every_public_name_resolves_and_is_documented():
 
 
 def test_an_unknown_name_is_an_attribute_error():
-    import limbkit
-    import pytest
-
     with pytest.raises(AttributeError, match="no attribute 'calibrat'"):
-        limbkit.calibrat
+        _ = limbkit.calibrat

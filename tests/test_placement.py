@@ -5,8 +5,14 @@ import pandas as pd
 import pytest
 
 from limbkit import frames
-from limbkit.placement import (Placement, PlacementError, parse_assignment, parse_placement, placement_from_meta,
-                               placement_of)
+from limbkit.placement import (
+    Placement,
+    PlacementError,
+    parse_assignment,
+    parse_placement,
+    placement_from_meta,
+    placement_of,
+)
 from limbkit.recording import Recording
 
 
@@ -16,8 +22,8 @@ def _segment_axes(placement):
 
 def test_the_default_strapping_points_x_proximal_and_z_lateral_on_a_right_arm():
     r = _segment_axes(parse_placement("forearm"))
-    assert np.allclose(r[:, 0], [0, 0, 1])    # x along the segment towards the elbow
-    assert np.allclose(r[:, 2], [0, -1, 0])   # z out of the lateral side: the subject's right
+    assert np.allclose(r[:, 0], [0, 0, 1])  # x along the segment towards the elbow
+    assert np.allclose(r[:, 2], [0, -1, 0])  # z out of the lateral side: the subject's right
     assert np.isclose(np.linalg.det(r), 1.0)  # a rotation, right-handed
 
 
@@ -41,15 +47,18 @@ def test_text_round_trips_and_device_defaults_apply():
     assert parse_placement("upperarm", device="phone").sensor_x == "anterior"
 
 
-@pytest.mark.parametrize("text, message", [
-    ("", "must start with the segment"),
-    ("x=proximal", "must start with the segment"),
-    ("shin", "unknown segment 'shin'"),
-    ("forearm,x=up", "unknown direction 'up'"),
-    ("forearm,x=proximal,z=distal", "must be perpendicular"),
-    ("forearm,y=lateral", "must be x=DIRECTION"),
-    ("forearm,side=middle", "side must be one of"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("", "must start with the segment"),
+        ("x=proximal", "must start with the segment"),
+        ("shin", "unknown segment 'shin'"),
+        ("forearm,x=up", "unknown direction 'up'"),
+        ("forearm,x=proximal,z=distal", "must be perpendicular"),
+        ("forearm,y=lateral", "must be x=DIRECTION"),
+        ("forearm,side=middle", "side must be one of"),
+    ],
+)
 def test_bad_placements_say_what_is_wrong(text, message):
     with pytest.raises(PlacementError, match=message):
         parse_placement(text)
@@ -62,11 +71,17 @@ def test_an_assignment_names_tracksys_and_placement():
 
 
 def _recording(placement_column=None, meta_placement=None):
-    samples = pd.DataFrame({"s_acc_x": [0.0], "s_acc_y": [0.0], "s_acc_z": [9.8]},
-                           index=pd.Index([0.0], name="time"))
-    channels = pd.DataFrame({"name": ["s_acc_x", "s_acc_y", "s_acc_z"], "component": list("xyz"),
-                             "type": ["ACCEL"] * 3, "tracked_point": ["s"] * 3, "units": ["m/s^2"] * 3,
-                             "reference_frame": ["local"] * 3})
+    samples = pd.DataFrame({"s_acc_x": [0.0], "s_acc_y": [0.0], "s_acc_z": [9.8]}, index=pd.Index([0.0], name="time"))
+    channels = pd.DataFrame(
+        {
+            "name": ["s_acc_x", "s_acc_y", "s_acc_z"],
+            "component": list("xyz"),
+            "type": ["ACCEL"] * 3,
+            "tracked_point": ["s"] * 3,
+            "units": ["m/s^2"] * 3,
+            "reference_frame": ["local"] * 3,
+        }
+    )
     if placement_column is not None:
         channels["placement"] = placement_column
     meta = {"SamplingFrequency": 100.0, "limbkit": {"device": "psmove"}}
@@ -84,4 +99,3 @@ def test_a_recording_says_where_its_sensor_is():
         placement_of(_recording(["forearm", "upperarm", "forearm"]))
     with pytest.raises(PlacementError, match="must be a text or an object"):
         placement_from_meta({"limbkit": {"placement": 3}})
-

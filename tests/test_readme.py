@@ -26,15 +26,29 @@ def test_the_example_is_about_fifteen_lines():
 def test_the_readme_example_runs_and_measures_the_abduction():
     if not (ROOT / "data" / "calibrated" / "dataset_description.json").is_file():
         pytest.skip("data/calibrated is missing: run `make data`")
-    run = subprocess.run([sys.executable, "-c", _python_example()], cwd=ROOT, capture_output=True, text=True,
-                         env={**__import__("os").environ, "MPLBACKEND": "Agg"}, timeout=600)
+    run = subprocess.run(
+        [sys.executable, "-c", _python_example()],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env={**__import__("os").environ, "MPLBACKEND": "Agg"},
+        timeout=600,
+    )
     assert run.returncode == 0, run.stderr
     peaks = [float(v) for v in re.search(r"\(deg\): \[([^\]]*)\]", run.stdout).group(1).split()]
     # The twin's healthy abduction lifts the arm twice, to peaks drawn around 140 deg (limbkit.sim.arm; the truth
     # sidecar keeps the plan); the PS Move pair through limbkit's filter and the hanging-arm alignment must find
     # each within 3 deg (the bound).
-    truth = json.loads((ROOT / "data" / "raw" / "sub-bench" / "motion"
-                        / "sub-bench_task-abductionHealthy_tracksys-truth_run-1_motion.json").read_text())
+    truth = json.loads(
+        (
+            ROOT
+            / "data"
+            / "raw"
+            / "sub-bench"
+            / "motion"
+            / "sub-bench_task-abductionHealthy_tracksys-truth_run-1_motion.json"
+        ).read_text()
+    )
     planned = [cycle["peak_deg"] for cycle in truth["limbkit"]["plan_variation"]["cycles"]]
     assert len(peaks) == len(planned) == 2
-    assert all(abs(p - q) <= 3.0 for p, q in zip(peaks, planned)), (peaks, planned)
+    assert all(abs(p - q) <= 3.0 for p, q in zip(peaks, planned, strict=True)), (peaks, planned)

@@ -2,10 +2,11 @@
 against pingouin (an established implementation, used here only as a reference), CMC against a hand computation."""
 
 import numpy as np
+import pandas as pd
 import pytest
+from dtaidistance import dtw
 
 from limbkit import reliability
-
 
 # ---------------------------------------------------------------------------------------------------------------
 # Dynamic time warping.
@@ -28,13 +29,13 @@ def test_dtw_distance_of_a_small_example_computed_by_hand():
     # 0-0, 2-1, 2-2, 2-2, 1-0 -> 0 + 1 + 0 + 0 + 1, or 0-0, 0-1, 2-2, 2-2, 1-0 -> 0 + 1 + 0 + 0 + 1.
     alignment = reliability.dtw_align([0.0, 2.0, 1.0], [0.0, 1.0, 2.0, 2.0, 0.0])
     assert alignment.distance == pytest.approx(np.sqrt(2.0))
-    assert alignment.path.tolist() in ([[0, 0], [1, 1], [1, 2], [1, 3], [2, 4]],
-                                       [[0, 0], [0, 1], [1, 2], [1, 3], [2, 4]])
+    assert alignment.path.tolist() in (
+        [[0, 0], [1, 1], [1, 2], [1, 3], [2, 4]],
+        [[0, 0], [0, 1], [1, 2], [1, 3], [2, 4]],
+    )
 
 
 def test_dtw_agrees_with_dtaidistance_and_with_the_textbook_recursion():
-    from dtaidistance import dtw
-
     rng = np.random.default_rng(3)
     for n, m in ((40, 55), (60, 60), (17, 9)):
         a = np.cumsum(rng.normal(size=n))
@@ -45,12 +46,11 @@ def test_dtw_agrees_with_dtaidistance_and_with_the_textbook_recursion():
         assert alignment.distance == pytest.approx(dtw_by_hand(a, b), rel=1e-12)
         # The path's own cost is the distance.
         assert np.sqrt(np.sum((alignment.first_warped - alignment.second_warped) ** 2)) == pytest.approx(
-            alignment.distance, rel=1e-12)
+            alignment.distance, rel=1e-12
+        )
 
 
 def test_dtw_window_is_dtaidistance_window():
-    from dtaidistance import dtw
-
     rng = np.random.default_rng(4)
     a, b = rng.normal(size=50), rng.normal(size=50)
     alignment = reliability.dtw_align(a, b, window=3)
@@ -107,8 +107,9 @@ def test_cmc_of_a_small_example_computed_by_hand():
 def test_cmc_falls_as_curves_differ_and_is_nan_when_undefined():
     rng = np.random.default_rng(5)
     curve = 60 * np.sin(np.linspace(0, np.pi, 100))
-    values = [reliability.coefficient_of_multiple_correlation(curve + rng.normal(scale=s, size=(4, 100)))
-              for s in (1, 5, 20)]
+    values = [
+        reliability.coefficient_of_multiple_correlation(curve + rng.normal(scale=s, size=(4, 100))) for s in (1, 5, 20)
+    ]
     assert values[0] > values[1] > values[2]
     # Two curves in opposition: between-curve variance larger than the total -> square root of a negative.
     assert np.isnan(reliability.coefficient_of_multiple_correlation([[0, 1, 2, 3], [3, 2, 1, 0]]))
@@ -118,8 +119,14 @@ def test_cmc_falls_as_curves_differ_and_is_nan_when_undefined():
 # ICC against pingouin.
 # ---------------------------------------------------------------------------------------------------------------
 
-PINGOUIN_TYPES = {"ICC(1,1)": "ICC(1,1)", "ICC(2,1)": "ICC(A,1)", "ICC(3,1)": "ICC(C,1)",
-                  "ICC(1,k)": "ICC(1,k)", "ICC(2,k)": "ICC(A,k)", "ICC(3,k)": "ICC(C,k)"}
+PINGOUIN_TYPES = {
+    "ICC(1,1)": "ICC(1,1)",
+    "ICC(2,1)": "ICC(A,1)",
+    "ICC(3,1)": "ICC(C,1)",
+    "ICC(1,k)": "ICC(1,k)",
+    "ICC(2,k)": "ICC(A,k)",
+    "ICC(3,k)": "ICC(C,k)",
+}
 
 
 @pytest.fixture(scope="module")
@@ -132,15 +139,15 @@ def pingouin():
 
 
 @pytest.mark.filterwarnings("ignore:The inplace keyword")  # pingouin 0.7 on pandas 3, not ours
-@pytest.mark.parametrize("seed, n, k, offsets", [(1, 12, 3, (0.0, 1.5, -2.0)), (2, 30, 2, (0.0, 4.0)),
-                                                   (3, 7, 4, (0.0, 0.0, 0.0, 0.0))])
+@pytest.mark.parametrize(
+    "seed, n, k, offsets", [(1, 12, 3, (0.0, 1.5, -2.0)), (2, 30, 2, (0.0, 4.0)), (3, 7, 4, (0.0, 0.0, 0.0, 0.0))]
+)
 def test_icc_matches_pingouin(pingouin, seed, n, k, offsets):
-    import pandas as pd
-
     rng = np.random.default_rng(seed)
     ratings = rng.normal(size=(n, 1)) * 10 + rng.normal(size=(n, k)) * 3 + np.asarray(offsets)
-    table = pd.DataFrame([(i, j, ratings[i, j]) for i in range(n) for j in range(k)],
-                         columns=["target", "rater", "rating"])
+    table = pd.DataFrame(
+        [(i, j, ratings[i, j]) for i in range(n) for j in range(k)], columns=["target", "rater", "rating"]
+    )
     reference = pingouin.intraclass_corr(table, targets="target", raters="rater", ratings="rating")
     reference = reference.set_index("Type")
     for kind, name in PINGOUIN_TYPES.items():
@@ -185,7 +192,7 @@ def _span(patch):
 
 
 def test_bland_altman_matches_pingouin(pingouin):
-    import matplotlib
+    import matplotlib  # optional plotting dependency, loaded only by the test that draws
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

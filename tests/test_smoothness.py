@@ -9,13 +9,13 @@ from limbkit import smoothness
 FS_HZ = 100.0
 # The Gaussian speed profile of the reference code's examples: exp(-5 t^2), t = -1 .. 0.99 s at 100 Hz.
 T_GAUSS = np.arange(-1, 1, 1 / FS_HZ)
-GAUSSIAN = np.exp(-5 * T_GAUSS ** 2)
+GAUSSIAN = np.exp(-5 * T_GAUSS**2)
 
 
 def minimum_jerk_speed(fs_hz: float, duration_s: float = 1.0, distance: float = 1.0) -> np.ndarray:
     """Speed of a minimum-jerk point-to-point movement, sampled at the middle of each sample interval."""
     tau = (np.arange(int(round(duration_s * fs_hz))) + 0.5) / (duration_s * fs_hz)
-    return 30 * tau ** 2 * (1 - tau) ** 2 * distance / duration_s
+    return 30 * tau**2 * (1 - tau) ** 2 * distance / duration_s
 
 
 def test_reference_values_of_the_authors_code():
@@ -62,7 +62,8 @@ def test_velocity_vectors_along_one_direction_give_the_speed_result():
     direction = np.array([0.6, -0.8, 0.0])
     velocity = GAUSSIAN[:, None] * direction
     assert smoothness.dimensionless_jerk(velocity, FS_HZ) == pytest.approx(
-        smoothness.dimensionless_jerk(GAUSSIAN, FS_HZ), rel=1e-12)
+        smoothness.dimensionless_jerk(GAUSSIAN, FS_HZ), rel=1e-12
+    )
 
 
 def test_sparc_spectrum_is_normalised_and_cut_where_it_falls_below_the_threshold():
@@ -72,7 +73,7 @@ def test_sparc_spectrum_is_normalised_and_cut_where_it_falls_below_the_threshold
     above = result.freq_hz[result.magnitude >= 0.05]
     assert result.cutoff_hz == above[-1]
     # The Gaussian's spectrum is exp(-pi^2 f^2 / 5): it falls to 0.05 at f = sqrt(5 ln 20) / pi = 0.78 Hz.
-    assert result.cutoff_hz == pytest.approx(np.sqrt(5 * np.log(20)) / np.pi, abs=100 / 2 ** 12)
+    assert result.cutoff_hz == pytest.approx(np.sqrt(5 * np.log(20)) / np.pi, abs=100 / 2**12)
 
 
 def test_speed_from_positions_of_a_uniform_straight_line():
@@ -81,11 +82,14 @@ def test_speed_from_positions_of_a_uniform_straight_line():
     assert np.allclose(smoothness.speed_from_positions(position, FS_HZ), 0.5)
 
 
-@pytest.mark.parametrize("bad, message", [
-    (np.zeros(50), "zero everywhere"),
-    (np.array([0.0, 1.0]), "N >= 3"),
-    (np.array([0.0, 1.0, np.nan, 0.5]), "sample 2"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (np.zeros(50), "zero everywhere"),
+        (np.array([0.0, 1.0]), "N >= 3"),
+        (np.array([0.0, 1.0, np.nan, 0.5]), "sample 2"),
+    ],
+)
 def test_bad_profiles_are_refused_with_a_reason(bad, message):
     with pytest.raises(ValueError, match=message):
         smoothness.sparc(bad, FS_HZ)

@@ -22,8 +22,9 @@ def _plan():
 
 
 def _session(mounts, options):
-    protocol = arm.ArmProtocol("syncTest", None, "E5", "simulated sync test", mounts, lambda seed: _plan(),
-                                "2015-07-01T00:00:00")
+    protocol = arm.ArmProtocol(
+        "syncTest", None, "E5", "simulated sync test", mounts, lambda seed: _plan(), "2015-07-01T00:00:00"
+    )
     return arm.simulate_arm_session(protocol, seed=11, options=options)
 
 
@@ -102,8 +103,9 @@ def test_refinement_brings_two_systems_within_5_ms(noisy, pair):
     a, b = pair
     session = noisy[1] if b == "phone1" else noisy[0]
     rec_a, rec_b = session.recordings[a], session.recordings[b]
-    result = sync.synchronise(rec_a.time, rates(rec_a), rec_b.time, rates(rec_b), fs_a_hz=rec_a.fs_hz,
-                              fs_b_hz=rec_b.fs_hz)
+    result = sync.synchronise(
+        rec_a.time, rates(rec_a), rec_b.time, rates(rec_b), fs_a_hz=rec_a.fs_hz, fs_b_hz=rec_b.fs_hz
+    )
     truth = true_offset_s(session, a, b)
     assert abs(result.offset_s - truth) < 0.005
     assert abs(result.refinement_s - (result.offset_s - result.onset_offset_s)) < 1e-12
@@ -145,7 +147,7 @@ def test_resampling_is_exact_for_linear_signals_and_constant_rate_turns():
 def test_cross_correlation_finds_a_sub_sample_shift():
     fs = 100.0
     t = np.arange(0, 6, 1 / fs)
-    bump = lambda c: np.exp(-((t - c) / 0.3) ** 2)  # noqa: E731
+    bump = lambda c: np.exp(-(((t - c) / 0.3) ** 2))  # noqa: E731
     lag, peak = sync.cross_correlation_lag(bump(2.0), bump(2.0237), fs, max_lag_s=0.5)
     assert abs(lag - 0.0237) < 0.0005 and peak > 0.999
 

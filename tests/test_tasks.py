@@ -14,7 +14,7 @@ HOLES = np.array([[0.25 + 0.03 * col, 0.03 * row, 0.0] for row in range(3) for c
 def minimum_jerk(p0, p1, n_intervals: int) -> np.ndarray:
     """Minimum-jerk path from p0 to p1 over n_intervals sample intervals, both ends included."""
     tau = np.arange(n_intervals + 1) / n_intervals
-    s = 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
     return p0 + np.outer(s, p1 - p0)
 
 
@@ -113,8 +113,8 @@ def test_baseline_wander_of_a_drifting_height():
     drifted[:, 2] += drift_m
     transfers = tasks.segment_transfers(drifted, FS_HZ, lowpass_hz=None)
     wander = tasks.baseline_wander(drifted[:, 2], FS_HZ, transfers.pause_start_index, transfers.pause_end_index)
-    first_pause = drift_m[transfers.pause_start_index[0]:transfers.pause_end_index[0] + 1]
-    last_pause = drift_m[transfers.pause_start_index[-1]:transfers.pause_end_index[-1] + 1]
+    first_pause = drift_m[transfers.pause_start_index[0] : transfers.pause_end_index[0] + 1]
+    last_pause = drift_m[transfers.pause_start_index[-1] : transfers.pause_end_index[-1] + 1]
     assert wander.half_range_m == pytest.approx((np.median(last_pause) - np.median(first_pause)) / 2, rel=1e-9)
     # From the middle of the first rest phase to the middle of the last, the baseline is the (linear) drift:
     # the median of a linear ramp over a pause is its value at the pause's middle.
@@ -140,7 +140,6 @@ def test_bad_trajectories_are_refused_with_the_sample():
 
 def test_repetitions_of_a_joint_angle():
     # Five abductions to known peaks with a 10 deg wobble near the top of the third (not a repetition).
-    fs_hz = 20.0
     peaks_deg = np.array([140.0, 132.0, 137.0, 125.0, 141.0])
     angle = [np.full(20, 10.0)]
     for j, peak in enumerate(peaks_deg):

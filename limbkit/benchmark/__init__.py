@@ -95,10 +95,6 @@ from limbkit.benchmark.tyrex import (
     tyrex_errors,
 )
 
-# The smartphone notebook calls these two by their names of old.
-_phone_arrays = phone_arrays
-_qualisys_on = qualisys_on
-
 __all__ = [
     "BROAD_CITATION",
     "CV_CHECK_FOLDS",

@@ -52,7 +52,6 @@ from typing import Any
 
 import numpy as np
 
-from limbkit._version import __version__
 from limbkit._io import (
     MAX_SIDECAR_BYTES,
     UnreadableFileError,
@@ -60,6 +59,7 @@ from limbkit._io import (
     parse_json_text,
     read_text_checked,
 )
+from limbkit._version import __version__
 from limbkit.calibration._common import (
     AXES,
     OUTPUT_UNITS,

@@ -14,11 +14,13 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from limbkit.devices import transport as tr
 from limbkit.devices.device_catalog import DEVICE_HELP, HID_IDS
 from limbkit.devices.errors import DecodeError, RecordError, TransportError
 from limbkit.devices.psmove_reader import PSMoveReader
+from limbkit.devices.reader import Reader
 from limbkit.devices.twins import open_twin
 from limbkit.devices.wiimote_reader import WiimoteReader
 from limbkit.devices.xsens_reader import MTxReader, XbusMasterReader, find_baudrate
@@ -28,14 +30,14 @@ from limbkit.devices.xsens_reader import MTxReader, XbusMasterReader, find_baudr
 class OpenDevice:
     """A configured-to-be reader with what is needed to release it."""
 
-    reader: object
+    reader: Reader
     kind: str
     simulated: bool
     transport_description: str
     cleanup: Callable[[], None] = lambda: None
     twin: object = None
     """The device twin behind a ``sim-*`` device (its ``sent`` list is what went on the wire)."""
-    provenance: dict | None = None
+    provenance: dict[str, Any] | None = None
     """For simulated data: ``{"generator", "generator_version", "seed"}`` of the simulation."""
 
 
@@ -198,7 +200,7 @@ def open_device_checked(spec, index_of_kind: int = 0) -> OpenDevice:
         ) from error
 
 
-def _reader_for(kind: str, transport):
+def _reader_for(kind: str, transport: tr.Transport) -> Reader:
     if kind == "psmove":
         return PSMoveReader(transport)
     if kind == "wiimote":

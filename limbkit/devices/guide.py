@@ -259,6 +259,7 @@ class DeviceGuide:
 
     # -- messages ----------------------------------------------------------------------------------------------
     def say(self, text: str) -> None:
+        """Tell the user ``text``, prefixed with this device's tracksys label."""
         self.guide._message(f"{self.tracksys}: {text}")
 
     def missing(self) -> list[str]:
@@ -491,6 +492,7 @@ class TerminalDisplay:
         self.stream = stream
 
     def __call__(self, guide: ProtocolGuide, new_messages: list[str]) -> None:
+        """Print ``new_messages``, one line each, prefixed with the protocol's name."""
         stream = self.stream or sys.stderr
         for line in new_messages:
             stream.write(("\n" if stream.isatty() else "") + f"[{guide.protocol.name}] {line}\n")
@@ -507,6 +509,7 @@ class JupyterDisplay:
         self.text = ""
 
     def __call__(self, guide: ProtocolGuide, new_messages: list[str]) -> None:
+        """Redraw the output area when the devices' states or the latest instructions changed."""
         lines = [f"{guide.protocol.name} protocol"]
         lines += [f"  {tracksys}: {device.status}" for tracksys, device in guide.devices.items()]
         lines += ["", *guide.messages[-self.last :]]
@@ -592,6 +595,7 @@ class ProtocolGuide:
 
     @property
     def task(self) -> str:
+        """The protocol's BIDS task label (``sixpos``, ``turn360``)."""
         return self.protocol.task
 
     def _message(self, text: str) -> None:
@@ -610,6 +614,7 @@ class ProtocolGuide:
         return device.feed(batch) if device is not None else []
 
     def finish(self, tracksys: str) -> list[dict]:
+        """The recording ended: the last events of device ``tracksys`` (none for a device not guided)."""
         device = self.devices.get(tracksys)
         return device.finish() if device is not None else []
 

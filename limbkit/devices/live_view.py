@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import collections
 import re
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 def _snapshot(samples: collections.deque) -> list:
@@ -26,8 +30,8 @@ class LivePlot:
 
     def __init__(self, kind: str = "acc", window_s: float = 10.0) -> None:
         self.kind, self.window_s = kind, window_s
-        self.figure = None
-        self._handle = None
+        self.figure: Figure | None = None
+        self._handle: Any = None
 
     def __call__(self, runs: list) -> None:
         """Redraw the panels from the :class:`~limbkit.devices.recorder.DeviceRun` list of a recording."""

@@ -29,7 +29,8 @@ class ChannelSpec:
     Attributes
     ----------
     kind : str
-        ``acc``, ``gyr``, ``mag``, ``ori``, ``temp``, ``counter``, ``flag`` ... (:data:`limbkit.recording.CHANNEL_TYPES`).
+        ``acc``, ``gyr``, ``mag``, ``ori``, ``temp``, ``counter``, ``flag`` ...
+        (:data:`limbkit.recording.CHANNEL_TYPES`).
     width : int
         1 (scalar), 3 (x, y, z) or 4 (w, x, y, z).
     units : str
@@ -142,7 +143,7 @@ class Reader(ABC):
         :class:`~limbkit.devices.errors.DeviceDisconnected` when the device goes away.
         """
 
-    def stop(self) -> None:
+    def stop(self) -> None:  # noqa: B027 - a device without a stop command keeps this no-op
         """Ask the device to stop streaming where the protocol allows it; errors are ignored."""
 
     def close(self) -> None:

@@ -48,6 +48,7 @@ clock instead.
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import os
 import re
@@ -57,6 +58,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, TextIO
 
 from limbkit._io import FolderLock
 from limbkit._version import __version__
@@ -72,10 +74,11 @@ from limbkit.devices.device_specs import (
 from limbkit.devices.errors import DeviceDisconnected, RecordError
 from limbkit.devices.guide import ProtocolError, ProtocolGuide
 from limbkit.devices.live_view import LivePlot
+from limbkit.devices.reader import ReaderStats
 from limbkit.devices.recording_files import IncrementalRecording, write_failure_message
 from limbkit.devices.repair import RepairAction, repair
 from limbkit.devices.transport import CaptureWriter, TappedTransport, read_capture
-from limbkit.placement import PlacementError, parse_assignment, parse_placement
+from limbkit.placement import Placement, PlacementError, parse_assignment, parse_placement
 from limbkit.recording import (
     bids_stem,
     check_label,
@@ -107,7 +110,7 @@ plays back. Recordings from device twins (`sim-*`) are SIMULATED and say so in t
 class DeviceRun:
     """One device of a recording: its thread's state, for progress lines and the final report."""
 
-    spec: object
+    spec: str | OpenDevice
     """The ``--device`` string, or the :class:`OpenDevice` given."""
     tracksys: str
     device: OpenDevice | None = None
@@ -119,18 +122,23 @@ class DeviceRun:
     samples_before_start: int = 0
     missed_events: int = 0
     thread: threading.Thread | None = None
-    placement: object = None
+    placement: Placement | None = None
     """The :class:`limbkit.placement.Placement` given with ``--placement``, or None."""
-    capture: object = None
+    capture: CaptureWriter | None = None
     """The :class:`limbkit.devices.transport.CaptureWriter` of this device's bytes (created when the run is
     claimed)."""
     write_error: str | None = None
     """Why this device's files could not be written (file and reason, e.g. a full disk), or None."""
 
     @property
-    def stats(self):
+    def stats(self) -> ReaderStats | None:
         """The reader's counters (frames, corrupt, missed ...), or None before the device is open."""
         return self.device.reader.stats if self.device is not None else None
+
+    def opened_device(self) -> OpenDevice:
+        """The device of this run, which :func:`record` opens before it claims the run or starts its thread."""
+        assert self.device is not None, "the device is opened before its run is claimed or started"
+        return self.device
 
 
 @dataclass
@@ -148,7 +156,7 @@ class RecordResult:
         return all(r.error is None and r.writer is not None and r.writer.samples_written > 0 for r in self.runs)
 
 
-def _tracksys_labels(specs: list[str]) -> list[tuple[str, int]]:
+def _tracksys_labels(specs: list[str | OpenDevice]) -> list[tuple[str, int]]:
     """``psmove1``, ``psmove2``, ``mtx1`` ... in order of appearance (and each one's index within its kind)."""
     counts: dict[str, int] = {}
     labels = []
@@ -209,14 +217,18 @@ def _make_folders(folders: list[Path], created: list[Path]) -> None:
 def _remove_created(created: list[Path]) -> None:
     """Remove the folders a failed start created, newest first, if they are still empty (never anything else)."""
     for path in reversed(created):
-        try:
+        with contextlib.suppress(OSError):
             path.rmdir()
-        except OSError:
-            pass
 
 
 def _claim_run(
-    runs: list, folder: Path, capture_folder: Path, subject: str, task: str, session: str | None, run: int | None
+    runs: list[DeviceRun],
+    folder: Path,
+    capture_folder: Path,
+    subject: str,
+    task: str,
+    session: str | None,
+    run: int | None,
 ) -> int:
     """Choose the run number and create every device's capture file, atomically with respect to other recorders.
 
@@ -240,7 +252,7 @@ def _claim_run(
                 if taken:
                     raise FileExistsError(str(taken[0]))
                 for device_run in runs:
-                    device = device_run.device
+                    device = device_run.opened_device()
                     device_run.capture = CaptureWriter(
                         capture_folder / f"{stems[device_run.tracksys]}_capture.lkcap",
                         device=device.kind,
@@ -253,10 +265,8 @@ def _claim_run(
             except BaseException as error:
                 for device_run in runs:  # only the captures this attempt created (O_EXCL): they hold nothing yet
                     if device_run.capture is not None:
-                        try:
+                        with contextlib.suppress(OSError):
                             device_run.capture.close()
-                        except OSError:
-                            pass
                         device_run.capture.path.unlink(missing_ok=True)
                         device_run.capture = None
                 if not isinstance(error, FileExistsError):
@@ -267,14 +277,15 @@ def _claim_run(
     raise RecordError(f"{capture_folder}: no free run number found")
 
 
-def _device_meta(run: DeviceRun, task: str, acq_time: str) -> dict:
-    reader = run.device.reader
-    model = reader.model_name + (" (simulated twin)" if run.device.simulated else "")
+def _device_meta(run: DeviceRun, task: str, acq_time: str) -> dict[str, Any]:
+    device = run.opened_device()
+    reader = device.reader
+    model = reader.model_name + (" (simulated twin)" if device.simulated else "")
     serial = str(reader.info.get("serial_number") or reader.info.get("device_id") or "n/a")
     return {
         "TaskName": task,
         "TaskDescription": "recorded with 'limbkit record'"
-        + (" from a device twin: the data are SIMULATED (limbkit.sim)" if run.device.simulated else ""),
+        + (" from a device twin: the data are SIMULATED (limbkit.sim)" if device.simulated else ""),
         "TrackingSystemName": run.tracksys,
         "Manufacturer": reader.manufacturer or "n/a",
         "ManufacturersModelName": model or "n/a",
@@ -282,11 +293,11 @@ def _device_meta(run: DeviceRun, task: str, acq_time: str) -> dict:
         "SoftwareVersions": f"limbkit {__version__}",
         "SamplingFrequency": float(reader.rate_hz),
         "limbkit": {
-            "synthetic": bool(run.device.simulated),
-            **(run.device.provenance or {}),
-            "device": run.device.kind,
+            "synthetic": bool(device.simulated),
+            **(device.provenance or {}),
+            "device": device.kind,
             "device_info": reader.info,
-            "transport": run.device.transport_description,
+            "transport": device.transport_description,
             "time_base": "host monotonic receive time, s from the recording's common start, made non-decreasing",
             "acq_time": acq_time,
             **({"placement": run.placement.as_meta()} if run.placement is not None else {}),
@@ -294,8 +305,8 @@ def _device_meta(run: DeviceRun, task: str, acq_time: str) -> dict:
     }
 
 
-def _acquisition(run: DeviceRun, complete: bool) -> dict:
-    stats = run.stats
+def _acquisition(run: DeviceRun, complete: bool) -> dict[str, Any]:
+    stats = run.opened_device().reader.stats
     return {
         "complete": complete,
         "samples": run.writer.samples_added if run.writer else 0,
@@ -311,12 +322,14 @@ def _acquisition(run: DeviceRun, complete: bool) -> dict:
 
 
 def _close_capture(run: DeviceRun) -> None:
+    capture = run.capture
+    assert capture is not None  # created when the run was claimed, before any thread started
     try:
-        run.capture.close()
+        capture.close()
     except OSError as error:
         if run.write_error is None:
-            run.write_error = write_failure_message(error, run.capture.path)
-    run.capture_path = run.capture.path
+            run.write_error = write_failure_message(error, capture.path)
+    run.capture_path = capture.path
 
 
 def _device_thread(
@@ -326,11 +339,13 @@ def _device_thread(
     task: str,
     start: threading.Event,
     stop: threading.Event,
-    clock: dict,
-    guide=None,
+    clock: dict[str, Any],
+    guide: ProtocolGuide | None = None,
 ) -> None:
-    reader = run.device.reader
+    device = run.opened_device()
+    reader = device.reader
     capture = run.capture
+    assert capture is not None  # created when the run was claimed, before this thread started
     reader.transport = TappedTransport(reader.transport, capture)
     try:
         try:
@@ -369,7 +384,7 @@ def _device_thread(
                         run.tracksys,
                         run.writer.names,
                         run.writer.channels,
-                        run.device.kind,
+                        device.kind,
                         reader.info,
                         reader.rate_hz,
                     )
@@ -380,6 +395,7 @@ def _device_thread(
                     continue
                 if sample.host_time_s >= clock["t_end"]:
                     continue
+                assert run.writer is not None  # created at the first poll after the start, before its samples
                 t = run.writer.add(sample.host_time_s - clock["t0"], sample.values)
                 batch.append(run.writer.recent[-1])
                 if sample.missed:
@@ -391,6 +407,7 @@ def _device_thread(
                         sample.missed,
                     )
             if guide is not None and batch:
+                assert run.writer is not None  # the batch holds samples written to it
                 for event in guide.feed(run.tracksys, batch):
                     run.writer.add_event(event["onset"], event["duration"], event["trial_type"])
             now = time.monotonic()
@@ -410,17 +427,15 @@ def _device_thread(
             if start.is_set() and clock["now"]() >= clock["t_end"] + 0.2:
                 break
     finally:
-        try:
+        with contextlib.suppress(Exception):  # the device may already be gone; its data are safe
             reader.close()
-        except Exception:  # the device may already be gone; its data are safe
-            pass
         _close_capture(run)
 
 
 def _progress_line(runs: list[DeviceRun], elapsed: float, duration: float) -> str:
     parts = []
     for run in runs:
-        stats = run.stats
+        stats = run.opened_device().reader.stats
         written = run.writer.samples_added if run.writer else 0
         rate = written / elapsed if elapsed > 0 else 0.0
         state = " DISCONNECTED" if run.disconnected else ""
@@ -430,13 +445,13 @@ def _progress_line(runs: list[DeviceRun], elapsed: float, duration: float) -> st
     return f"[{min(elapsed, duration):5.1f}/{duration:.0f} s] " + " | ".join(parts)
 
 
-def parse_placements(assignments, labels: list[str], kinds: list[str]) -> dict:
+def parse_placements(assignments, labels: list[str], kinds: list[str]) -> dict[str, Placement]:
     """``--placement TRACKSYS=PLACEMENT`` texts as ``tracksys -> Placement``; RecordError naming a bad one.
 
     ``labels`` and ``kinds`` are the recording's tracksys labels and their device kinds (the default axes of a
     placement depend on the device, :data:`limbkit.placement.DEFAULT_AXES`).
     """
-    found = {}
+    found: dict[str, Placement] = {}
     for text in assignments or ():
         try:
             tracksys, placement = parse_assignment(text)
@@ -456,7 +471,7 @@ def parse_placements(assignments, labels: list[str], kinds: list[str]) -> dict:
 
 
 def record(
-    devices: list,
+    devices: list[str | OpenDevice],
     duration_s: float,
     out: str | os.PathLike,
     *,
@@ -544,7 +559,7 @@ def record(
 
     stop = stop or threading.Event()
     start = threading.Event()
-    clock = {"t0": float("inf"), "t_end": float("inf"), "acq_time": "", "now": now_fn}
+    timing: dict[str, Any] = {"t0": float("inf"), "t_end": float("inf"), "acq_time": "", "now": now_fn}
     opened: list[DeviceRun] = []
     try:
         # Every device is opened before anything is created: a device that is missing leaves no trace.
@@ -563,26 +578,31 @@ def record(
             write_dataset_description(root, "limbkit recordings")
             if not (root / "README.md").exists():
                 write_readme(root, _DATASET_README)
+        threads: list[threading.Thread] = []
         for device_run in runs:
             stem = bids_stem(subject, task, device_run.tracksys, session, run_number)
-            device_run.thread = threading.Thread(
+            thread = threading.Thread(
                 target=_device_thread,
                 name=f"limbkit-record-{device_run.tracksys}",
-                args=(device_run, folder, stem, task, start, stop, clock, guide),
+                args=(device_run, folder, stem, task, start, stop, timing, guide),
                 daemon=True,
             )
-            device_run.thread.start()
+            device_run.thread = thread
+            threads.append(thread)
+            thread.start()
         deadline = time.monotonic() + CONFIGURE_TIMEOUT_S
         for device_run in runs:
-            label = device_run.spec if isinstance(device_run.spec, str) else device_run.device.kind
+            device = device_run.opened_device()
+            label = device_run.spec if isinstance(device_run.spec, str) else device.kind
             if not device_run.configured.wait(max(deadline - time.monotonic(), 0.0)):
+                assert device_run.capture is not None  # created when the run was claimed
                 raise RecordError(
                     f"{label} ({device_run.tracksys}): configuration did not finish in "
                     f"{CONFIGURE_TIMEOUT_S:.0f} s; its dialogue is kept in {device_run.capture.path}"
                 )
             if device_run.error is not None:
                 hint = ""
-                if device_run.device.kind == "psmove" and "feature report 0x10" in str(device_run.error):
+                if device.kind == "psmove" and "feature report 0x10" in str(device_run.error):
                     hint = (
                         "\nOn the command line: --device psmove:calibration=FILE (psmoveapi's "
                         "~/.psmoveapi/<address>.calibration) or --device psmove:calibration=none"
@@ -591,13 +611,13 @@ def record(
                 raise RecordError(
                     f"{label} ({device_run.tracksys}): {device_run.error}{kept}{hint}"
                 ) from device_run.error
-        clock["acq_time"] = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
-        clock["t_end"] = (t0 := now_fn()) + duration_s
-        clock["t0"] = t0
+        timing["acq_time"] = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
+        timing["t_end"] = (t0 := now_fn()) + duration_s
+        timing["t0"] = t0
         start.set()
-        while any(r.thread.is_alive() for r in runs):
-            for device_run in runs:
-                device_run.thread.join(timeout=0.5 / len(runs))
+        while any(thread.is_alive() for thread in threads):
+            for thread in threads:
+                thread.join(timeout=0.5 / len(runs))
             if progress is not None:
                 progress(_progress_line(runs, now_fn() - t0, duration_s))
             if on_update is not None:
@@ -607,7 +627,7 @@ def record(
                 if guide.stop_when_done and len(guide.devices) == len(runs) and guide.complete:
                     stop.set()
             if stop.is_set():
-                clock["t_end"] = min(clock["t_end"], now_fn())
+                timing["t_end"] = min(timing["t_end"], now_fn())
     finally:
         stop.set()
         for device_run in runs:
@@ -616,9 +636,9 @@ def record(
             elif device_run.capture is not None:  # claimed, but its thread never started
                 _close_capture(device_run)
         for device_run in opened:
-            device_run.device.cleanup()
+            device_run.opened_device().cleanup()
 
-    end = min(now_fn(), clock["t_end"]) - clock["t0"]
+    end = min(now_fn(), timing["t_end"]) - timing["t0"]
     scans = {}
     for device_run in runs:
         writer = device_run.writer
@@ -638,7 +658,7 @@ def record(
         finally:
             writer.close()
         if writer.samples_written and device_run.write_error is None:
-            scans[f"motion/{writer.stem}_motion.tsv"] = clock["acq_time"][:19]
+            scans[f"motion/{writer.stem}_motion.tsv"] = timing["acq_time"][:19]
     failures = [r.write_error for r in runs if r.write_error is not None]
     if scans:
         scans_file = scans_path(root, subject, session)
@@ -653,19 +673,24 @@ def record(
         )
     if guide is not None:
         guide.show()
-    return RecordResult(root, runs, clock["t0"], duration_s, clock["acq_time"])
+    return RecordResult(root, runs, timing["t0"], duration_s, timing["acq_time"])
 
 
-def print_progress(line: str, stream=None) -> None:
+_last_progress_print_s = 0.0
+"""When :func:`print_progress` last wrote a line to a stream that is not a terminal (host monotonic s)."""
+
+
+def print_progress(line: str, stream: TextIO | None = None) -> None:
     """Show a progress line: rewritten in place on a terminal, one line every few seconds otherwise."""
     stream = stream or sys.stderr
     if stream.isatty():
         stream.write("\r" + line[:200].ljust(120))
         stream.flush()
         return
+    global _last_progress_print_s
     now = time.monotonic()
-    if now - getattr(print_progress, "_last", 0.0) >= 5.0:
-        print_progress._last = now
+    if now - _last_progress_print_s >= 5.0:
+        _last_progress_print_s = now
         stream.write(line + "\n")
         stream.flush()
 

@@ -231,7 +231,7 @@ class IncrementalRecording:
                 suffix: self._text_of(suffix)
                 for suffix in ("channels.tsv", "channels.json", "events.tsv", "events.json")
             }
-            self._file = open(self.motion_path, "ab", buffering=0)
+            self._file = open(self.motion_path, "ab", buffering=0)  # noqa: SIM115 - appended to at each flush until close()
             self._times.extend(times.tolist())
             self.samples_written += len(rows)
             self._events_dirty = False

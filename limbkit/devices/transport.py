@@ -1,4 +1,4 @@
-"""Transports: how bytes reach a device reader (HID, serial, a replayed capture) and how they are kept.
+r"""Transports: how bytes reach a device reader (HID, serial, a replayed capture) and how they are kept.
 
 Every reader in :mod:`limbkit.devices` talks to its device through a :class:`Transport`:
 
@@ -15,7 +15,7 @@ to a capture file: that is how ``limbkit record`` keeps every received byte in `
 
 Capture file format (``.lkcap``, version 1)
 -------------------------------------------
-One header line ``LIMBKIT-CAPTURE 1 <json>\\n``, the JSON holding ``device`` (e.g. ``"mtx"``), ``packet``
+One header line ``LIMBKIT-CAPTURE 1 <json>\n``, the JSON holding ``device`` (e.g. ``"mtx"``), ``packet``
 (true when each read is one HID report), ``description`` and, for a device twin, ``provenance`` (the
 simulation that made the data); then records of a 13-byte little-endian header
 ``<d B I`` (host time in seconds since the capture started, record kind, payload length) followed by the
@@ -106,7 +106,7 @@ class Transport(ABC):
         """Change the serial baud rate (serial transports only)."""
         raise TransportError(f"{self.description}: only a serial transport has a baud rate")
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027 - a transport with nothing to release keeps this no-op
         """Release the device. Closing twice is harmless."""
 
     def __enter__(self) -> Transport:
@@ -161,6 +161,7 @@ class HidDeviceInfo:
 
     @property
     def label(self) -> str:
+        """The device in one line for messages: product, vendor:product ids, path and serial."""
         return (
             f"{self.product or 'HID device'} {self.vendor_id:04x}:{self.product_id:04x} "
             f"at {self.path.decode(errors='replace')}"
@@ -254,6 +255,7 @@ class HidTransport(Transport):
         self._open = True
 
     def read(self, timeout_s: float) -> bytes:
+        """One input report (report id first), ``b""`` when none arrived within ``timeout_s``."""
         try:
             data = self._device.read(self._max, max(int(timeout_s * 1000), 1))
         except (OSError, ValueError) as error:
@@ -261,6 +263,7 @@ class HidTransport(Transport):
         return bytes(data)
 
     def write(self, data: bytes) -> None:
+        """Send an output report (report id first)."""
         try:
             written = self._device.write(bytes(data))
         except (OSError, ValueError) as error:
@@ -269,6 +272,7 @@ class HidTransport(Transport):
             raise DeviceDisconnected(f"{self.description}: write of {len(data)} bytes failed")
 
     def get_feature_report(self, report_id: int, length: int) -> bytes:
+        """HID get-feature of report ``report_id``: at most ``length`` bytes, id first."""
         try:
             return bytes(self._device.get_feature_report(report_id, length))
         except (OSError, ValueError) as error:
@@ -278,12 +282,14 @@ class HidTransport(Transport):
             ) from error
 
     def send_feature_report(self, data: bytes) -> None:
+        """HID set-feature with ``data`` (report id first)."""
         try:
             self._device.send_feature_report(bytes(data))
         except (OSError, ValueError) as error:
             raise DeviceDisconnected(f"{self.description}: send feature report failed ({error})") from error
 
     def close(self) -> None:
+        """Close the hidapi device; closing twice is harmless."""
         if self._open:
             self._open = False
             self._device.close()
@@ -322,9 +328,11 @@ class SerialTransport(Transport):
 
     @property
     def baudrate(self) -> int:
+        """The port's current baud rate (Bd)."""
         return int(self._serial.baudrate)
 
     def read(self, timeout_s: float) -> bytes:
+        """What has arrived: waits up to ``timeout_s`` for a first byte, then takes what is buffered."""
         serial = self._serial_module
         try:
             if self._serial.timeout != timeout_s:  # pyserial reconfigures the port on every change
@@ -338,6 +346,7 @@ class SerialTransport(Transport):
             raise DeviceDisconnected(f"{self.description}: read failed ({error})") from error
 
     def write(self, data: bytes) -> None:
+        """Send ``data`` and wait until the port has written it."""
         serial = self._serial_module
         try:
             self._serial.write(bytes(data))
@@ -346,6 +355,7 @@ class SerialTransport(Transport):
             raise DeviceDisconnected(f"{self.description}: write failed ({error})") from error
 
     def set_baudrate(self, baudrate: int) -> None:
+        """Switch the port to ``baudrate`` (Bd)."""
         self._serial.baudrate = baudrate
         self.description = f"serial {self.port} at {baudrate} Bd"
 
@@ -354,6 +364,7 @@ class SerialTransport(Transport):
         self._serial.reset_input_buffer()
 
     def close(self) -> None:
+        """Close the port; closing twice is harmless."""
         if self._serial.is_open:
             self._serial.close()
 
@@ -390,7 +401,7 @@ class CaptureWriter:
         self._lock = threading.Lock()
         self.error: OSError | None = None
         """The first write that failed (named after the file), or None."""
-        self._file: BinaryIO = open(self.path, "xb" if exclusive else "wb")
+        self._file: BinaryIO = open(self.path, "xb" if exclusive else "wb")  # noqa: SIM115 - closed by close()
         header = {"device": device, "packet": bool(packet), "description": description}
         if provenance:
             header["provenance"] = provenance
@@ -458,6 +469,8 @@ class CaptureWriter:
 
 @dataclass(frozen=True)
 class CaptureRecord:
+    """One capture record: host time (s since the capture started), kind and payload."""
+
     time_s: float
     kind: RecordKind
     payload: bytes
@@ -528,6 +541,7 @@ class TappedTransport(Transport):
         self.packet = inner.packet
 
     def read(self, timeout_s: float) -> bytes:
+        """Read through the inner transport, capturing what arrived (or the disconnection)."""
         try:
             data = self.inner.read(timeout_s)
         except DeviceDisconnected as error:
@@ -538,24 +552,29 @@ class TappedTransport(Transport):
         return data
 
     def write(self, data: bytes) -> None:
+        """Capture ``data``, then send it through the inner transport."""
         self.writer.add(RecordKind.WRITE, data)
         self.inner.write(data)
 
     def get_feature_report(self, report_id: int, length: int) -> bytes:
+        """Get-feature through the inner transport, capturing the request and the reply."""
         self.writer.add(RecordKind.FEATURE_REQUEST, struct.pack("<BH", report_id, length))
         reply = self.inner.get_feature_report(report_id, length)
         self.writer.add(RecordKind.FEATURE_REPLY, reply)
         return reply
 
     def send_feature_report(self, data: bytes) -> None:
+        """Capture ``data``, then send it as a set-feature through the inner transport."""
         self.writer.add(RecordKind.FEATURE_SEND, data)
         self.inner.send_feature_report(data)
 
     def set_baudrate(self, baudrate: int) -> None:
+        """Change the inner transport's baud rate, then capture the change."""
         self.inner.set_baudrate(baudrate)
         self.writer.add(RecordKind.BAUDRATE, struct.pack("<I", baudrate))
 
     def close(self) -> None:
+        """Close the inner transport (the capture writer is closed by its owner)."""
         self.inner.close()
 
 
@@ -597,6 +616,7 @@ class ReplayTransport(Transport):
         self.written: list[bytes] = []
 
     def read(self, timeout_s: float) -> bytes:
+        """The next captured read at its original time (scaled by ``speed``); ``b""`` if not due in ``timeout_s``."""
         if self._next >= len(self._reads):
             raise DeviceDisconnected(f"{self.description}: end of capture")
         record = self._reads[self._next]
@@ -614,9 +634,11 @@ class ReplayTransport(Transport):
         return record.payload
 
     def write(self, data: bytes) -> None:
+        """Keep ``data`` in :attr:`written` (a replay cannot react to it)."""
         self.written.append(bytes(data))
 
     def get_feature_report(self, report_id: int, length: int) -> bytes:
+        """The next captured reply to feature report ``report_id``, cut to ``length`` bytes."""
         replies = self._features.get(report_id)
         if not replies:
             raise TransportError(
@@ -625,9 +647,11 @@ class ReplayTransport(Transport):
         return replies.pop(0)[:length]
 
     def send_feature_report(self, data: bytes) -> None:
+        """Keep ``data`` in :attr:`written` (a replay cannot react to it)."""
         self.written.append(bytes(data))
 
     def set_baudrate(self, baudrate: int) -> None:
+        """Accepted and ignored: the captured bytes are already at the recorded rate."""
         pass
 
 

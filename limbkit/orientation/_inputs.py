@@ -271,8 +271,7 @@ class SamplingCheck:
         problems = []
         if not self.rate_matches:
             problems.append(
-                f"fs_hz={self.fs_nominal_hz:.6g} but the timestamps say {self.fs_measured_hz:.6g} Hz "
-                f"(median interval)"
+                f"fs_hz={self.fs_nominal_hz:.6g} but the timestamps say {self.fs_measured_hz:.6g} Hz (median interval)"
             )
         if self.n_irregular:
             problems.append(

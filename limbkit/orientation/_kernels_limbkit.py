@@ -74,7 +74,10 @@ KALMAN_BIAS_COLUMNS = (
 
 @njit(cache=True, error_model="numpy")
 def butterworth_coefficients(tau_s, dt):
-    """Second-order Butterworth low-pass, cutoff ``1 / (2 pi tau_s)``, by the bilinear transform (b0, b1, b2, a1, a2)."""
+    """Second-order Butterworth low-pass, cutoff ``1 / (2 pi tau_s)``, by the bilinear transform.
+
+    Returns ``(b0, b1, b2, a1, a2)``.
+    """
     k = math.tan(0.5 * dt / tau_s)  # tan(pi fc dt) with fc = 1 / (2 pi tau)
     norm = 1.0 / (1.0 + math.sqrt(2.0) * k + k * k)
     b0 = k * k * norm
@@ -135,9 +138,8 @@ def mag_gate(gate, norm, dip, dt, norm_tol, dip_tol, timeout_s, ref_tau_s):
         gate[1] = dip
         gate[2] = 0.0
     accept = True
-    if norm_tol > 0.0:
-        if abs(norm / gate[0] - 1.0) > norm_tol or abs(dip - gate[1]) > dip_tol:
-            accept = False
+    if norm_tol > 0.0 and (abs(norm / gate[0] - 1.0) > norm_tol or abs(dip - gate[1]) > dip_tol):
+        accept = False
     if accept:
         gate[2] = 0.0
         c = dt / ref_tau_s
@@ -292,8 +294,9 @@ def limbkit_batch(gyr, acc, acc_valid, mag, mag_valid, use_mag, dt, params, q_in
                 c0, c1, c2, c3 = quat_normalized(*quat_mul(ch, sh * tilt_ex, sh * tilt_ey, 0.0, c0, c1, c2, c3))
                 if bias_tau > 0.0 and not at_rest:
                     q0, q1, q2, q3 = quat_mul(c0, c1, c2, c3, s0, s1, s2, s3)
-                    rx, ry, rz = rotate_to_global(q0, -q1, -q2, -q3, tilt_ex * tilt_angle / dt_b,
-                                                  tilt_ey * tilt_angle / dt_b, 0.0)
+                    rx, ry, rz = rotate_to_global(
+                        q0, -q1, -q2, -q3, tilt_ex * tilt_angle / dt_b, tilt_ey * tilt_angle / dt_b, 0.0
+                    )
                     cb = dt_b / bias_tau
                     bx -= cb * rx
                     by -= cb * ry
@@ -403,13 +406,27 @@ def kalman_bias_batch(gyr, acc, acc_valid, mag, mag_valid, use_mag, dt, params, 
             for i in range(4):
                 f0, f1, f2, f3, f4, f5, f6 = F[i, 0], F[i, 1], F[i, 2], F[i, 3], F[i, 4], F[i, 5], F[i, 6]
                 for j in range(7):
-                    T[i, j] = (f0 * P[0, j] + f1 * P[1, j] + f2 * P[2, j] + f3 * P[3, j] + f4 * P[4, j]
-                               + f5 * P[5, j] + f6 * P[6, j])
+                    T[i, j] = (
+                        f0 * P[0, j]
+                        + f1 * P[1, j]
+                        + f2 * P[2, j]
+                        + f3 * P[3, j]
+                        + f4 * P[4, j]
+                        + f5 * P[5, j]
+                        + f6 * P[6, j]
+                    )
             for i in range(4):
                 t0, t1, t2, t3, t4, t5, t6 = T[i, 0], T[i, 1], T[i, 2], T[i, 3], T[i, 4], T[i, 5], T[i, 6]
                 for j in range(i, 4):
-                    v = (t0 * F[j, 0] + t1 * F[j, 1] + t2 * F[j, 2] + t3 * F[j, 3] + t4 * F[j, 4]
-                         + t5 * F[j, 5] + t6 * F[j, 6])
+                    v = (
+                        t0 * F[j, 0]
+                        + t1 * F[j, 1]
+                        + t2 * F[j, 2]
+                        + t3 * F[j, 3]
+                        + t4 * F[j, 4]
+                        + t5 * F[j, 5]
+                        + t6 * F[j, 6]
+                    )
                     P[i, j] = v
                     P[j, i] = v
                 P[i, 4], P[i, 5], P[i, 6] = t4, t5, t6

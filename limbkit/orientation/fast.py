@@ -36,7 +36,8 @@ def _kernels():
     return _KERNELS
 
 
-def _parameter(value, name: str, *, low=None, high=None, positive=False) -> np.ndarray:
+def batch_parameter(value, name: str, *, low=None, high=None, positive=False) -> np.ndarray:
+    """A checked filter parameter as a contiguous 1-D float array (length 1, or one value per batch entry)."""
     array = np.atleast_1d(np.asarray(value, dtype=float))
     if array.ndim != 1 or len(array) == 0:
         raise ValueError(f"{name} must be a number or a 1-D array of numbers (a batch), got shape {array.shape}")
@@ -49,7 +50,7 @@ def _parameter(value, name: str, *, low=None, high=None, positive=False) -> np.n
     return np.ascontiguousarray(array)
 
 
-class _Batch:
+class InputBatch:
     """Prepared data ``(B_data, N, ...)``, one :class:`PreparedInputs` per recording of the batch."""
 
     def __init__(self, gyr, acc, mag, q0, *, need_acc: bool):
@@ -61,7 +62,7 @@ class _Batch:
             for name, value in (("acc", acc), ("mag", mag)):
                 if value is not None and np.ndim(value) != 3:
                     raise ValueError(
-                        f"gyr has a batch axis (shape {gyr.shape}) so {name} must too, " f"got shape {np.shape(value)}"
+                        f"gyr has a batch axis (shape {gyr.shape}) so {name} must too, got shape {np.shape(value)}"
                     )
         if need_acc and acc is None:
             raise ValueError("acc is required by this estimator")
@@ -98,7 +99,8 @@ def _lift(values):
     return None if values is None else np.asarray(values, dtype=float)[None]
 
 
-def _batch_size(batch: _Batch, parameters: dict) -> int:
+def common_batch_size(batch: InputBatch, parameters: dict) -> int:
+    """The batch size that data, ``q0`` and the parameter arrays agree on (each of length 1 or that size)."""
     sizes = {"data": batch.gyr.shape[0], "q0": batch.q_init.shape[0]}
     sizes.update({name: len(value) for name, value in parameters.items()})
     size = max(sizes.values())
@@ -108,7 +110,8 @@ def _batch_size(batch: _Batch, parameters: dict) -> int:
     return size
 
 
-def _result(out: np.ndarray, batch: _Batch, parameters: dict) -> np.ndarray:
+def batch_result(out: np.ndarray, batch: InputBatch, parameters: dict) -> np.ndarray:
+    """The kernels' output ``(B, N, 4)``, without the batch axis when nothing in the call had one."""
     batched = batch.data_batched or batch.q0_batched or any(np.ndim(value) > 0 for value in parameters.values())
     return out if batched else out[0]
 
@@ -117,27 +120,27 @@ def gyro_fast(gyr, acc=None, mag=None, *, fs_hz, q0=None, method: str = "exponen
     """Compiled :func:`limbkit.orientation.reference.gyro` (same arguments, plus the batch axis)."""
     if method not in ("exponential", "small_angle"):
         raise ValueError(f"method must be 'exponential' or 'small_angle', got {method!r}")
-    batch = _Batch(gyr, acc, mag, q0, need_acc=False)
+    batch = InputBatch(gyr, acc, mag, q0, need_acc=False)
     given = {"fs_hz": fs_hz}
-    dt = 1.0 / _parameter(fs_hz, "fs_hz", positive=True)
-    size = _batch_size(batch, {"fs_hz": dt})
+    dt = 1.0 / batch_parameter(fs_hz, "fs_hz", positive=True)
+    size = common_batch_size(batch, {"fs_hz": dt})
     out = np.empty((size, batch.n_samples, 4))
     _kernels().gyro_batch(batch.gyr, dt, batch.q_init, method == "small_angle", out)
-    return _result(out, batch, given)
+    return batch_result(out, batch, given)
 
 
 def _complementary(gyr, acc, mag, fs_hz, alpha, pitch_limit_rad, q0, euler: bool):
-    batch = _Batch(gyr, acc, mag, q0, need_acc=True)
+    batch = InputBatch(gyr, acc, mag, q0, need_acc=True)
     given = {"fs_hz": fs_hz, "alpha": alpha, "pitch_limit_rad": pitch_limit_rad}
-    dt = 1.0 / _parameter(fs_hz, "fs_hz", positive=True)
+    dt = 1.0 / batch_parameter(fs_hz, "fs_hz", positive=True)
     if alpha is None:  # the recommended time constant at each sampling rate
         alpha = dt / (reference.COMPLEMENTARY_TIME_CONSTANT_S + dt)
     parameters = {
         "fs_hz": dt,
-        "alpha": _parameter(alpha, "alpha", low=0.0, high=1.0),
-        "pitch_limit_rad": _parameter(pitch_limit_rad, "pitch_limit_rad"),
+        "alpha": batch_parameter(alpha, "alpha", low=0.0, high=1.0),
+        "pitch_limit_rad": batch_parameter(pitch_limit_rad, "pitch_limit_rad"),
     }
-    size = _batch_size(batch, parameters)
+    size = common_batch_size(batch, parameters)
     out = np.empty((size, batch.n_samples, 4))
     _kernels().complementary_batch(
         batch.gyr,
@@ -153,7 +156,7 @@ def _complementary(gyr, acc, mag, fs_hz, alpha, pitch_limit_rad, q0, euler: bool
         batch.q_init,
         out,
     )
-    return _result(out, batch, given)
+    return batch_result(out, batch, given)
 
 
 def complementary_fast(
@@ -188,7 +191,7 @@ def kalman_fast(
     q0=None,
 ) -> np.ndarray:
     """Compiled :func:`limbkit.orientation.reference.kalman` (eq. 9-14), plus the batch axis."""
-    batch = _Batch(gyr, acc, mag, q0, need_acc=True)
+    batch = InputBatch(gyr, acc, mag, q0, need_acc=True)
     given = {
         "fs_hz": fs_hz,
         "gyr_noise_rps": gyr_noise_rps,
@@ -196,9 +199,9 @@ def kalman_fast(
         "mag_noise": mag_noise,
         "initial_std_rad": initial_std_rad,
     }
-    parameters = {name: _parameter(value, name, positive=True) for name, value in given.items()}
+    parameters = {name: batch_parameter(value, name, positive=True) for name, value in given.items()}
     parameters["fs_hz"] = 1.0 / parameters["fs_hz"]
-    size = _batch_size(batch, parameters)
+    size = common_batch_size(batch, parameters)
     out = np.empty((size, batch.n_samples, 4))
     _kernels().kalman_batch(
         batch.gyr,
@@ -216,7 +219,7 @@ def kalman_fast(
         batch.q_init,
         out,
     )
-    return _result(out, batch, given)
+    return batch_result(out, batch, given)
 
 
 def gyro_small_angle_fast(gyr, acc=None, mag=None, *, fs_hz, q0=None) -> np.ndarray:

@@ -133,6 +133,7 @@ _KERNELS = None
 def _kernels():
     global _KERNELS
     if _KERNELS is None:
+        # numba compiles (or loads from its cache) on first use, so importing limbkit.orientation stays light
         from limbkit.orientation import _kernels_limbkit
 
         _KERNELS = _kernels_limbkit
@@ -213,14 +214,15 @@ def _parameter_matrix(params: dict, columns: tuple, zero_allowed=frozenset()) ->
 
 def _run_limbkit(gyr, acc, mag, fs_hz, q0, params: dict) -> np.ndarray:
     kernels = _kernels()
-    batch = _fast._Batch(gyr, acc, mag, q0, need_acc=True)
-    dt = 1.0 / _fast._parameter(fs_hz, "fs_hz", positive=True)
+    batch = _fast.InputBatch(gyr, acc, mag, q0, need_acc=True)
+    dt = 1.0 / _fast.batch_parameter(fs_hz, "fs_hz", positive=True)
     matrix, _ = _parameter_matrix(params, kernels.LIMBKIT_COLUMNS)
-    size = _fast._batch_size(batch, {"fs_hz": dt, "params": matrix[:, 0]})
+    size = _fast.common_batch_size(batch, {"fs_hz": dt, "params": matrix[:, 0]})
     out = np.empty((size, batch.n_samples, 4))
-    kernels.limbkit_batch(batch.gyr, batch.acc, batch.acc_valid, batch.mag, batch.mag_valid, batch.use_mag, dt,
-                          matrix, batch.q_init, out)
-    return _fast._result(out, batch, {"fs_hz": fs_hz, **params})
+    kernels.limbkit_batch(
+        batch.gyr, batch.acc, batch.acc_valid, batch.mag, batch.mag_valid, batch.use_mag, dt, matrix, batch.q_init, out
+    )
+    return _fast.batch_result(out, batch, {"fs_hz": fs_hz, **params})
 
 
 def limbkit_fast(
@@ -284,17 +286,27 @@ def limbkit_fast(
         ``R_GS`` quaternions.
     """
     params = dict(
-        tau_acc_s=tau_acc_s, tau_mag_s=tau_mag_s, inertial_lowpass=np.asarray(inertial_lowpass, dtype=float),
-        bias_tau_s=bias_tau_s, rest_gyr_rps=rest_gyr_rps, rest_acc_mps2=rest_acc_mps2, rest_time_s=rest_time_s,
-        rest_bias_tau_s=rest_bias_tau_s, acc_gate_mps2=acc_gate_mps2, mag_norm_tol=mag_norm_tol,
-        mag_dip_tol_rad=mag_dip_tol_rad, mag_reject_timeout_s=mag_reject_timeout_s, mag_ref_tau_s=mag_ref_tau_s,
+        tau_acc_s=tau_acc_s,
+        tau_mag_s=tau_mag_s,
+        inertial_lowpass=np.asarray(inertial_lowpass, dtype=float),
+        bias_tau_s=bias_tau_s,
+        rest_gyr_rps=rest_gyr_rps,
+        rest_acc_mps2=rest_acc_mps2,
+        rest_time_s=rest_time_s,
+        rest_bias_tau_s=rest_bias_tau_s,
+        acc_gate_mps2=acc_gate_mps2,
+        mag_norm_tol=mag_norm_tol,
+        mag_dip_tol_rad=mag_dip_tol_rad,
+        mag_reject_timeout_s=mag_reject_timeout_s,
+        mag_ref_tau_s=mag_ref_tau_s,
     )
     return _run_limbkit(gyr, acc, mag, fs_hz, q0, params)
 
 
 def complementary_bias_fast(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np.ndarray:
     """The paper's complementary blend with bias estimation and the gates: :func:`limbkit_fast` with
-    ``inertial_lowpass=False`` and :data:`COMPLEMENTARY_BIAS_DEFAULTS` (any parameter may be overridden)."""
+    ``inertial_lowpass=False`` and :data:`COMPLEMENTARY_BIAS_DEFAULTS` (any parameter may be overridden).
+    """
     unknown = set(params) - set(COMPLEMENTARY_BIAS_DEFAULTS)
     if unknown:
         raise TypeError(f"complementary_bias_fast() got unexpected parameter(s) {sorted(unknown)}")
@@ -309,7 +321,8 @@ def complementary_bias_fast(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> 
 def _butterworth_coefficients(tau_s: float, dt: float) -> tuple[float, ...]:
     """Second-order Butterworth low-pass, cutoff ``fc = 1 / (2 pi tau_s)``, bilinear transform with
     ``K = tan(pi fc dt)``: ``b = K^2 [1, 2, 1] / n``, ``a1 = 2 (K^2 - 1) / n``, ``a2 = (1 - sqrt2 K + K^2) / n``,
-    ``n = 1 + sqrt2 K + K^2``."""
+    ``n = 1 + sqrt2 K + K^2``.
+    """
     k = math.tan(0.5 * dt / tau_s)
     norm = 1.0 / (1.0 + math.sqrt(2.0) * k + k * k)
     b0 = k * k * norm
@@ -354,8 +367,9 @@ class _MagGate:
     def accept(self, norm, dip, dt) -> bool:
         if self.norm_ref is None:
             self.norm_ref, self.dip_ref, self.rejected_s = norm, dip, 0.0
-        ok = self.norm_tol <= 0.0 or (abs(norm / self.norm_ref - 1.0) <= self.norm_tol
-                                      and abs(dip - self.dip_ref) <= self.dip_tol)
+        ok = self.norm_tol <= 0.0 or (
+            abs(norm / self.norm_ref - 1.0) <= self.norm_tol and abs(dip - self.dip_ref) <= self.dip_tol
+        )
         if ok:
             self.rejected_s = 0.0
             self.norm_ref += dt / self.ref_tau_s * (norm - self.norm_ref)
@@ -416,7 +430,7 @@ def limbkit_reference(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np.nda
     for name in LIMBKIT_DEFAULTS:
         _checked(name, merged[name])
     p = _scalar_parameters(merged)
-    prepared, dt, q_start = _reference._start(gyr, acc, mag, fs_hz, q0)
+    prepared, dt, q_start = _reference.prepared_period_and_start(gyr, acc, mag, fs_hz, q0)
     use_mag = prepared.mag is not None
     inertial = p["inertial_lowpass"] > 0.5
     alpha_acc = dt / (p["tau_acc_s"] + dt)
@@ -441,7 +455,7 @@ def limbkit_reference(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np.nda
 
     for k in range(1, prepared.n_samples):
         w = prepared.gyr_rps[k] - b
-        s = _unit(frames.quat_multiply(s, _reference._rotvec_to_quat(w * dt)))
+        s = _unit(frames.quat_multiply(s, _reference.rotvec_to_quat(w * dt)))
         a = prepared.acc_mps2[k]
         at_rest = rest.update(a, w, dt) if prepared.acc_valid[k] else False
         if at_rest:
@@ -479,7 +493,8 @@ def limbkit_reference(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np.nda
 
 def complementary_bias_reference(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np.ndarray:
     """:func:`limbkit_reference` with :data:`COMPLEMENTARY_BIAS_DEFAULTS` (the readable twin of
-    :func:`complementary_bias_fast`)."""
+    :func:`complementary_bias_fast`).
+    """
     return limbkit_reference(gyr, acc, mag, fs_hz=fs_hz, q0=q0, **{**COMPLEMENTARY_BIAS_DEFAULTS, **params})
 
 
@@ -493,14 +508,25 @@ def kalman_bias_fast(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np.ndar
         raise TypeError(f"kalman_bias_fast() got unexpected parameter(s) {sorted(unknown)}")
     merged = {**KALMAN_BIAS_DEFAULTS, **params}
     kernels = _kernels()
-    batch = _fast._Batch(gyr, acc, mag, q0, need_acc=True)
-    dt = 1.0 / _fast._parameter(fs_hz, "fs_hz", positive=True)
+    batch = _fast.InputBatch(gyr, acc, mag, q0, need_acc=True)
+    dt = 1.0 / _fast.batch_parameter(fs_hz, "fs_hz", positive=True)
     matrix, _ = _parameter_matrix(merged, kernels.KALMAN_BIAS_COLUMNS, _KALMAN_ZERO_ALLOWED)
-    size = _fast._batch_size(batch, {"fs_hz": dt, "params": matrix[:, 0]})
+    size = _fast.common_batch_size(batch, {"fs_hz": dt, "params": matrix[:, 0]})
     out = np.empty((size, batch.n_samples, 4))
-    kernels.kalman_bias_batch(batch.gyr, batch.acc, batch.acc_valid, batch.mag, batch.mag_valid, batch.use_mag, dt,
-                              matrix, _reference.HEADING_STD_WITHOUT_MAG_RAD, batch.q_init, out)
-    return _fast._result(out, batch, {"fs_hz": fs_hz, **merged})
+    kernels.kalman_bias_batch(
+        batch.gyr,
+        batch.acc,
+        batch.acc_valid,
+        batch.mag,
+        batch.mag_valid,
+        batch.use_mag,
+        dt,
+        matrix,
+        _reference.HEADING_STD_WITHOUT_MAG_RAD,
+        batch.q_init,
+        out,
+    )
+    return _fast.batch_result(out, batch, {"fs_hz": fs_hz, **merged})
 
 
 def _xi(q: np.ndarray) -> np.ndarray:
@@ -534,7 +560,7 @@ def kalman_bias_reference(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np
     for name in KALMAN_BIAS_DEFAULTS:
         _checked(name, merged[name], zero_allowed=name in _KALMAN_ZERO_ALLOWED)
     p = _scalar_parameters(merged)
-    prepared, dt, q_start = _reference._start(gyr, acc, mag, fs_hz, q0)
+    prepared, dt, q_start = _reference.prepared_period_and_start(gyr, acc, mag, fs_hz, q0)
     use_mag = prepared.mag is not None
     tilt_std = p["acc_noise_mps2"] / frames.GRAVITY_MPS2
     x = np.concatenate([q_start, np.zeros(3)])
@@ -542,8 +568,11 @@ def kalman_bias_reference(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np
     prefilter = p["tau_acc_s"] > 0.0
     s = q_start.copy()
     coefficients = _butterworth_coefficients(p["tau_acc_s"] if prefilter else 1.0, dt)
-    lowpass = _Biquad(coefficients, frames.rotate_to_global(s, prepared.acc_mps2[0])) \
-        if prefilter and prepared.acc_valid[0] else None
+    lowpass = (
+        _Biquad(coefficients, frames.rotate_to_global(s, prepared.acc_mps2[0]))
+        if prefilter and prepared.acc_valid[0]
+        else None
+    )
     rest = _RestDetector(prepared.acc_mps2[0], p["rest_gyr_rps"], p["rest_acc_mps2"], p["rest_time_s"])
     gate = _MagGate(p["mag_norm_tol"], p["mag_dip_tol_rad"], p["mag_reject_timeout_s"], p["mag_ref_tau_s"])
     H = np.hstack([np.eye(4), np.zeros((4, 3))])
@@ -555,7 +584,7 @@ def kalman_bias_reference(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np
         F = np.eye(7)
         F[:4, :4] += 0.5 * dt * _reference.omega_matrix(w)
         F[:4, 4:] = -0.5 * dt * _xi(q)
-        step = _reference._rotvec_to_quat(w * dt)
+        step = _reference.rotvec_to_quat(w * dt)
         x[:4] = _unit(frames.quat_multiply(q, step))
         Q = np.zeros((7, 7))
         Q[:4, :4] = (0.5 * dt * p["gyr_noise_rps"]) ** 2 * (np.eye(4) - np.outer(q, q))
@@ -588,7 +617,7 @@ def kalman_bias_reference(gyr, acc, mag=None, *, fs_hz, q0=None, **params) -> np
                 _, dip, norm = _heading_dip_norm(prior, prepared.mag[k])
                 use_field = gate.accept(norm, dip, dt)
             if use_field:
-                angles, fraction = _reference._acc_mag_parts(gravity[None], prepared.mag[k][None])
+                angles, fraction = _reference.acc_mag_parts(gravity[None], prepared.mag[k][None])
                 z = frames.euler_zyx_to_quat(*angles[0])
                 if p["mag_noise"] < _reference.HEADING_STD_WITHOUT_MAG_RAD * fraction[0]:
                     heading_std = p["mag_noise"] / fraction[0]

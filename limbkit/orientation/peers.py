@@ -70,7 +70,7 @@ def madgwick(gyr, acc, mag=None, *, fs_hz, gain=None, q0=None) -> np.ndarray:
     q0 : (4,) array_like or None
         Initial orientation (NWU); default the acc&mag estimate of the first usable sample.
     """
-    from ahrs.filters import Madgwick
+    from ahrs.filters import Madgwick  # optional peer library, needed only here
 
     prepared, fs_hz, q_start = _start(gyr, acc, mag, fs_hz, q0)
     use_mag = prepared.mag is not None
@@ -90,7 +90,7 @@ def mahony(gyr, acc, mag=None, *, fs_hz, k_p=1.0, k_i=0.3, q0=None) -> np.ndarra
     q0 : (4,) array_like or None
         Initial orientation (NWU); default the acc&mag estimate of the first usable sample.
     """
-    from ahrs.filters import Mahony
+    from ahrs.filters import Mahony  # optional peer library, needed only here
 
     prepared, fs_hz, q_start = _start(gyr, acc, mag, fs_hz, q0)
     use_mag = prepared.mag is not None
@@ -100,7 +100,7 @@ def mahony(gyr, acc, mag=None, *, fs_hz, k_p=1.0, k_i=0.3, q0=None) -> np.ndarra
 
 
 def _vqf(gyr, acc, mag, fs_hz, q0, use_mag: bool, vqf_params: dict) -> np.ndarray:
-    from vqf import VQF
+    from vqf import VQF  # optional peer library, needed only here
 
     prepared, fs_hz, q_start = _start(gyr, acc, mag, fs_hz, q0)
     filter_object = VQF(1.0 / fs_hz, **vqf_params)
@@ -162,7 +162,7 @@ def imufusion_ahrs(
     q0 : (4,) array_like or None
         Initial orientation (NWU); default the acc&mag estimate of the first usable sample.
     """
-    import imufusion
+    import imufusion  # optional peer library, needed only here
 
     prepared, fs_hz, q_start = _start(gyr, acc, mag, fs_hz, q0)
     settings = imufusion.AhrsSettings(

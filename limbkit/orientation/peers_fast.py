@@ -20,6 +20,7 @@ _KERNELS = None
 def _kernels():
     global _KERNELS
     if _KERNELS is None:
+        # numba compiles (or loads from its cache) on first use, so importing limbkit.orientation stays light
         from limbkit.orientation import _kernels_peers
 
         _KERNELS = _kernels_peers
@@ -34,29 +35,30 @@ def madgwick_fast(gyr, acc, mag=None, *, fs_hz, gain=None, field_reference_scale
     the variable named ``_2bx`` holds ``|h_xy|`` (not twice it), so that the predicted field is half the measured
     unit vector and the magnetometer pulls about half as hard.
     """
-    batch = _fast._Batch(gyr, acc, mag, q0, need_acc=True)
+    batch = _fast.InputBatch(gyr, acc, mag, q0, need_acc=True)
     if gain is None:
         gain = 0.041 if batch.use_mag else 0.033
-    dt = 1.0 / _fast._parameter(fs_hz, "fs_hz", positive=True)
-    beta = _fast._parameter(gain, "gain")
-    scale = _fast._parameter(field_reference_scale, "field_reference_scale", positive=True)
-    size = _fast._batch_size(batch, {"fs_hz": dt, "gain": beta, "field_reference_scale": scale})
+    dt = 1.0 / _fast.batch_parameter(fs_hz, "fs_hz", positive=True)
+    beta = _fast.batch_parameter(gain, "gain")
+    scale = _fast.batch_parameter(field_reference_scale, "field_reference_scale", positive=True)
+    size = _fast.common_batch_size(batch, {"fs_hz": dt, "gain": beta, "field_reference_scale": scale})
     out = np.empty((size, batch.n_samples, 4))
     _kernels().madgwick_batch(batch.gyr, batch.acc, batch.mag, batch.use_mag, dt, beta, scale, batch.q_init, out)
-    return _fast._result(out, batch, {"fs_hz": fs_hz, "gain": gain, "field_reference_scale": field_reference_scale})
+    given = {"fs_hz": fs_hz, "gain": gain, "field_reference_scale": field_reference_scale}
+    return _fast.batch_result(out, batch, given)
 
 
 def mahony_fast(gyr, acc, mag=None, *, fs_hz, k_p=1.0, k_i=0.3, q0=None) -> np.ndarray:
     """Compiled :func:`limbkit.orientation.peers.mahony` (ENU inside, NWU in and out)."""
-    batch = _fast._Batch(gyr, acc, mag, q0, need_acc=True)
-    dt = 1.0 / _fast._parameter(fs_hz, "fs_hz", positive=True)
-    kp = _fast._parameter(k_p, "k_p")
-    ki = _fast._parameter(k_i, "k_i")
-    size = _fast._batch_size(batch, {"fs_hz": dt, "k_p": kp, "k_i": ki})
+    batch = _fast.InputBatch(gyr, acc, mag, q0, need_acc=True)
+    dt = 1.0 / _fast.batch_parameter(fs_hz, "fs_hz", positive=True)
+    kp = _fast.batch_parameter(k_p, "k_p")
+    ki = _fast.batch_parameter(k_i, "k_i")
+    size = _fast.common_batch_size(batch, {"fs_hz": dt, "k_p": kp, "k_i": ki})
     out = np.empty((size, batch.n_samples, 4))
     q_enu = np.ascontiguousarray(frames.quat_enu_from_nwu(batch.q_init))
     _kernels().mahony_batch(batch.gyr, batch.acc, batch.mag, batch.use_mag, dt, kp, ki, q_enu, out)
-    return _fast._result(frames.quat_nwu_from_enu(out), batch, {"fs_hz": fs_hz, "k_p": k_p, "k_i": k_i})
+    return _fast.batch_result(frames.quat_nwu_from_enu(out), batch, {"fs_hz": fs_hz, "k_p": k_p, "k_i": k_i})
 
 
 __all__ = ["madgwick_fast", "mahony_fast"]

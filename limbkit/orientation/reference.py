@@ -73,7 +73,7 @@ HEADING_STD_WITHOUT_MAG_RAD = float(np.pi)
 # --- eq. (1)-(3): orientation from the accelerometer and the magnetometer -----------------------------------
 
 
-def _acc_mag_parts(acc: np.ndarray, mag: np.ndarray | None):
+def acc_mag_parts(acc: np.ndarray, mag: np.ndarray | None):
     """Eq. (1)-(3) on whole arrays: ``[yaw, pitch, roll]`` and the horizontal fraction of the field."""
     ax, ay, az = acc[:, 0], acc[:, 1], acc[:, 2]
     roll = np.arctan2(ay, az)
@@ -112,7 +112,7 @@ def acc_mag_angles(acc, mag=None) -> np.ndarray:
         are NaN, and so is yaw where the magnetometer sample is unusable.
     """
     prepared = prepare_inputs(np.zeros_like(np.asarray(acc, dtype=float)), acc, mag, warn=False)
-    angles, _ = _acc_mag_parts(prepared.acc_mps2, prepared.mag)
+    angles, _ = acc_mag_parts(prepared.acc_mps2, prepared.mag)
     angles[~prepared.acc_valid] = np.nan
     if mag is not None:
         angles[~prepared.mag_valid, 0] = np.nan
@@ -151,12 +151,13 @@ def initial_orientation(prepared: PreparedInputs) -> np.ndarray:
         return np.array([1.0, 0.0, 0.0, 0.0])
     acc = prepared.acc_mps2[index : index + 1]
     mag = prepared.mag[index : index + 1] if use_mag else None
-    angles, _ = _acc_mag_parts(acc, mag)
+    angles, _ = acc_mag_parts(acc, mag)
     yaw, pitch, roll = angles[0]
     return frames.euler_zyx_to_quat(yaw, pitch, roll)
 
 
-def _start(gyr, acc, mag, fs_hz, q0):
+def prepared_period_and_start(gyr, acc, mag, fs_hz, q0):
+    """The prepared inputs, the sample period (s) and the initial orientation ``R_GS`` of an estimate."""
     prepared = prepare_inputs(gyr, acc, mag)
     dt = 1.0 / check_fs_hz(fs_hz)
     q_start = initial_orientation(prepared) if q0 is None else as_initial_quaternion(q0)
@@ -183,7 +184,7 @@ def acc_mag(gyr, acc, mag=None, *, fs_hz) -> np.ndarray:
     check_fs_hz(fs_hz)
     acc_array = np.asarray(acc, dtype=float)
     prepared = prepare_inputs(np.zeros_like(acc_array) if gyr is None else gyr, acc_array, mag)
-    angles, _ = _acc_mag_parts(prepared.acc_mps2, prepared.mag)
+    angles, _ = acc_mag_parts(prepared.acc_mps2, prepared.mag)
     q = frames.euler_zyx_to_quat(angles[:, 0], angles[:, 1], angles[:, 2])
     unusable = ~prepared.acc_valid
     if mag is not None:
@@ -195,7 +196,7 @@ def acc_mag(gyr, acc, mag=None, *, fs_hz) -> np.ndarray:
 # --- eq. (4)-(5): gyroscope integration ----------------------------------------------------------------------
 
 
-def _rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
+def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     """The exponential map: quaternion of a rotation by ``|rotvec|`` about ``rotvec`` (zero-safe)."""
     angle = np.sqrt(rotvec @ rotvec)
     if angle == 0.0:
@@ -241,12 +242,12 @@ def gyro(gyr, acc=None, mag=None, *, fs_hz, q0=None, method: str = "exponential"
     """
     if method not in ("exponential", "small_angle"):
         raise ValueError(f"method must be 'exponential' or 'small_angle', got {method!r}")
-    prepared, dt, q = _start(gyr, acc, mag, fs_hz, q0)
+    prepared, dt, q = prepared_period_and_start(gyr, acc, mag, fs_hz, q0)
     out = np.empty((prepared.n_samples, 4))
     out[0] = q
     if method == "exponential":
         for k in range(1, prepared.n_samples):
-            q = frames.quat_multiply(q, _rotvec_to_quat(prepared.gyr_rps[k] * dt))
+            q = frames.quat_multiply(q, rotvec_to_quat(prepared.gyr_rps[k] * dt))
             q = q / np.linalg.norm(q)
             out[k] = q
         return out
@@ -324,12 +325,12 @@ def complementary(
         ``R_GS`` quaternions, a continuous series (no jumps between ``q`` and ``-q``).
     """
     alpha = _alpha(alpha, fs_hz)
-    prepared, dt, q = _start(gyr, acc, mag, fs_hz, q0)
-    angles_am, _ = _acc_mag_parts(prepared.acc_mps2, prepared.mag)
+    prepared, dt, q = prepared_period_and_start(gyr, acc, mag, fs_hz, q0)
+    angles_am, _ = acc_mag_parts(prepared.acc_mps2, prepared.mag)
     out = np.empty((prepared.n_samples, 4))
     out[0] = q
     for k in range(1, prepared.n_samples):
-        q = frames.quat_multiply(q, _rotvec_to_quat(prepared.gyr_rps[k] * dt))  # R(t-1) exp([w dt]x)
+        q = frames.quat_multiply(q, rotvec_to_quat(prepared.gyr_rps[k] * dt))  # R(t-1) exp([w dt]x)
         q = q / np.linalg.norm(q)
         if prepared.acc_valid[k]:
             yaw, pitch, roll = frames.quat_to_euler_zyx(q)  # eq. (7): the gyro-propagated angles
@@ -418,11 +419,11 @@ def complementary_quaternion(gyr, acc, mag=None, *, fs_hz, alpha: float | None =
         ``R_GS`` quaternions.
     """
     alpha = _alpha(alpha, fs_hz)
-    prepared, dt, q = _start(gyr, acc, mag, fs_hz, q0)
+    prepared, dt, q = prepared_period_and_start(gyr, acc, mag, fs_hz, q0)
     out = np.empty((prepared.n_samples, 4))
     out[0] = q
     for k in range(1, prepared.n_samples):
-        q = frames.quat_multiply(q, _rotvec_to_quat(prepared.gyr_rps[k] * dt))
+        q = frames.quat_multiply(q, rotvec_to_quat(prepared.gyr_rps[k] * dt))
         q = q / np.linalg.norm(q)
         if prepared.acc_valid[k]:
             q = _blend_in_rotation_space(q, prepared, k, alpha)
@@ -540,6 +541,7 @@ def kalman(
     (N, 4) ndarray
         ``R_GS`` quaternions (the renormalised state after each sample).
     """
+    # Loaded by this estimator only, so that importing limbkit.orientation stays free of filterpy.
     from filterpy.kalman import KalmanFilter
 
     gyr_noise_rps, acc_noise_mps2, mag_noise, initial_std_rad = _check_positive(
@@ -548,8 +550,8 @@ def kalman(
         mag_noise=mag_noise,
         initial_std_rad=initial_std_rad,
     )
-    prepared, dt, q_start = _start(gyr, acc, mag, fs_hz, q0)
-    angles_am, horizontal_fraction = _acc_mag_parts(prepared.acc_mps2, prepared.mag)
+    prepared, dt, q_start = prepared_period_and_start(gyr, acc, mag, fs_hz, q0)
+    angles_am, horizontal_fraction = acc_mag_parts(prepared.acc_mps2, prepared.mag)
     tilt_std_rad = acc_noise_mps2 / frames.GRAVITY_MPS2
     identity = np.eye(4)
 

@@ -18,5 +18,14 @@ kinematics, tasks, smoothness). Modules:
 from limbkit.pipeline.run import PipelineError, ProcessReport, process
 from limbkit.pipeline.session import ANGLES, Chain, SessionError, SessionResult, estimate_orientation, process_session
 
-__all__ = ["process", "ProcessReport", "PipelineError", "process_session", "estimate_orientation", "SessionResult", "SessionError", "Chain",
-           "ANGLES"]
+__all__ = [
+    "process",
+    "ProcessReport",
+    "PipelineError",
+    "process_session",
+    "estimate_orientation",
+    "SessionResult",
+    "SessionError",
+    "Chain",
+    "ANGLES",
+]

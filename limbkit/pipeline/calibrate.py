@@ -36,8 +36,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from limbkit._version import __version__
 from limbkit._io import atomic_write_text, outputs_intact, read_state
+from limbkit._version import __version__
 from limbkit.calibration import POSES, CalibrationError
 from limbkit.calibration.model import Calibration, today
 from limbkit.calibration.pipeline import METHODS

@@ -49,6 +49,7 @@ class Flag:
     values: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
+        """The flag as a JSON-ready mapping (``name``, ``status``, ``text``, ``values``)."""
         return {"name": self.name, "status": self.status, "text": self.text, "values": self.values}
 
 
@@ -63,18 +64,25 @@ def gaps(recording) -> Flag:
     nan_rows = int(np.count_nonzero(~np.all(np.isfinite(data), axis=1))) if data.size else 0
     events = recording.events
     gap_events = int(np.count_nonzero(events["trial_type"].astype(str).isin(_GAP_EVENTS))) if len(events) else 0
-    values = {"time_gaps": int(long_steps.sum()), "longest_step_s": round(longest, 6),
-              "nan_samples": nan_rows, "gap_events": gap_events, "samples": int(recording.n_samples)}
+    values = {
+        "time_gaps": int(long_steps.sum()),
+        "longest_step_s": round(longest, 6),
+        "nan_samples": nan_rows,
+        "gap_events": gap_events,
+        "samples": int(recording.n_samples),
+    }
     bad = values["time_gaps"] or nan_rows or gap_events
-    text = (f"{values['time_gaps']} time gap(s) > {GAP_PERIODS} periods (longest step {longest:.3f} s), "
-            f"{nan_rows} sample(s) with NaN, {gap_events} samples_missed/device_disconnected event(s)")
+    text = (
+        f"{values['time_gaps']} time gap(s) > {GAP_PERIODS} periods (longest step {longest:.3f} s), "
+        f"{nan_rows} sample(s) with NaN, {gap_events} samples_missed/device_disconnected event(s)"
+    )
     return Flag("gaps", "warning" if bad else "ok", text, values)
 
 
 def _adc_limits() -> set[int]:
     limits = set()
     for bits in (10, 12, 14, 16):
-        limits.update({-(2 ** (bits - 1)), 2 ** (bits - 1) - 1, 2 ** bits - 1})
+        limits.update({-(2 ** (bits - 1)), 2 ** (bits - 1) - 1, 2**bits - 1})
     return limits
 
 
@@ -108,14 +116,20 @@ def saturation(recording, raw_recording=None, device: str | None = None) -> Flag
             if count:
                 at_limit[name] = at_limit.get(name, 0) + count
     checked = "raw counts at 10-16-bit converter limits" + (
-        f", values within 2 % of the {device} full scale" if scale is not None else "")
+        f", values within 2 % of the {device} full scale" if scale is not None else ""
+    )
     if at_limit:
         listed = ", ".join(f"{k} {v}" for k, v in sorted(at_limit.items()))
-        return Flag("saturation", "warning", f"{sum(at_limit.values())} sample(s) saturated ({listed}); checked: "
-                    f"{checked}", {"saturated_samples": at_limit})
+        return Flag(
+            "saturation",
+            "warning",
+            f"{sum(at_limit.values())} sample(s) saturated ({listed}); checked: {checked}",
+            {"saturated_samples": at_limit},
+        )
     if raw_recording is None and scale is None:
-        return Flag("saturation", "n/a", "no raw counts and no known full scale for this device",
-                    {"saturated_samples": {}})
+        return Flag(
+            "saturation", "n/a", "no raw counts and no known full scale for this device", {"saturated_samples": {}}
+        )
     return Flag("saturation", "ok", f"no saturated sample ({checked})", {"saturated_samples": {}})
 
 
@@ -125,8 +139,9 @@ STATIC_GYR_RADPS = 0.1
 """... and the angular rate below this (rad/s), so that the accelerometer gives the vertical."""
 
 
-def magnetic_disturbance(acc, mag, *, mag_norm_tol: float, mag_dip_tol_rad: float, gyr=None,
-                         g_mps2: float = 9.80665) -> Flag:
+def magnetic_disturbance(
+    acc, mag, *, mag_norm_tol: float, mag_dip_tol_rad: float, gyr=None, g_mps2: float = 9.80665
+) -> Flag:
     """Deviation of the field norm and of the dip angle (on quasi-static samples) from their medians."""
     if mag is None:
         return Flag("magnetic disturbance", "n/a", "no calibrated magnetometer", {})
@@ -149,15 +164,20 @@ def magnetic_disturbance(acc, mag, *, mag_norm_tol: float, mag_dip_tol_rad: floa
         deviation = np.abs(dip - np.median(dip))
         dip_bad = float(np.mean(deviation > mag_dip_tol_rad))
         dip_spread = float(np.degrees(np.percentile(deviation, 95)))
-    values = {"norm_outside_fraction": round(norm_bad, 6), "norm_tolerance": mag_norm_tol,
-              "dip_outside_fraction": None if np.isnan(dip_bad) else round(dip_bad, 6),
-              "dip_deviation_p95_deg": None if np.isnan(dip_spread) else round(dip_spread, 3),
-              "dip_tolerance_deg": round(float(np.degrees(mag_dip_tol_rad)), 3)}
+    values = {
+        "norm_outside_fraction": round(norm_bad, 6),
+        "norm_tolerance": mag_norm_tol,
+        "dip_outside_fraction": None if np.isnan(dip_bad) else round(dip_bad, 6),
+        "dip_deviation_p95_deg": None if np.isnan(dip_spread) else round(dip_spread, 3),
+        "dip_tolerance_deg": round(float(np.degrees(mag_dip_tol_rad)), 3),
+    }
     bad = norm_bad > 0.01 or (not np.isnan(dip_bad) and dip_bad > 0.01)
-    text = (f"field norm off its median by > {100 * mag_norm_tol:.0f} % in {100 * norm_bad:.1f} % of samples; dip off "
-            f"its median by > {np.degrees(mag_dip_tol_rad):.0f} deg in "
-            + ("(too few quasi-static samples)" if np.isnan(dip_bad) else f"{100 * dip_bad:.1f} %")
-            + " of quasi-static samples")
+    text = (
+        f"field norm off its median by > {100 * mag_norm_tol:.0f} % in {100 * norm_bad:.1f} % of samples; dip off "
+        f"its median by > {np.degrees(mag_dip_tol_rad):.0f} deg in "
+        + ("(too few quasi-static samples)" if np.isnan(dip_bad) else f"{100 * dip_bad:.1f} %")
+        + " of quasi-static samples"
+    )
     return Flag("magnetic disturbance", "warning" if bad else "ok", text, values)
 
 
@@ -182,5 +202,9 @@ def calibration_age(calibration_date: str | None, acquisition: str | None, *, so
     if days < 0:
         return Flag("calibration age", "warning", f"{source}, dated {-days} day(s) after the acquisition", values)
     status = "warning" if days > MAX_CALIBRATION_AGE_DAYS else "ok"
-    return Flag("calibration age", status, f"{source}, {days} day(s) before the acquisition (flagged beyond "
-                f"{MAX_CALIBRATION_AGE_DAYS})", values)
+    return Flag(
+        "calibration age",
+        status,
+        f"{source}, {days} day(s) before the acquisition (flagged beyond {MAX_CALIBRATION_AGE_DAYS})",
+        values,
+    )

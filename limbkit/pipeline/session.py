@@ -44,7 +44,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from limbkit import frames, kinematics, smoothness, sync, tasks
-from limbkit.calibration._common import unit_factor
+from limbkit.calibration import unit_factor
+from limbkit.orientation import ESTIMATORS
 from limbkit.pipeline import quality
 from limbkit.placement import Placement, PlacementError, placement_of
 
@@ -64,16 +65,28 @@ PLANE_MIN_ELEVATION_DEG = 20.0
 
 ANGLES = {
     # name -> (tracked point, label, description)
-    "shoulder_elevation": ("shoulder", "elevation", "shoulder elevation (ISB Y-X-Y second angle, humerus relative "
-                                                    "to thorax; 0 arm hanging, positive up)"),
-    "shoulder_plane": ("shoulder", "plane", "shoulder plane of elevation (ISB Y-X-Y first angle; 0 abduction in the "
-                                            "frontal plane, 90 deg forward flexion; 0 where the elevation is 0)"),
-    "shoulder_rotation": ("shoulder", "rotation", "shoulder axial rotation (ISB Y-X-Y third angle; positive internal "
-                                                  "rotation)"),
-    "elbow_flexion": ("elbow", "flexion", "elbow flexion (ISB Z-X-Y first angle, forearm relative to humerus; 0 "
-                                          "extended, positive in flexion)"),
-    "elbow_carrying": ("elbow", "carrying", "elbow carrying angle (ISB Z-X-Y second angle, about the floating "
-                                            "axis)"),
+    "shoulder_elevation": (
+        "shoulder",
+        "elevation",
+        "shoulder elevation (ISB Y-X-Y second angle, humerus relative to thorax; 0 arm hanging, positive up)",
+    ),
+    "shoulder_plane": (
+        "shoulder",
+        "plane",
+        "shoulder plane of elevation (ISB Y-X-Y first angle; 0 abduction in the "
+        "frontal plane, 90 deg forward flexion; 0 where the elevation is 0)",
+    ),
+    "shoulder_rotation": (
+        "shoulder",
+        "rotation",
+        "shoulder axial rotation (ISB Y-X-Y third angle; positive internal rotation)",
+    ),
+    "elbow_flexion": (
+        "elbow",
+        "flexion",
+        "elbow flexion (ISB Z-X-Y first angle, forearm relative to humerus; 0 extended, positive in flexion)",
+    ),
+    "elbow_carrying": ("elbow", "carrying", "elbow carrying angle (ISB Z-X-Y second angle, about the floating axis)"),
     "elbow_pronation": ("elbow", "pronation", "forearm rotation (ISB Z-X-Y third angle; positive pronation)"),
 }
 """The joint angles written, in file order."""
@@ -201,8 +214,10 @@ def _vectors_si(recording, point: str, kind: str, path: str) -> np.ndarray:
     factor = unit_factor(kind, units)
     if factor is not None:
         return recording.vectors(point, kind).astype(np.float64) * factor
-    raise SessionError(f"{path}: channel {name} has units {units!r}, not SI ({'m/s^2' if kind == 'acc' else 'rad/s'}):"
-                       f" the recording needs calibration (limbkit calibrate)")
+    raise SessionError(
+        f"{path}: channel {name} has units {units!r}, not SI ({'m/s^2' if kind == 'acc' else 'rad/s'}):"
+        f" the recording needs calibration (limbkit calibrate)"
+    )
 
 
 def _magnetometer(recording, point: str) -> tuple[np.ndarray | None, str]:
@@ -252,18 +267,19 @@ def sample_times(recording) -> tuple[np.ndarray, str]:
     # receive times is a latency spike, not a gap. Times from elsewhere: a step of 10 periods is taken as a gap.
     fitted = sync.regular_time_base(time_s, breaks_s=breaks, max_step_periods=None if received else 10.0)
     jitter_ms = 1e3 * float(np.max(np.abs(fitted - time_s)))
-    return fitted, (f"host receive times regularised to the device's steady clock (least-squares line over the "
-                    f"sample index, {len(breaks)} gap event(s); largest correction {jitter_ms:.1f} ms)")
+    return fitted, (
+        f"host receive times regularised to the device's steady clock (least-squares line over the "
+        f"sample index, {len(breaks)} gap event(s); largest correction {jitter_ms:.1f} ms)"
+    )
 
 
 def orient_sensor(recording, path: str, estimator: str) -> list[Sensor]:
     """Every IMU of one recording, with its orientation ``R_GS`` by ``estimator``."""
-    from limbkit.orientation import ESTIMATORS
-
     points = _imu_points(recording)
     if not points:
-        raise SessionError(f"{path}: no tracked point with accelerometer and gyroscope channels "
-                           f"(<point>_acc_x.. and <point>_gyr_x..)")
+        raise SessionError(
+            f"{path}: no tracked point with accelerometer and gyroscope channels (<point>_acc_x.. and <point>_gyr_x..)"
+        )
     out = []
     time_s, time_note = sample_times(recording)
     fs = recording.fs_hz
@@ -279,8 +295,10 @@ def orient_sensor(recording, path: str, estimator: str) -> list[Sensor]:
             rates = gyr - offset
         if estimator == ONBOARD:
             if f"{point}_ori_w" not in recording.samples.columns:
-                raise SessionError(f"{path}: estimator 'onboard' needs the device's orientation channels "
-                                   f"{point}_ori_w..z, which this recording does not have")
+                raise SessionError(
+                    f"{path}: estimator 'onboard' needs the device's orientation channels "
+                    f"{point}_ori_w..z, which this recording does not have"
+                )
             q = frames.quat_normalize(recording.vectors(point, "ori").astype(np.float64))
             mag_note = "not used (the device's own orientation)"
         else:
@@ -288,9 +306,24 @@ def orient_sensor(recording, path: str, estimator: str) -> list[Sensor]:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # bridged samples are reported by the gap flag instead
                 q = np.asarray(function(rates, acc, mag, fs_hz=fs), dtype=np.float64)
-        out.append(Sensor(recording.tracksys, point, device_kind(recording), fs, time_s, q, gyr, acc, mag, mag_note,
-                          onset_s=None if bounds is None else float(bounds.onset_s), rest_note=rest_note, time_note=time_note,
-                          gyro_offset_radps=None if offset is None else [float(v) for v in offset]))
+        out.append(
+            Sensor(
+                recording.tracksys,
+                point,
+                device_kind(recording),
+                fs,
+                time_s,
+                q,
+                gyr,
+                acc,
+                mag,
+                mag_note,
+                onset_s=None if bounds is None else float(bounds.onset_s),
+                rest_note=rest_note,
+                time_note=time_note,
+                gyro_offset_radps=None if offset is None else [float(v) for v in offset],
+            )
+        )
     return out
 
 
@@ -304,22 +337,23 @@ def estimate_orientation(recording, estimator: str = "limbkit", *, tracked_point
     that holds several.
     """
     name = recording.tracksys or "recording"
-    if estimator != ONBOARD:
-        from limbkit.orientation import ESTIMATORS
-
-        if estimator not in ESTIMATORS:
-            raise SessionError(f"unknown estimator {estimator!r}; known: {', '.join(sorted(ESTIMATORS))}, {ONBOARD}")
+    if estimator != ONBOARD and estimator not in ESTIMATORS:
+        raise SessionError(f"unknown estimator {estimator!r}; known: {', '.join(sorted(ESTIMATORS))}, {ONBOARD}")
     sensors = orient_sensor(recording, name, estimator)
     if tracked_point is None:
         if len(sensors) > 1:
-            raise SessionError(f"{name}: {len(sensors)} tracked points ({', '.join(s.point for s in sensors)}); "
-                               f"name one with tracked_point=")
+            raise SessionError(
+                f"{name}: {len(sensors)} tracked points ({', '.join(s.point for s in sensors)}); "
+                f"name one with tracked_point="
+            )
         return sensors[0].q_gs
     for sensor in sensors:
         if sensor.point == tracked_point:
             return sensor.q_gs
-    raise SessionError(f"{name}: no tracked point {tracked_point!r} with accelerometer and gyroscope channels; it has "
-                       f"{', '.join(s.point for s in sensors)}")
+    raise SessionError(
+        f"{name}: no tracked point {tracked_point!r} with accelerometer and gyroscope channels; it has "
+        f"{', '.join(s.point for s in sensors)}"
+    )
 
 
 def _grid(sensors: list[Sensor]) -> tuple[np.ndarray, float]:
@@ -327,8 +361,10 @@ def _grid(sensors: list[Sensor]) -> tuple[np.ndarray, float]:
     start = max(float(s.time_s[0]) for s in sensors)
     stop = min(float(s.time_s[-1]) for s in sensors)
     if stop <= start:
-        raise SessionError("the sensors' recordings do not overlap in time: "
-                           + ", ".join(f"{s.tracksys} {s.time_s[0]:.2f}-{s.time_s[-1]:.2f} s" for s in sensors))
+        raise SessionError(
+            "the sensors' recordings do not overlap in time: "
+            + ", ".join(f"{s.tracksys} {s.time_s[0]:.2f}-{s.time_s[-1]:.2f} s" for s in sensors)
+        )
     first = int(np.ceil(start * fs - 1e-9))
     last = int(np.floor(stop * fs + 1e-9))
     return np.arange(first, last + 1) / fs, fs
@@ -350,7 +386,7 @@ def _finite_apply(function, n: int, *arrays):
         ok &= np.all(np.isfinite(a), axis=1)
     result = function(*(a[ok] for a in arrays))
     out = {}
-    for name, values in (vars(result).items() if not isinstance(result, np.ndarray) else [("q", result)]):
+    for name, values in vars(result).items() if not isinstance(result, np.ndarray) else [("q", result)]:
         values = np.asarray(values, dtype=float)
         full = np.full((n,) + values.shape[1:], np.nan)
         full[ok] = values
@@ -360,7 +396,8 @@ def _finite_apply(function, n: int, *arrays):
 
 def _rates_on_grid(sensor: Sensor, grid: np.ndarray, q_grid: np.ndarray) -> np.ndarray:
     """The sensor's angular rates (offset of this power-up removed) interpolated onto the grid; NaN where the
-    orientation on the grid is (a time gap)."""
+    orientation on the grid is (a time gap).
+    """
     rates = sensor.gyr - (np.asarray(sensor.gyro_offset_radps) if sensor.gyro_offset_radps is not None else 0.0)
     out = np.column_stack([np.interp(grid, sensor.time_s, rates[:, j]) for j in range(3)])
     out[~np.all(np.isfinite(q_grid), axis=1)] = np.nan
@@ -370,8 +407,10 @@ def _rates_on_grid(sensor: Sensor, grid: np.ndarray, q_grid: np.ndarray) -> np.n
 def _functional(members: dict, grid, q_grid, window, name: str, alignment: str, notes: list):
     """The functional alignment of a chain, or ``(None, fit, note)`` when it is not used."""
     if not {"upperarm", "forearm"} <= set(members):
-        reason = (f"{name}: functional alignment needs an upper-arm and a forearm sensor (the elbow's flexion axis); "
-                  f"this arm has only {', '.join(f'{s.tracksys} ({seg})' for seg, s in members.items())}")
+        reason = (
+            f"{name}: functional alignment needs an upper-arm and a forearm sensor (the elbow's flexion axis); "
+            f"this arm has only {', '.join(f'{s.tracksys} ({seg})' for seg, s in members.items())}"
+        )
         if alignment == "functional":
             raise SessionError(reason)
         return None, None, reason + "; static reference pose used"
@@ -379,21 +418,30 @@ def _functional(members: dict, grid, q_grid, window, name: str, alignment: str, 
     q_ref_fore = kinematics.mean_orientation(q_grid["forearm"][window])
     long_fore = frames.rotate_to_global(frames.quat_conjugate(q_ref_fore), np.array([0.0, 0.0, 1.0]))
     fit = kinematics.flexion_axis_in_sensors(
-        _rates_on_grid(up, grid, q_grid["upperarm"]), _rates_on_grid(fore, grid, q_grid["forearm"]),
-        q_grid["upperarm"], q_grid["forearm"], forearm_axis_fore=long_fore,
-        reference_index=int(np.flatnonzero(window)[-1]), require=False,
-        name=f"{name} ({up.tracksys} upper arm, {fore.tracksys} forearm)")
+        _rates_on_grid(up, grid, q_grid["upperarm"]),
+        _rates_on_grid(fore, grid, q_grid["forearm"]),
+        q_grid["upperarm"],
+        q_grid["forearm"],
+        forearm_axis_fore=long_fore,
+        reference_index=int(np.flatnonzero(window)[-1]),
+        require=False,
+        name=f"{name} ({up.tracksys} upper arm, {fore.tracksys} forearm)",
+    )
     if not fit.excited:
-        reason = (f"{name} ({up.tracksys} upper arm, {fore.tracksys} forearm): the movement does not excite the elbow "
-                  f"flexion axis enough for the functional alignment: {fit.reason}")
+        reason = (
+            f"{name} ({up.tracksys} upper arm, {fore.tracksys} forearm): the movement does not excite the elbow "
+            f"flexion axis enough for the functional alignment: {fit.reason}"
+        )
         if alignment == "functional":
             raise SessionError(reason)
         return None, fit, reason + "; static reference pose used"
     try:
         result = kinematics.functional_hinge_alignment(
-            {segment: q_grid[segment][window] for segment in ("upperarm", "forearm")}, fit,
+            {segment: q_grid[segment][window] for segment in ("upperarm", "forearm")},
+            fit,
             {segment: members[segment].placement.q_segment_sensor for segment in ("upperarm", "forearm")},
-            shared_heading=shares_heading([up, fore]))
+            shared_heading=shares_heading([up, fore]),
+        )
     except kinematics.HingeAxisError as error:
         if alignment == "functional":
             raise SessionError(f"{name}: {error}") from None
@@ -403,15 +451,18 @@ def _functional(members: dict, grid, q_grid, window, name: str, alignment: str, 
 
 def shares_heading(sensors) -> bool:
     """True when every sensor's heading refers to magnetic north (a calibrated magnetometer, or the device's own
-    9D orientation); False when any is a 6D estimate, whose heading starts wherever its filter put it."""
+    9D orientation); False when any is a 6D estimate, whose heading starts wherever its filter put it.
+    """
     return all(s.magnetometer.startswith(("calibrated", "not used")) for s in sensors)
 
 
-def build_chain(label: str, device: str, members: dict, notes: list, *, alignment: str = "pose",
-                name: str | None = None) -> Chain:
+def build_chain(
+    label: str, device: str, members: dict, notes: list, *, alignment: str = "pose", name: str | None = None
+) -> Chain:
     """Alignment and joint angles of one arm; ``members`` maps segment -> Sensor (with placements).
 
-    ``alignment`` is one of :data:`ALIGNMENTS`; ``name`` (the session) prefixes the messages."""
+    ``alignment`` is one of :data:`ALIGNMENTS`; ``name`` (the session) prefixes the messages.
+    """
     if alignment not in ALIGNMENTS:
         raise SessionError(f"alignment must be one of {', '.join(ALIGNMENTS)}, got {alignment!r}")
     name = f"{name} {label}" if name else label
@@ -422,16 +473,20 @@ def build_chain(label: str, device: str, members: dict, notes: list, *, alignmen
     side = sides.pop()
     no_rest = [s.tracksys for s in sensors if s.onset_s is None]
     if no_rest:
-        raise SessionError(f"no reference pose: {', '.join(no_rest)} is not still for the first {REST_S} s "
-                           f"(arm hanging, elbow extended, thumb forward, before the movement)")
+        raise SessionError(
+            f"no reference pose: {', '.join(no_rest)} is not still for the first {REST_S} s "
+            f"(arm hanging, elbow extended, thumb forward, before the movement)"
+        )
     grid, fs = _grid(sensors)
     q_grid = {segment: _on_grid(sensor, grid) for segment, sensor in members.items()}
     stop = min(s.onset_s for s in sensors) - REFERENCE_MARGIN_S
     window = (grid <= stop) & np.all([np.all(np.isfinite(q), axis=1) for q in q_grid.values()], axis=0)
     duration = window.sum() / fs
     if duration < MIN_REFERENCE_S:
-        raise SessionError(f"reference pose of {duration:.2f} s before the first motion onset ({stop + REFERENCE_MARGIN_S:.2f} s) "
-                           f"is shorter than {MIN_REFERENCE_S} s")
+        raise SessionError(
+            f"reference pose of {duration:.2f} s before the first motion onset ({stop + REFERENCE_MARGIN_S:.2f} s) "
+            f"is shorter than {MIN_REFERENCE_S} s"
+        )
     reference = (float(grid[window][0]), float(grid[window][-1]))
     requested, method, fit, alignment_note = alignment, "pose", None, ""
     functional = None
@@ -442,15 +497,22 @@ def build_chain(label: str, device: str, members: dict, notes: list, *, alignmen
     else:
         alignment = kinematics.reference_pose_alignment(
             {segment: q[window] for segment, q in q_grid.items()},
-            {segment: members[segment].placement.q_segment_sensor for segment in members}, mode="pose",
-            shared_heading=shares_heading(sensors))
+            {segment: members[segment].placement.q_segment_sensor for segment in members},
+            mode="pose",
+            shared_heading=shares_heading(sensors),
+        )
         if alignment_note:
             notes.append(alignment_note)
     n = len(grid)
     q_t = {}
     for segment, q in q_grid.items():
-        q_t[segment] = _finite_apply(lambda rows, s=segment: kinematics.segment_orientations(
-            rows, alignment.q_sensor_segment[s], alignment.trunk_of(s)), n, q)["q"]
+        q_t[segment] = _finite_apply(
+            lambda rows, s=segment: kinematics.segment_orientations(
+                rows, alignment.q_sensor_segment[s], alignment.trunk_of(s)
+            ),
+            n,
+            q,
+        )["q"]
     angles = {}
     if "upperarm" in q_t:
         q_up = q_t["upperarm"]
@@ -465,9 +527,23 @@ def build_chain(label: str, device: str, members: dict, notes: list, *, alignmen
             angles["elbow_pronation"] = elbow["pronation_rad"]
         else:
             notes.append("no forearm sensor: elbow angles left out")
-    return Chain(label, device, {seg: s.tracksys for seg, s in members.items()}, side, grid, fs, q_t, angles,
-                 alignment, reference, notes=notes, alignment_method=method, alignment_requested=requested,
-                 hinge_fit=fit, alignment_note=alignment_note)
+    return Chain(
+        label,
+        device,
+        {seg: s.tracksys for seg, s in members.items()},
+        side,
+        grid,
+        fs,
+        q_t,
+        angles,
+        alignment,
+        reference,
+        notes=notes,
+        alignment_method=method,
+        alignment_requested=requested,
+        hinge_fit=fit,
+        alignment_note=alignment_note,
+    )
 
 
 def check_segment_lengths(segment_lengths, where: str = "segment_lengths") -> dict | None:
@@ -486,7 +562,9 @@ def check_segment_lengths(segment_lengths, where: str = "segment_lengths") -> di
         try:
             value = float(segment_lengths[segment])
         except (TypeError, ValueError):
-            raise SessionError(f"{where}[{segment!r}]: {segment_lengths[segment]!r} is not a length in metres") from None
+            raise SessionError(
+                f"{where}[{segment!r}]: {segment_lengths[segment]!r} is not a length in metres"
+            ) from None
         if not (np.isfinite(value) and 0.05 <= value <= 1.0):
             raise SessionError(f"{where}[{segment!r}]: {value!r} m is not a plausible segment length (0.05-1 m)")
         out[segment] = value
@@ -505,13 +583,15 @@ def transfers_of(chain: Chain, task: str, segment_lengths: dict | None, source: 
     if not TRANSFER_TASKS.search(task):
         return
     if not {"upperarm", "forearm"} <= set(chain.q_t):
-        chain.task_measures = {"status": "left out", "reason": "the wrist path needs an upper-arm and a forearm "
-                                                               "sensor"}
+        chain.task_measures = {"status": "left out", "reason": "the wrist path needs an upper-arm and a forearm sensor"}
         return
     if segment_lengths is None:
-        chain.task_measures = {"status": "left out", "reason": "no segment lengths given (process(..., "
-                               "segment_lengths={'upperarm': m, 'forearm': m}), --upper-arm-m/--forearm-m, or "
-                               "participants.tsv columns upper_arm_m, forearm_m): the wrist path needs them"}
+        chain.task_measures = {
+            "status": "left out",
+            "reason": "no segment lengths given (process(..., "
+            "segment_lengths={'upperarm': m, 'forearm': m}), --upper-arm-m/--forearm-m, or "
+            "participants.tsv columns upper_arm_m, forearm_m): the wrist path needs them",
+        }
         return
     q_up, q_fore = chain.q_t["upperarm"], chain.q_t["forearm"]
     ok = np.all(np.isfinite(q_up), axis=1) & np.all(np.isfinite(q_fore), axis=1)
@@ -527,39 +607,56 @@ def transfers_of(chain: Chain, task: str, segment_lengths: dict | None, source: 
         inside &= ~((grid > known[k]) & (grid < known[k + 1]))
     grid = grid[inside]
     q_up, q_fore = (sync.resample_quaternions(known, q[ok], grid) for q in (q_up, q_fore))
-    wrist = kinematics.two_segment_positions(q_up, q_fore, upper_arm_m=segment_lengths["upperarm"],
-                                             forearm_m=segment_lengths["forearm"]).wrist_m
+    wrist = kinematics.two_segment_positions(
+        q_up, q_fore, upper_arm_m=segment_lengths["upperarm"], forearm_m=segment_lengths["forearm"]
+    ).wrist_m
     found = tasks.segment_transfers(wrist, fs)
     time_s = grid
     for k in range(len(found)):
-        chain.transfers.append({
-            "transfer": k + 1, "start_s": float(time_s[found.start_index[k]]),
-            "end_s": float(time_s[found.end_index[k]]), "movement_time_s": float(found.movement_time_s[k]),
-            "distance_m": float(found.distance_m[k]), "path_length_m": float(found.path_length_m[k]),
-            "peak_speed_m_s": float(found.peak_speed_m_s[k]), "sparc": float(found.sparc[k]),
-            "log_dimensionless_jerk": float(found.log_dimensionless_jerk[k])})
+        chain.transfers.append(
+            {
+                "transfer": k + 1,
+                "start_s": float(time_s[found.start_index[k]]),
+                "end_s": float(time_s[found.end_index[k]]),
+                "movement_time_s": float(found.movement_time_s[k]),
+                "distance_m": float(found.distance_m[k]),
+                "path_length_m": float(found.path_length_m[k]),
+                "peak_speed_m_s": float(found.peak_speed_m_s[k]),
+                "sparc": float(found.sparc[k]),
+                "log_dimensionless_jerk": float(found.log_dimensionless_jerk[k]),
+            }
+        )
     chain.task_measures = {
-        "status": "computed", "transfers": len(found),
-        "segment_lengths_m": dict(segment_lengths), "segment_lengths_source": source,
+        "status": "computed",
+        "transfers": len(found),
+        "segment_lengths_m": dict(segment_lengths),
+        "segment_lengths_source": source,
         "method": "wrist path by the two-segment model (limbkit.kinematics.two_segment_positions, shoulder fixed), "
-                  "transfers by limbkit.tasks.segment_transfers (5 Hz low-pass, threshold 10 % of the 99th-percentile "
-                  f"speed, {found.threshold_m_s:.4f} m/s) on a {fs:g} Hz time base"
-                  + (f" (segment orientations slerped from {chain.fs_hz:g} Hz)" if factor > 1 else ""),
-        "samples_left_out": int((~ok).sum())}
+        "transfers by limbkit.tasks.segment_transfers (5 Hz low-pass, threshold 10 % of the 99th-percentile "
+        f"speed, {found.threshold_m_s:.4f} m/s) on a {fs:g} Hz time base"
+        + (f" (segment orientations slerped from {chain.fs_hz:g} Hz)" if factor > 1 else ""),
+        "samples_left_out": int((~ok).sum()),
+    }
 
 
 def main_angle_of(task: str, angles: dict) -> str | None:
     """The angle a task is about: elbow tasks -> elbow flexion; otherwise shoulder elevation when there is one;
-    else the angle with the largest range."""
+    else the angle with the largest range.
+    """
     if not angles:
         return None
     if "elbow" in task.lower() and "elbow_flexion" in angles:
         return "elbow_flexion"
     if "shoulder_elevation" in angles:
-        if "elbow_flexion" in angles and "elbow" not in task.lower() and not re.search(
-                r"abduct|flex|elev|shoulder|reach", task, re.IGNORECASE):
-            spans = {k: np.nanpercentile(angles[k], 99) - np.nanpercentile(angles[k], 1)
-                     for k in ("shoulder_elevation", "elbow_flexion")}
+        if (
+            "elbow_flexion" in angles
+            and "elbow" not in task.lower()
+            and not re.search(r"abduct|flex|elev|shoulder|reach", task, re.IGNORECASE)
+        ):
+            spans = {
+                k: np.nanpercentile(angles[k], 99) - np.nanpercentile(angles[k], 1)
+                for k in ("shoulder_elevation", "elbow_flexion")
+            }
             return max(spans, key=spans.get)
         return "shoulder_elevation"
     return next(iter(angles))
@@ -569,8 +666,9 @@ def repetitions_of(chain: Chain, task: str) -> None:
     """Repetitions of the chain's main angle, with the range of motion of every angle and SPARC per repetition.
 
     Plane of elevation and axial rotation count only where the elevation is at least
-    :data:`PLANE_MIN_ELEVATION_DEG`. A repetition is a peak rising above the middle of the angle's range (1st-99th percentile) by a prominence of
-    at least 30 % of that range (and 5 deg): a choice that finds one peak per cycle in the twin's tasks.
+    :data:`PLANE_MIN_ELEVATION_DEG`. A repetition is a peak rising above the middle of the angle's range
+    (1st-99th percentile) by a prominence of at least 30 % of that range (and 5 deg): a choice that finds one peak
+    per cycle in the twin's tasks.
     """
     name = main_angle_of(task, chain.angles_rad)
     chain.main_angle = name
@@ -586,12 +684,13 @@ def repetitions_of(chain: Chain, task: str) -> None:
     if span < 10.0:
         chain.notes.append(f"{name}: range {span:.1f} deg (1st-99th percentile) is below 10 deg; no repetitions")
         return
-    found = tasks.segment_repetitions(angle_deg[finite], min_peak_deg=float(low + 0.5 * span),
-                                      min_prominence_deg=max(0.3 * span, 5.0))
+    found = tasks.segment_repetitions(
+        angle_deg[finite], min_peak_deg=float(low + 0.5 * span), min_prominence_deg=max(0.3 * span, 5.0)
+    )
     if not len(found):
         chain.notes.append(f"{name}: no repetition found")
         return
-    bounds = [(int(finite[a]), int(finite[b]) + 1) for a, b in zip(found.start_index, found.end_index)]
+    bounds = [(int(finite[a]), int(finite[b]) + 1) for a, b in zip(found.start_index, found.end_index, strict=True)]
     series = dict(chain.angles_rad)
     if "shoulder_elevation" in series:
         # Plane of elevation and axial rotation are not separable near zero elevation: their range of motion
@@ -599,16 +698,25 @@ def repetitions_of(chain: Chain, task: str) -> None:
         low_arm = series["shoulder_elevation"] < np.radians(PLANE_MIN_ELEVATION_DEG)
         for key in ("shoulder_plane", "shoulder_rotation"):
             series[key] = np.where(low_arm, np.nan, series[key])
-    rom = {key: kinematics.range_of_motion(values, bounds) for key, values in series.items()
-           if all(np.isfinite(values[a:b]).any() for a, b in bounds)}
+    rom = {
+        key: kinematics.range_of_motion(values, bounds)
+        for key, values in series.items()
+        if all(np.isfinite(values[a:b]).any() for a, b in bounds)
+    }
     dt = 1.0 / chain.fs_hz
     for k, (a, b) in enumerate(bounds):
         part = chain.angles_rad[name][a:b]
         speed = np.abs(np.gradient(np.degrees(part), dt)) if b - a > 2 else np.array([])
         good = np.isfinite(speed)
         value = float(smoothness.sparc(speed[good], chain.fs_hz)) if good.sum() >= 8 and speed[good].max() > 0 else None
-        row = {"repetition": k + 1, "start_s": float(chain.time_s[a]), "end_s": float(chain.time_s[b - 1]),
-               "peak_s": float(chain.time_s[rom[name].peak_index[k]]), "angle": name, "sparc": value}
+        row = {
+            "repetition": k + 1,
+            "start_s": float(chain.time_s[a]),
+            "end_s": float(chain.time_s[b - 1]),
+            "peak_s": float(chain.time_s[rom[name].peak_index[k]]),
+            "angle": name,
+            "sparc": value,
+        }
         for key, result in rom.items():
             row[f"{key}_peak_deg"] = float(np.degrees(result.peak_rad[k]))
             row[f"{key}_arc_deg"] = float(np.degrees(result.arc_rad[k]))
@@ -622,21 +730,43 @@ def _chains(sensors: list[Sensor], skipped: list) -> list[tuple[str, str, dict, 
         if s.placement.segment in ("upperarm", "forearm"):
             usable.append(s)
         else:
-            skipped.append((s.tracksys, f"placed on the {s.placement.segment}: only upper-arm and forearm sensors "
-                                        f"enter the joint angles so far"))
+            skipped.append(
+                (
+                    s.tracksys,
+                    f"placed on the {s.placement.segment}: only upper-arm and forearm sensors "
+                    f"enter the joint angles so far",
+                )
+            )
     kinds: dict[str, list[Sensor]] = {}
     for s in usable:
         kinds.setdefault(s.device, []).append(s)
     complete = [k for k, members in kinds.items() if {m.placement.segment for m in members} >= {"upperarm", "forearm"}]
-    groups = ([(f"{k}joints", k, kinds[k], []) for k in sorted(complete)] if complete else
-              [("joints", "+".join(sorted(kinds)), usable,
+    groups = (
+        [(f"{k}joints", k, kinds[k], []) for k in sorted(complete)]
+        if complete
+        else [
+            (
+                "joints",
+                "+".join(sorted(kinds)),
+                usable,
                 ["sensors of different device kinds combined on the recording's common time base"]
-                if len(kinds) > 1 else [])] if usable else [])
+                if len(kinds) > 1
+                else [],
+            )
+        ]
+        if usable
+        else []
+    )
     if complete:
         for k in sorted(set(kinds) - set(complete)):
             for s in kinds[k]:
-                skipped.append((s.tracksys, f"no {'forearm' if s.placement.segment == 'upperarm' else 'upper-arm'} "
-                                            f"sensor of kind {k} to pair with (other kinds run on other clocks)"))
+                skipped.append(
+                    (
+                        s.tracksys,
+                        f"no {'forearm' if s.placement.segment == 'upperarm' else 'upper-arm'} "
+                        f"sensor of kind {k} to pair with (other kinds run on other clocks)",
+                    )
+                )
     out = []
     for label, kind, members, notes in groups:
         by_segment: dict[str, list[Sensor]] = {}
@@ -645,8 +775,13 @@ def _chains(sensors: list[Sensor], skipped: list) -> list[tuple[str, str, dict, 
         doubles = {seg: [m.tracksys for m in ms] for seg, ms in by_segment.items() if len(ms) > 1}
         if doubles:
             for seg, names in doubles.items():
-                skipped.append((label, f"several sensors on the {seg} ({', '.join(names)}); give one placement per "
-                                       f"segment with --placement"))
+                skipped.append(
+                    (
+                        label,
+                        f"several sensors on the {seg} ({', '.join(names)}); give one placement per "
+                        f"segment with --placement",
+                    )
+                )
             continue
         if "upperarm" not in by_segment:
             skipped.append((label, "no upper-arm sensor: the shoulder and elbow angles need one"))
@@ -655,9 +790,16 @@ def _chains(sensors: list[Sensor], skipped: list) -> list[tuple[str, str, dict, 
     return out
 
 
-def process_session(session, *, estimator: str = "limbkit", placements: dict | None = None,
-                    paths: dict | None = None, alignment: str = "pose", segment_lengths: dict | None = None,
-                    segment_lengths_source: str = "given") -> SessionResult:
+def process_session(
+    session,
+    *,
+    estimator: str = "limbkit",
+    placements: dict | None = None,
+    paths: dict | None = None,
+    alignment: str = "pose",
+    segment_lengths: dict | None = None,
+    segment_lengths_source: str = "given",
+) -> SessionResult:
     """Orientation, alignment, joint angles and repetitions of one :class:`~limbkit.recording.Session`.
 
     Parameters
@@ -713,19 +855,40 @@ def process_session(session, *, estimator: str = "limbkit", placements: dict | N
                 raise SessionError(f"{path}: {error}") from None
             sensor.placement_source = "recording" if sensor.placement is not None else None
         if sensor.placement is None:
-            skipped.append((tracksys, "no placement (BIDS 'placement' column or limbkit.placement in motion.json); "
-                                      "give one with --placement TRACKSYS=SEGMENT[,x=..][,z=..]"))
+            skipped.append(
+                (
+                    tracksys,
+                    "no placement (BIDS 'placement' column or limbkit.placement in motion.json); "
+                    "give one with --placement TRACKSYS=SEGMENT[,x=..][,z=..]",
+                )
+            )
         sensors[tracksys] = sensor
     chains = []
     for label, kind, members, notes in _chains(list(sensors.values()), skipped):
         try:
-            chain = build_chain(label, kind, members, notes, alignment=alignment,
-                                name=session_stem(session.subject, session.task, session.session, session.run))
+            chain = build_chain(
+                label,
+                kind,
+                members,
+                notes,
+                alignment=alignment,
+                name=session_stem(session.subject, session.task, session.session, session.run),
+            )
         except SessionError as error:
             skipped.append((label, str(error)))
             continue
         repetitions_of(chain, session.task)
         transfers_of(chain, session.task, segment_lengths, segment_lengths_source)
         chains.append(chain)
-    return SessionResult(session.subject, session.session, session.task, session.run, session.acq_time, estimator,
-                         sensors, chains, skipped, synthetic)
+    return SessionResult(
+        session.subject,
+        session.session,
+        session.task,
+        session.run,
+        session.acq_time,
+        estimator,
+        sensors,
+        chains,
+        skipped,
+        synthetic,
+    )

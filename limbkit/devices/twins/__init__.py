@@ -90,27 +90,29 @@ def open_twin(kind: str, **options):
     if kind == "mtx":
         if "model" in values:
             raise ValueError("option 'model' applies to sim-psmove only")
-        twin = MTxTwin(
+        mtx = MTxTwin(
             seed=seed,
             corrupt_fraction=values.get("corrupt", 0.0),
             realtime=True,
             disconnect_after_s=disconnect,
             **task_options,
         )
-        twin.start()
-        return twin, SerialTransport(twin.port), twin.stop
+        mtx.start()
+        assert mtx.port is not None  # start() opened the pseudo-terminal
+        return mtx, SerialTransport(mtx.port), mtx.stop
     if kind == "xbus":
         if "model" in values:
             raise ValueError("option 'model' applies to sim-psmove only")
-        twin = XbusMasterTwin(
+        master = XbusMasterTwin(
             values.get("mts", 4),
             seed=seed,
             corrupt_fraction=values.get("corrupt", 0.0),
             realtime=True,
             disconnect_after_s=disconnect,
         )
-        twin.start()
-        return twin, SerialTransport(twin.port), twin.stop
+        master.start()
+        assert master.port is not None  # start() opened the pseudo-terminal
+        return master, SerialTransport(master.port), master.stop
     if "mts" in values:
         raise ValueError("option 'mts' applies to sim-xbus only")
     if "corrupt" in values:
@@ -118,15 +120,15 @@ def open_twin(kind: str, **options):
             "option 'corrupt' applies to sim-mtx and sim-xbus only (a HID report arrives whole or not at all)"
         )
     if kind == "psmove":
-        twin = PSMoveTwin(
+        controller = PSMoveTwin(
             seed=seed, model=values.get("model", "ZCM1"), realtime=True, disconnect_after_s=disconnect, **task_options
         )
-        return twin, twin, twin.close
+        return controller, controller, controller.close
     if kind == "wiimote":
         if "model" in values:
             raise ValueError("option 'model' applies to sim-psmove only")
-        twin = WiimoteTwin(seed=seed, realtime=True, disconnect_after_s=disconnect)
-        return twin, twin, twin.close
+        remote = WiimoteTwin(seed=seed, realtime=True, disconnect_after_s=disconnect)
+        return remote, remote, remote.close
     raise ValueError(f"no twin for '{kind}'; twins: sim-mtx, sim-xbus, sim-psmove, sim-wiimote")
 
 

@@ -99,9 +99,10 @@ def calibration_for_recording(recording, model: str = psmove.ZCM1) -> psmove.PSM
     gyr_offset = [float(o) for o in unit["gyr"]["offset"]]
 
     def accel_reading(axis: int, sign: int) -> tuple[int, int, int]:
-        return tuple(
+        x, y, z = (
             _counts(acc_gain[j] * (sign * GRAVITY_MPS2 if j == axis else 0.0) + acc_offset[j], acc_k) for j in range(3)
         )
+        return x, y, z
 
     # Which pose (index 0..5) reads -1 g / +1 g on each raw axis: the layout of PROTOCOLS.md 1.4.
     minus_plus = {psmove.ZCM1: ((1, 3), (5, 4), (2, 0)), psmove.ZCM2: ((1, 0), (3, 2), (5, 4))}[model]
@@ -111,11 +112,12 @@ def calibration_for_recording(recording, model: str = psmove.ZCM1) -> psmove.PSM
         poses[plus_pose] = accel_reading(axis, +1)
 
     def gyro_reading(rate_rad_s: float) -> tuple[int, int, int]:
-        return tuple(_counts(gyr_gain[j] * rate_rad_s + gyr_offset[j], gyr_k) for j in range(3))
+        x, y, z = (_counts(gyr_gain[j] * rate_rad_s + gyr_offset[j], gyr_k) for j in range(3))
+        return x, y, z
 
     rest = gyro_reading(0.0)
     if model == psmove.ZCM1:
-        plus = tuple(gyro_reading(psmove.ZCM1_GYRO_REFERENCE_RAD_S)[j] for j in range(3))
+        plus = gyro_reading(psmove.ZCM1_GYRO_REFERENCE_RAD_S)
         return psmove.PSMoveCalibrationData(model=model, accel_poses=tuple(poses), gyro_bias=rest, gyro_plus=plus)
     half = psmove.ZCM2_GYRO_SPAN_RAD_S / 2
     return psmove.PSMoveCalibrationData(
@@ -276,7 +278,7 @@ class PSMoveTwin(TaskPlayback, Transport):
     def _build_report(self, n: int) -> tuple[psmove.PSMoveInput, tuple[int, ...]]:
         grid = n + self._grid_offset
         if self.model == psmove.ZCM1:
-            indices = (2 * grid, 2 * grid + 1)
+            indices: tuple[int, ...] = (2 * grid, 2 * grid + 1)
             older, newer = (self._sample(i) for i in indices)
             data = psmove.PSMoveInput(
                 model=psmove.ZCM1,
@@ -324,25 +326,27 @@ class PSMoveTwin(TaskPlayback, Transport):
         self.sent.append(data)
         self.sent_sample_indices.append(indices)
         if self.playback is not None:
-            self.sent_times_s.extend(self.epoch.epoch_s + i / self.sample_rate_hz for i in indices)
+            epoch_s = self._started_epoch_s()
+            self.sent_times_s.extend(epoch_s + i / self.sample_rate_hz for i in indices)
         return psmove.encode_input(data)
 
     def _align_to_epoch(self, now: float) -> None:
         """Task mode: make the next report the first one due at or after ``now`` (at the first read, and again
         when the epoch has moved).
         """
-        if self.playback is None or self._epoch_seen == self.epoch.start(now):
+        if self.playback is None or self._epoch_seen == self._task_epoch().start(now):
             return
         first = self._grid_first(now, self.samples_per_report / self.sample_rate_hz, self.samples_per_report - 1)
         self._grid_offset = first - self._report_index
-        self._epoch_seen = self.epoch.epoch_s
+        self._epoch_seen = self._started_epoch_s()
 
     def _due(self, index: int) -> float:
         """Host time at which report ``index`` (counting every report, dropped ones included) is due."""
         if self.playback is None:
+            assert self._start is not None  # set by the first read
             return self._start + index / self.report_rate_hz
         last = self.samples_per_report * (index + self._grid_offset) + self.samples_per_report - 1
-        return self.epoch.epoch_s + last / self.sample_rate_hz
+        return self._started_epoch_s() + last / self.sample_rate_hz
 
     def read(self, timeout_s: float) -> bytes:
         """The next input report 0x01 (``b""`` when none is due within ``timeout_s`` or over USB)."""
@@ -412,10 +416,12 @@ class PSMoveTwin(TaskPlayback, Transport):
         raise TransportError(f"{self.description}: the twin does not implement feature report 0x{report_id:02x}")
 
     def send_feature_report(self, data: bytes) -> None:
+        """Keep a feature report sent to the controller in :attr:`written` (the twin does not act on it)."""
         self._check_open()
         self.written.append(bytes(data))
 
     def close(self) -> None:
+        """Close the twin and leave its shared playback epoch."""
         self._closed = True
         self._release_epoch()
 

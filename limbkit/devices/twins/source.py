@@ -76,6 +76,7 @@ def twin_recording(device: str, tracksys: str | None = None, seed: int = 0):
         raise ValueError(f"no twin for device '{device}'; twins exist for {TWIN_DEVICES}")
     tracksys = tracksys or f"{device}1"
     protocol = experiments.protocol(TWIN_TASK)
+    assert isinstance(protocol, experiments.BenchProtocol)  # the six-position session is on the bench
     mount = experiments.Mount(tracksys, device)
     alone = dataclasses.replace(protocol, mounts=(mount,))
     plan = alone.plan()
@@ -132,17 +133,14 @@ class ArmPlayback:
         self.task_duration_s = float(session.task_plan.duration_s)
         self.segment = session.setup.mount.segment
         self.task = session.protocol.task
-        self._rows = None
+        self._rows: list[dict] | None = None
 
     def row(self, k) -> np.ndarray | int:
         """Row of :attr:`recording` that plays grid sample ``k`` (int or integer array)."""
         k = np.asarray(k, dtype=np.int64)
         lead, n = self.lead_samples, self.task_samples
         in_task = lead + np.mod(k, n)
-        if lead == 0:
-            out = in_task
-        else:
-            out = np.where(k >= 0, in_task, np.mod(k + lead, lead))
+        out = in_task if lead == 0 else np.where(k >= 0, in_task, np.mod(k + lead, lead))
         return int(out) if out.ndim == 0 else out
 
     def sample(self, k: int) -> dict:
@@ -202,6 +200,7 @@ class PlaybackEpoch:
         self._lock = threading.Lock()
 
     def set(self, epoch_s: float) -> None:
+        """Move the epoch to ``epoch_s`` (host seconds)."""
         self.epoch_s = float(epoch_s)
 
     def start(self, now: float) -> float:
@@ -298,13 +297,26 @@ class TaskPlayback:
 
     @property
     def task(self) -> str | None:
+        """The arm task the twin plays, or None for the six-position session."""
         return None if self.playback is None else self.playback.task
+
+    def _task_epoch(self) -> PlaybackEpoch:
+        """Task mode: the playback epoch (set with :attr:`playback`)."""
+        assert self.epoch is not None, "only a twin playing an arm task has a playback epoch"
+        return self.epoch
+
+    def _started_epoch_s(self) -> float:
+        """Task mode, once the twin streams: the epoch in host seconds (set by the first read's ``start``)."""
+        epoch_s = self._task_epoch().epoch_s
+        assert epoch_s is not None, "the playback epoch is set when the first twin of its group streams"
+        return epoch_s
 
     def _grid_first(self, now: float, spacing_s: float, last_offset: int = 0) -> int:
         """The first grid step ``m`` (of ``spacing_s``) whose sample ``m * spacing + last_offset / fs`` is due at or
         after ``now`` (setting the epoch if this is the first twin of its group to stream).
         """
-        epoch = self.epoch.start(now)
+        epoch = self._task_epoch().start(now)
+        assert self.playback is not None  # set with the epoch, in task mode
         fs = self.playback.fs_hz
         return math.ceil(((now - epoch) - last_offset / fs) / spacing_s - 1e-9)
 

@@ -133,7 +133,8 @@ def accel_calibration_for(recording) -> wiimote.AccelCalibration:
         one_g = (NOMINAL_ACC_ZERO + NOMINAL_ACC_COUNTS_PER_G,) * 3
 
     def counts(values) -> tuple[int, int, int]:
-        return tuple(min(max(int(round(v)), 0), 0x3FF) for v in values)
+        x, y, z = (min(max(int(round(v)), 0), 0x3FF) for v in values)
+        return x, y, z
 
     return wiimote.AccelCalibration(zero=counts(zero_g), one=counts(one_g), motor=True, speaker_volume=0x40)
 
@@ -250,6 +251,7 @@ class WiimoteTwin(Transport):
     # ------------------------------------------------------------------------------------------------------
 
     def read(self, timeout_s: float) -> bytes:
+        """The next input report (a queued reply or status first), ``b""`` when none is due within ``timeout_s``."""
         self._check_connected()
         if self._queue:
             return self._queue.popleft()
@@ -258,6 +260,7 @@ class WiimoteTwin(Transport):
                 time.sleep(timeout_s)
             return b""
         if self.realtime:
+            assert self._start is not None  # set by _resume, which streaming needs
             due = self._start + self._next_index / self.rate_hz
             wait = due - time.monotonic()
             if wait > timeout_s:
@@ -273,6 +276,7 @@ class WiimoteTwin(Transport):
         return self._data_report()
 
     def write(self, data: bytes) -> None:
+        """Act on an output report as the remote would (a malformed one is kept in :attr:`rejected`)."""
         self._check_connected()
         data = bytes(data)
         try:
@@ -296,6 +300,7 @@ class WiimoteTwin(Transport):
             self._read_memory(command)
 
     def close(self) -> None:
+        """Close the twin: every later read or write raises DeviceDisconnected."""
         self._closed = True
 
     def inject(self, report: bytes) -> None:
@@ -335,6 +340,7 @@ class WiimoteTwin(Transport):
         if not self.mode.continuous and self.mode.report_id == wiimote.CORE:
             return False  # buttons only on change, and the twin never presses a button
         if self._next_status is not None and self._elapsed() >= self._next_status:
+            assert self.status_every_s is not None  # _next_status starts at it
             self._next_status += self.status_every_s
             self._queue_status()
             return False
@@ -382,7 +388,7 @@ class WiimoteTwin(Transport):
         if command.space == wiimote.SPACE_EEPROM:
             addresses = range(command.address, command.address + len(command.data))
             if all(a in self.eeprom for a in addresses):
-                self.eeprom.update(zip(addresses, command.data))
+                self.eeprom.update(zip(addresses, command.data, strict=True))
             else:
                 error = ERROR_BAD_ADDRESS
         else:
@@ -442,7 +448,9 @@ class WiimoteTwin(Transport):
         index = self._next_index
         self._next_index += 1
         values = sample_at(self.recording, index)
-        accel = tuple(int(v) for v in values["acc"])
+        x, y, z = (int(v) for v in values["acc"])
+        accel = (x, y, z)
+        assert self.mode is not None  # data reports are made only while streaming, which needs a mode
         report_id = self.mode.report_id
         motionplus = None
         sent_values = {"acc": accel}

@@ -80,7 +80,7 @@ ELBOW_TIMING_S = {"flex": 3.0, "top": 1.0, "extend": 3.0, "bottom": 1.5}
 ELBOW_CYCLES = 2
 
 
-# Cycle-to-cycle variability of a person's repetitions, measured on WISE (tests/test_sim_arm_variability.py,
+# Cycle-to-cycle variability of a person's repetitions, measured on WISE (tests/sim/test_sim_arm_variability.py,
 # wise_cycle_spreads, recomputes every number and checks these constants against it).
 _S_WISE_METHOD = (
     "on the 7 tabulated repetitions of each trial (<subject>_true.txt); the spread of the movement itself is the "

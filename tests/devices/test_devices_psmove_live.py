@@ -16,7 +16,7 @@ from limbkit.devices.transport import CaptureWriter, ReplayTransport, TappedTran
 from limbkit.devices.twins.psmove import PSMoveTwin
 from limbkit.devices.twins.source import sample_at, twin_recording
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 G = 9.80665
 BLOCKS = {"ZCM1": 3, "ZCM2": 2}
 

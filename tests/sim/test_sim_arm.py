@@ -13,7 +13,7 @@ from limbkit.sim import experiments as ex
 
 DEG = math.pi / 180.0
 G = 9.80665
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _short_plan():

@@ -8,7 +8,7 @@ import pytest
 
 from limbkit.recording import Recording, RecordingInfo, Session, read_recording, write_session
 
-RAW_SIDECARS = sorted((Path(__file__).parent.parent / "data" / "raw").glob("sub-*/motion/*_motion.json"))
+RAW_SIDECARS = sorted((Path(__file__).resolve().parents[2] / "data" / "raw").glob("sub-*/motion/*_motion.json"))
 
 OWN = {
     "synthetic": True,

@@ -8,6 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
+from scipy.io import loadmat
 
 from limbkit import datasets, frames
 from limbkit import orientation as ori
@@ -80,7 +81,6 @@ def test_hostile_data_really_crosses_gimbal_lock_and_180_deg(hostile):
 @pytest.fixture(scope="module")
 def broad_slices():
     broad = datasets.pytest_skip_if_missing("broad")
-    from scipy.io import loadmat
 
     slices = []
     for trial in ("06_undisturbed_fast_rotation_A.mat", "28_disturbed_stationary_magnet_A.mat"):
@@ -103,13 +103,14 @@ def test_fast_equals_reference_on_real_broad_data(broad_slices, name):
 
 
 def test_kernel_measurement_without_trigonometry_equals_eq_11_of_eq_1_to_3():
-    from limbkit.orientation import _kernels
+    from limbkit.orientation import _kernels  # numba: compiled on first use, only by the tests that need it
 
     rng = np.random.default_rng(2)
     edge = [(0.0, 0.0, 9.8), (0.0, -0.0, -9.8), (-9.8, 0.0, -0.0), (1.0, 0.0, -3.0), (0.0, 1e-300, -3.0)]
     accs = edge + [tuple(v) for v in rng.normal(size=(2000, 3))]
     mags = [(30.0, 0.0, -40.0), (0.0, -30.0, 0.0), (-30.0, -0.0, 0.1)] + [tuple(v) for v in rng.normal(size=(2000, 3))]
-    for a, m in zip(accs, mags[: len(accs)]):
+    # mags is two rows shorter than accs: the last two accelerations go unpaired, as they always have.
+    for a, m in zip(accs, mags[: len(accs)], strict=False):
         if np.linalg.norm(np.cross(a, m)) < 1e-6 * np.linalg.norm(a) * np.linalg.norm(m):
             continue  # a field parallel to gravity has no heading
         yaw, pitch, roll = ori.acc_mag_angles([a], [m])[0]

@@ -29,7 +29,7 @@ from limbkit.sim import experiments, sensors
 from limbkit.sim.experiments import device_truth
 from limbkit.sim.site import DEFAULT_SITE, site_field
 
-RAW = Path(__file__).resolve().parents[1] / "data" / "raw"
+RAW = Path(__file__).resolve().parents[2] / "data" / "raw"
 MOTION = RAW / "sub-bench" / "motion"
 SIXPOS = MOTION / "sub-bench_task-sixpos_tracksys-psmove1_motion.tsv"
 

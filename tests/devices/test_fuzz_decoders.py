@@ -1,6 +1,6 @@
 """Property-based fuzzing of every device decoder and text importer (hypothesis, bounded time).
 
-``tests/test_devices_fuzz.py`` runs a seeded mutation campaign of more than 100 000 inputs over the same
+``tests/devices/test_devices_fuzz.py`` runs a seeded mutation campaign of more than 100 000 inputs over the same
 decoders; this file adds what a mutation run cannot state: properties over generated inputs. Every binary decoder
 raises only :class:`~limbkit.devices.errors.DecodeError` and returns within a bounded time; the Xbus splitter
 returns the same frames however its input is cut; a text export with corrupted numbers (``inf``, ``nan``,

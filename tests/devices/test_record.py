@@ -95,7 +95,7 @@ class RampReader(Reader):
 
 def _device(reader):
     return OpenDevice(reader, "ramp", simulated=True, transport_description="script",
-                      provenance={"generator": "tests/test_record.py ramp", "seed": 0})
+                      provenance={"generator": "tests/devices/test_record.py ramp", "seed": 0})
 
 
 def _produced(reader):
@@ -215,6 +215,10 @@ def test_files_are_readable_during_the_recording(tmp_path):
             deadline = time.monotonic() + 120.0  # only against a hang
             while len(seen) < 2 and time.monotonic() < deadline:
                 path = next(folder.glob("*_motion.tsv"), None) if folder.exists() else None
+                # The motion file is claimed (created empty, O_EXCL) before its sidecars are written: a recording
+                # is there to read once its sidecar is.
+                if path is not None and not path.with_name(path.name[: -len(".tsv")] + ".json").exists():
+                    path = None
                 if path is not None and (not seen or path.read_bytes().count(b"\n") > seen[-1].n_samples + 1):
                     seen.append(read_recording(path))
                 time.sleep(0.05)

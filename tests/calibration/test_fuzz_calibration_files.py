@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 from limbkit import calibration as cal
 from limbkit.calibration import Calibration, CalibrationError
 
-COMMITTED = Path(__file__).resolve().parents[1] / "data" / "calibrated" / "calibration"
+COMMITTED = Path(__file__).resolve().parents[2] / "data" / "calibrated" / "calibration"
 KINDS = {"psmove": "simulatedpsmove1.json", "wiimote": "simulatedwiimote1.json", "phone": "simulatedphone1.json"}
 
 

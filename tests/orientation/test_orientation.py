@@ -8,6 +8,8 @@ acceleration, so noise-free data are exactly consistent.
 
 import inspect
 import math
+import subprocess
+import sys
 import warnings
 
 import numpy as np
@@ -456,9 +458,6 @@ def test_every_registered_estimator_runs_on_short_data_with_its_defaults():
 
 
 def test_importing_orientation_loads_no_compiler_or_peer_library():
-    import subprocess
-    import sys
-
     code = (
         "import sys, limbkit.orientation; "
         "print(','.join(m for m in ('numba', 'filterpy', 'ahrs', 'vqf', 'imufusion') if m in sys.modules))"

@@ -27,7 +27,7 @@ from limbkit.calibration import Calibration, CalibrationError, model
 from limbkit.calibration import dataset as ds
 from limbkit.recording import read_recording
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 MOTION = ROOT / "data" / "raw" / "sub-bench" / "motion"
 COMMITTED = ROOT / "data" / "calibrated" / "calibration"
 needs_raw = pytest.mark.skipif(

@@ -6,7 +6,7 @@ spreads of :data:`limbkit.sim.arm.ABDUCTION_CYCLE_VARIATION` and :data:`~limbkit
 :func:`wise_cycle_spreads` measures them on the real WISE recordings; the first test checks that the constants in
 ``limbkit/sim/arm.py`` are that measurement (so they are measured, not tuned), and prints it::
 
-    .venv/bin/python -m pytest -p no:cacheprovider -q -s tests/test_sim_arm_variability.py -k measured
+    .venv/bin/python -m pytest -p no:cacheprovider -q -s tests/sim/test_sim_arm_variability.py -k measured
 """
 
 from __future__ import annotations

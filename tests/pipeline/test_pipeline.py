@@ -19,7 +19,7 @@ from limbkit import frames, kinematics, sync
 from limbkit.pipeline import PipelineError, process
 from limbkit.recording import read_recording
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 RAW = REPO / "data" / "raw"
 CALIBRATED = REPO / "data" / "calibrated"
 PLACEMENTS = {"psmove1": "upperarm", "psmove2": "forearm", "mtx1": "upperarm",

@@ -31,7 +31,7 @@ from limbkit.devices.transport import read_capture
 from limbkit.devices.twins.source import sample_at, twin_recording
 from limbkit.recording import read_recording, validate_dataset
 
-RAW = Path(__file__).resolve().parents[1] / "data" / "raw" / "sub-bench" / "motion"
+RAW = Path(__file__).resolve().parents[2] / "data" / "raw" / "sub-bench" / "motion"
 
 
 def _mtx_values(sample):

@@ -28,7 +28,7 @@ from limbkit.devices.errors import DeviceDisconnected
 from limbkit.devices.reader import Sample
 from limbkit.devices.xsens_reader import MTxReader, plausible_mtdata
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _benchmark():

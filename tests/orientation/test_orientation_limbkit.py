@@ -3,12 +3,14 @@
 Also the compiled twins of the ahrs Madgwick and Mahony adapters against ahrs itself.
 """
 
+import inspect
 import warnings
 
 import numpy as np
 import pytest
+from scipy.io import loadmat
 
-from limbkit import datasets, frames
+from limbkit import analysis, datasets, frames
 from limbkit import orientation as ori
 from limbkit.orientation import limbkit_filter as lf
 from limbkit.orientation import peers_fast
@@ -23,8 +25,11 @@ def synthetic(n=1500, seed=3, rest_s=3.0, bias_rps=(0.01, -0.02, 0.015), linear_
     rng = np.random.default_rng(seed)
     t = np.arange(n) / FS_HZ
     moving = t >= rest_s
-    rates = np.where(moving[:, None], np.column_stack([0.8 * np.sin(0.7 * t), 0.6 * np.cos(0.5 * t),
-                                                       0.4 * np.sin(0.3 * t + 1.0)]), 0.0)
+    rates = np.where(
+        moving[:, None],
+        np.column_stack([0.8 * np.sin(0.7 * t), 0.6 * np.cos(0.5 * t), 0.4 * np.sin(0.3 * t + 1.0)]),
+        0.0,
+    )
     q_true = ori.gyro_fast(rates, None, fs_hz=FS_HZ, q0=frames.euler_zyx_to_quat(0.3, 0.2, -0.1))
     acc = frames.rotate_to_sensor(q_true, [0.0, 0.0, frames.GRAVITY_MPS2])
     acc = acc + linear_acc * np.column_stack([np.sin(9.0 * t), np.cos(7.0 * t), np.sin(5.0 * t)]) * moving[:, None]
@@ -35,9 +40,17 @@ def synthetic(n=1500, seed=3, rest_s=3.0, bias_rps=(0.01, -0.02, 0.015), linear_
 
 PAIRS = {  # name: (reference, fast, parameters)
     "limbkit": (lf.limbkit_reference, lf.limbkit_fast, {}),
-    "limbkit_all_additions": (lf.limbkit_reference, lf.limbkit_fast,
-                              {"bias_tau_s": 20.0, "acc_gate_mps2": 1.0, "mag_norm_tol": 0.02, "mag_dip_tol_rad": 0.05,
-                               "mag_reject_timeout_s": 2.0}),
+    "limbkit_all_additions": (
+        lf.limbkit_reference,
+        lf.limbkit_fast,
+        {
+            "bias_tau_s": 20.0,
+            "acc_gate_mps2": 1.0,
+            "mag_norm_tol": 0.02,
+            "mag_dip_tol_rad": 0.05,
+            "mag_reject_timeout_s": 2.0,
+        },
+    ),
     "complementary_bias": (lf.complementary_bias_reference, lf.complementary_bias_fast, {}),
     "kalman_bias": (lf.kalman_bias_reference, lf.kalman_bias_fast, {}),
     "kalman_bias_raw_acc": (lf.kalman_bias_reference, lf.kalman_bias_fast, {"tau_acc_s": 0.0, "acc_gate_mps2": 0.0}),
@@ -50,14 +63,14 @@ def test_fast_kernel_equals_reference_on_synthetic_data(name, with_mag):
     reference, fast, params = PAIRS[name]
     gyr, acc, mag, _ = synthetic(n=700, rest_s=2.0, linear_acc=3.0)
     m = mag if with_mag else None
-    np.testing.assert_allclose(fast(gyr, acc, m, fs_hz=FS_HZ, **params),
-                               reference(gyr, acc, m, fs_hz=FS_HZ, **params), atol=TOLERANCE, rtol=0)
+    np.testing.assert_allclose(
+        fast(gyr, acc, m, fs_hz=FS_HZ, **params), reference(gyr, acc, m, fs_hz=FS_HZ, **params), atol=TOLERANCE, rtol=0
+    )
 
 
 @pytest.mark.parametrize("name", ["limbkit", "complementary_bias", "kalman_bias"])
 def test_fast_kernel_equals_reference_on_a_real_disturbed_broad_trial(name):
     path = datasets.pytest_skip_if_missing("broad") / "28_disturbed_stationary_magnet_A.mat"
-    from scipy.io import loadmat
 
     data = loadmat(path)
     # 12 s from the end of the rest phase into the motion (rest detection, gates and low-pass all at work)
@@ -65,15 +78,27 @@ def test_fast_kernel_equals_reference_on_a_real_disturbed_broad_trial(name):
     gyr, acc, mag = (np.ascontiguousarray(data[k][part]) for k in ("imu_gyr", "imu_acc", "imu_mag"))
     fs_hz = float(data["sampling_rate"][0, 0])
     reference, fast, params = PAIRS[name]
-    np.testing.assert_allclose(fast(gyr, acc, mag, fs_hz=fs_hz), reference(gyr, acc, mag, fs_hz=fs_hz),
-                               atol=TOLERANCE, rtol=0)
+    np.testing.assert_allclose(
+        fast(gyr, acc, mag, fs_hz=fs_hz), reference(gyr, acc, mag, fs_hz=fs_hz), atol=TOLERANCE, rtol=0
+    )
 
 
 def test_with_every_addition_off_the_filter_is_the_papers_quaternion_complementary_filter():
     gyr, acc, mag, _ = synthetic(n=600, linear_acc=2.0)
     q_paper = ori.complementary_quaternion_fast(gyr, acc, mag, fs_hz=FS_HZ, alpha=ori.complementary_alpha(1.5, FS_HZ))
-    q_limbkit = lf.limbkit_fast(gyr, acc, mag, fs_hz=FS_HZ, inertial_lowpass=False, tau_acc_s=1.5, tau_mag_s=1.5,
-                                rest_time_s=0.0, mag_norm_tol=0.0, acc_gate_mps2=0.0, bias_tau_s=0.0)
+    q_limbkit = lf.limbkit_fast(
+        gyr,
+        acc,
+        mag,
+        fs_hz=FS_HZ,
+        inertial_lowpass=False,
+        tau_acc_s=1.5,
+        tau_mag_s=1.5,
+        rest_time_s=0.0,
+        mag_norm_tol=0.0,
+        acc_gate_mps2=0.0,
+        bias_tau_s=0.0,
+    )
     np.testing.assert_allclose(q_limbkit, q_paper, atol=1e-12, rtol=0)
 
 
@@ -108,7 +133,6 @@ def test_rest_detection_learns_the_gyroscope_bias_and_stops_the_drift():
 
 def test_the_inertial_low_pass_rejects_linear_acceleration_better_than_the_paper_blend():
     gyr, acc, mag, q_true = synthetic(n=3000, rest_s=2.0, linear_acc=4.0, bias_rps=(0.0, 0.0, 0.0))
-    from limbkit import analysis
 
     def inclination_deg(q):
         return np.degrees(analysis.rmse(analysis.orientation_error(q[500:], q_true[500:]).inclination_rad))
@@ -162,7 +186,6 @@ def test_registered_under_their_names_with_the_tuned_defaults():
     assert ori.ESTIMATORS["limbkit"] is lf.limbkit_fast
     assert ori.ESTIMATORS["complementary_bias"] is lf.complementary_bias_fast
     assert ori.ESTIMATORS["kalman_bias"] is lf.kalman_bias_fast
-    import inspect
 
     signature = inspect.signature(lf.limbkit_fast)
     for name, value in lf.LIMBKIT_DEFAULTS.items():
@@ -175,53 +198,81 @@ def test_madgwick_and_mahony_twins_equal_the_ahrs_adapters(with_mag):
     m = mag if with_mag else None
     gyr[10] = 0.0  # ahrs returns the estimate unchanged for an exactly zero rate
     for params in ({}, {"gain": 0.12}):
-        np.testing.assert_allclose(peers_fast.madgwick_fast(gyr, acc, m, fs_hz=FS_HZ, **params),
-                                   ori.madgwick(gyr, acc, m, fs_hz=FS_HZ, **params), atol=TOLERANCE, rtol=0)
+        np.testing.assert_allclose(
+            peers_fast.madgwick_fast(gyr, acc, m, fs_hz=FS_HZ, **params),
+            ori.madgwick(gyr, acc, m, fs_hz=FS_HZ, **params),
+            atol=TOLERANCE,
+            rtol=0,
+        )
     for params in ({}, {"k_p": 0.74, "k_i": 0.0012}):
-        np.testing.assert_allclose(peers_fast.mahony_fast(gyr, acc, m, fs_hz=FS_HZ, **params),
-                                   ori.mahony(gyr, acc, m, fs_hz=FS_HZ, **params), atol=TOLERANCE, rtol=0)
+        np.testing.assert_allclose(
+            peers_fast.mahony_fast(gyr, acc, m, fs_hz=FS_HZ, **params),
+            ori.mahony(gyr, acc, m, fs_hz=FS_HZ, **params),
+            atol=TOLERANCE,
+            rtol=0,
+        )
 
 
 def test_the_halved_field_reference_changes_only_the_magnetometer_term():
     gyr, acc, mag, _ = synthetic(n=400)
     halved = peers_fast.madgwick_fast(gyr, acc, None, fs_hz=FS_HZ, gain=0.1, field_reference_scale=0.5)
     np.testing.assert_array_equal(halved, peers_fast.madgwick_fast(gyr, acc, None, fs_hz=FS_HZ, gain=0.1))
-    assert not np.allclose(peers_fast.madgwick_fast(gyr, acc, mag, fs_hz=FS_HZ, gain=0.1, field_reference_scale=0.5),
-                           peers_fast.madgwick_fast(gyr, acc, mag, fs_hz=FS_HZ, gain=0.1))
+    assert not np.allclose(
+        peers_fast.madgwick_fast(gyr, acc, mag, fs_hz=FS_HZ, gain=0.1, field_reference_scale=0.5),
+        peers_fast.madgwick_fast(gyr, acc, mag, fs_hz=FS_HZ, gain=0.1),
+    )
 
 
 # The compiled kalman_bias before its prediction and updates were written out by blocks with P kept exactly symmetric
 # (twice as fast): its output on a whole BROAD trial (33, attached magnet 2 cm, 48279 samples) at the defaults of that
 # time, at a few samples and averaged over the trial. The rewrite must give the same to 1e-9.
-KALMAN_BIAS_BEFORE_PARAMS = {"gyr_noise_rps": 0.01, "acc_noise_mps2": 1.0, "mag_noise": 0.1, "bias_noise_rps": 1e-06,
-                             "initial_std_rad": 0.1, "initial_bias_std_rps": 0.01, "tau_acc_s": 1.0,
-                             "rest_gyr_rps": 0.10471975511965978, "rest_acc_mps2": 0.5, "rest_time_s": 0.5,
-                             "rest_noise_rps": 0.001, "acc_gate_mps2": 0.0, "mag_norm_tol": 0.05,
-                             "mag_dip_tol_rad": 0.17453292519943295, "mag_reject_timeout_s": 600.0,
-                             "mag_ref_tau_s": 10.0}
+KALMAN_BIAS_BEFORE_PARAMS = {
+    "gyr_noise_rps": 0.01,
+    "acc_noise_mps2": 1.0,
+    "mag_noise": 0.1,
+    "bias_noise_rps": 1e-06,
+    "initial_std_rad": 0.1,
+    "initial_bias_std_rps": 0.01,
+    "tau_acc_s": 1.0,
+    "rest_gyr_rps": 0.10471975511965978,
+    "rest_acc_mps2": 0.5,
+    "rest_time_s": 0.5,
+    "rest_noise_rps": 0.001,
+    "acc_gate_mps2": 0.0,
+    "mag_norm_tol": 0.05,
+    "mag_dip_tol_rad": 0.17453292519943295,
+    "mag_reject_timeout_s": 600.0,
+    "mag_ref_tau_s": 10.0,
+}
 KALMAN_BIAS_BEFORE_SAMPLES = (1000, 10000, 20000, 30000, 40000, 48278)
 KALMAN_BIAS_BEFORE = {
-    "9d": ([[0.6793695438811012, 0.006733117990326654, -0.0018037622030415237, -0.7337632005019247],
+    "9d": (
+        [
+            [0.6793695438811012, 0.006733117990326654, -0.0018037622030415237, -0.7337632005019247],
             [0.6797323129564891, 0.006200953679189445, -0.0027358021778704626, -0.7334289647148753],
             [-0.7240535828599924, -0.4184882701392437, 0.32608198747602174, 0.44077717085525087],
             [0.042352754599277065, -0.09635696387895033, -0.3558730164707859, -0.9285881626630116],
             [0.671681428813356, 0.006142542085478898, -0.006145365998970513, -0.7407891480311487],
-            [0.677761222938557, 0.006608439188393547, -0.005108238538727221, -0.735234628612769]],
-           [16627.43662488478, 66.10113068884188, 372.61899608860745, -19567.079654502257]),
-    "6d": ([[0.999975701896234, 0.005898300125189056, 0.003714885679056961, -7.278158354240534e-05],
+            [0.677761222938557, 0.006608439188393547, -0.005108238538727221, -0.735234628612769],
+        ],
+        [16627.43662488478, 66.10113068884188, 372.61899608860745, -19567.079654502257],
+    ),
+    "6d": (
+        [
+            [0.999975701896234, 0.005898300125189056, 0.003714885679056961, -7.278158354240534e-05],
             [0.9999770310888451, 0.006221710670246892, 0.0026882491961080267, -3.0452165635635625e-05],
             [-0.8137351000047877, -0.5229659515152515, -0.08920561376952284, -0.23745348817810308],
             [0.7186378188207406, 0.20012490580040454, -0.30965318483484827, -0.5895969916481791],
             [0.9976695528808606, 0.00864485613046161, -0.00016855595830155896, -0.06768087843605776],
-            [0.9976747568518668, 0.008284430898152536, 0.0008315219700423905, -0.06764433691356453]],
-           [25474.293468631968, -217.54914943106212, 323.986394371554, -1535.2552653856264]),
+            [0.9976747568518668, 0.008284430898152536, 0.0008315219700423905, -0.06764433691356453],
+        ],
+        [25474.293468631968, -217.54914943106212, 323.986394371554, -1535.2552653856264],
+    ),
 }
 
 
 @pytest.mark.parametrize("dims", ["9d", "6d"])
 def test_kalman_bias_kernel_gives_what_it_gave_before_the_speed_up(dims):
-    from scipy.io import loadmat
-
     data = loadmat(datasets.pytest_skip_if_missing("broad") / "33_disturbed_attached_magnet_2cm.mat")
     gyr, acc, mag = (np.ascontiguousarray(data[k], dtype=float) for k in ("imu_gyr", "imu_acc", "imu_mag"))
     fs_hz = float(data["sampling_rate"][0, 0])

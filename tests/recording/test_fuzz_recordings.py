@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 
 from limbkit.recording import Recording, RecordingFormatError, read_recording, write_recording
 
-RAW = Path(__file__).resolve().parents[1] / "data" / "raw" / "sub-bench" / "motion"
+RAW = Path(__file__).resolve().parents[2] / "data" / "raw" / "sub-bench" / "motion"
 ROWS = 40
 SEEDED_MUTATIONS = 480
 HYPOTHESIS_MUTATIONS = 120

@@ -29,7 +29,7 @@ from limbkit.devices.twins.source import sample_at, twin_recording
 from limbkit.devices.twins.xsens import MTxTwin, XbusMasterTwin
 from limbkit.devices.xsens_reader import BAUDRATE_CANDIDATES, MTxReader, XbusMasterReader, find_baudrate
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 class DeviceClock:

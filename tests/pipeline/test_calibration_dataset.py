@@ -40,7 +40,7 @@ from limbkit.frames import GRAVITY_MPS2
 from limbkit.pipeline import calibrate as driver
 from limbkit.recording import read_recording, restamp_recording, validate_dataset
 
-RAW = Path(__file__).resolve().parents[1] / "data" / "raw"
+RAW = Path(__file__).resolve().parents[2] / "data" / "raw"
 MOTION = RAW / "sub-bench" / "motion"
 STEMS = (
     "task-sixpos_tracksys-psmove1",

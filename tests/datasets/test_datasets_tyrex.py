@@ -221,7 +221,7 @@ def test_notebook_10_runs_on_the_ios_recordings(tmp_path):
     root = datasets.pytest_skip_if_missing("tyrex")
     if not all((root / "ios" / name).is_dir() for name in IOS_RECORDINGS):
         pytest.skip(f"{root} has no ios/ recordings")
-    notebooks = Path(__file__).resolve().parents[1] / "notebooks"
+    notebooks = Path(__file__).resolve().parents[2] / "notebooks"
     out = papermill.execute_notebook(
         str(notebooks / "10_smartphone_benchmark.ipynb"),
         str(tmp_path / "10.ipynb"),

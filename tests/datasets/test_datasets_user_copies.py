@@ -10,7 +10,7 @@ import pytest
 
 from limbkit import datasets, tasks
 
-NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 
 
 def _copy_subject(
