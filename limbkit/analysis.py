@@ -12,6 +12,9 @@ They are computed here in the algebraically identical forms ``2 atan2(|(x, y, z)
 ``2 atan2(|z|, |w|)`` and ``2 atan2(sqrt(x^2 + y^2), sqrt(w^2 + z^2))``, because ``acos`` of a number
 close to 1 loses half the digits (an error below about 1e-6 deg would read as 0 or 2e-6 deg). Angles are
 in radians; NaN in either series gives NaN for that sample only.
+
+Also here: angles in degrees as the notebooks plot them, and reading a parameter sweep (:func:`range_within`,
+:func:`log_crossings`).
 """
 
 from __future__ import annotations
@@ -210,3 +213,60 @@ def segment_mean_sd(values, segments) -> SegmentStatistics:
         starts=bounds[:, 0].copy(),
         stops=bounds[:, 1].copy(),
     )
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Angles in degrees.
+# ---------------------------------------------------------------------------------------------------------------
+
+
+def wrap_deg(angle_deg) -> np.ndarray:
+    """Angles (deg) wrapped into [-180, 180)."""
+    return np.degrees(frames.wrap_angle(np.radians(angle_deg)))
+
+
+def euler_deg(q) -> np.ndarray:
+    """Z-Y'-X'' Euler angles ``[yaw, pitch, roll]`` (deg) of quaternions (N, 4)."""
+    return np.degrees(frames.quat_to_euler_zyx(q))
+
+
+def euler_at_times(time_from, angles_deg, time_to) -> np.ndarray:
+    """Euler angles (N, 3) in deg sampled at ``time_from``, linearly interpolated at ``time_to``: unwrapped first,
+    so an angle crossing +-180 deg is interpolated the short way, then wrapped again.
+    """
+    unwrapped = np.unwrap(np.radians(angles_deg), axis=0)
+    return wrap_deg(np.column_stack([np.degrees(np.interp(time_to, time_from, unwrapped[:, i])) for i in range(3)]))
+
+
+def unwrapped_roll_deg(q) -> np.ndarray:
+    """Z-Y'-X'' roll (deg) of quaternions (..., N, 4), unwrapped along the sample axis (continuous through +-180)."""
+    q = np.asarray(q, dtype=float)
+    flat = frames.quat_to_euler_zyx(q.reshape(-1, 4))[:, 2].reshape(q.shape[:-1])
+    return np.degrees(np.unwrap(flat, axis=-1))
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Reading a parameter sweep.
+# ---------------------------------------------------------------------------------------------------------------
+
+
+def range_within(parameters, errors, limit: float) -> tuple[float, float] | None:
+    """The smallest and largest swept parameter at which the error is at most ``limit`` (None if nowhere).
+
+    ``parameters`` are in increasing order, one per entry of ``errors``.
+    """
+    parameters, errors = np.asarray(parameters), np.asarray(errors)
+    inside = np.flatnonzero(errors <= limit)
+    return (parameters[inside[0]], parameters[inside[-1]]) if len(inside) else None
+
+
+def log_crossings(parameters, errors, level: float) -> list[float]:
+    """The parameters where the error curve crosses ``level``, interpolated linearly in the error and in the
+    logarithm of the (positive) parameter between neighbouring sweep points.
+    """
+    parameters, errors = np.asarray(parameters), np.asarray(errors)
+    out = []
+    for k in np.flatnonzero(np.diff(np.sign(errors - level)) != 0):
+        f = (level - errors[k]) / (errors[k + 1] - errors[k])
+        out.append(float(np.exp(np.log(parameters[k]) + f * (np.log(parameters[k + 1]) - np.log(parameters[k])))))
+    return out

@@ -7,7 +7,8 @@
   the pairs a clinician would compare. DTW is ``dtaidistance`` (its C core), not a re-implementation.
 - :func:`coefficient_of_multiple_correlation`: the CMC of Kadaba et al. (J Orthop Res 7, 1989), in the
   within-session form of Ferrari et al. (Gait Posture 31, 2010), a second reliability measure that needs no
-  warping: how similar several curves sampled on a common (time-normalised) base are.
+  warping: how similar several curves sampled on a common (time-normalised) base are. :func:`repetition_cycles`
+  cuts a trial's repetitions into such curves, :func:`repetition_cmc` is the CMC of one trial's own repetitions.
 - :func:`icc`: intraclass correlation coefficients, the type always stated: Shrout & Fleiss (1979) ICC(1,1),
   ICC(2,1), ICC(3,1) and their average-measure forms, which are McGraw & Wong's (1996) ICC(1), ICC(A,1) and
   ICC(C,1); F test and 95 % confidence interval after McGraw & Wong (1996).
@@ -81,8 +82,7 @@ def dtw_align(first, second, *, window: int | None = None) -> DtwAlignment:
     use_c = dtw.try_import_c(verbose=False)
     distance = dtw.distance(a, b, use_c=use_c, **options)
     path = np.asarray(dtw.warping_path(a, b, use_c=use_c, **options), dtype=int).reshape(-1, 2)
-    return DtwAlignment(distance=float(distance), path=path, first_warped=a[path[:, 0]],
-                        second_warped=b[path[:, 1]])
+    return DtwAlignment(distance=float(distance), path=path, first_warped=a[path[:, 0]], second_warped=b[path[:, 1]])
 
 
 @dataclass(frozen=True)
@@ -157,9 +157,11 @@ def dtw_pearson(first, second, *, window: int | None = None) -> DtwPearson:
     b = _series(second, "second", min_samples=3)
     b_same_length = b if len(b) == len(a) else time_normalise(b, len(a))
     alignment = dtw_align(a, b, window=window)
-    return DtwPearson(before=pearson(a, b_same_length),
-                      after=pearson(alignment.first_warped, alignment.second_warped),
-                      alignment=alignment)
+    return DtwPearson(
+        before=pearson(a, b_same_length),
+        after=pearson(alignment.first_warped, alignment.second_warped),
+        alignment=alignment,
+    )
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -198,6 +200,18 @@ def coefficient_of_multiple_correlation(curves) -> float:
         raise ValueError("curves are constant and identical: the CMC is undefined")
     ratio = 1.0 - within / total
     return float(np.sqrt(ratio)) if ratio >= 0 else float("nan")
+
+
+def repetition_cycles(series, start_index, end_index, n_frames: int) -> np.ndarray:
+    """Each repetition of ``series``, from its start to its end sample (both included), time-normalised to
+    ``n_frames`` frames (:func:`time_normalise`): the ``(repetitions, n_frames)`` curves of a CMC.
+    """
+    return np.array([time_normalise(series[s : e + 1], n_frames) for s, e in zip(start_index, end_index, strict=True)])
+
+
+def repetition_cmc(cycles) -> float:
+    """The CMC of a trial's own repetitions (:func:`repetition_cycles`), NaN with fewer than two."""
+    return coefficient_of_multiple_correlation(cycles) if len(cycles) >= 2 else np.nan
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -287,8 +301,9 @@ def icc(ratings, kind: str = "ICC(2,1)") -> ICCResult:
     one_way = kind.startswith("ICC(1")
     if (ms_within if one_way else ms_error) == 0:
         agreement = "exactly" if one_way else "exactly up to constant offsets"
-        raise ValueError(f"ratings have no residual variance (the raters agree {agreement}); {kind} has no F test "
-                         "or interval")
+        raise ValueError(
+            f"ratings have no residual variance (the raters agree {agreement}); {kind} has no F test or interval"
+        )
     average = kind.endswith(",k)")
     model = kind[4]
     q = 1 - 0.05 / 2
@@ -327,8 +342,19 @@ def icc(ratings, kind: str = "ICC(2,1)") -> ICCResult:
         high = n * (f_star_low * ms_rows - ms_error) / (c + n * f_star_low * ms_rows)
         if average:
             low, high = low * k / (1 + low * (k - 1)), high * k / (1 + high * (k - 1))
-    return ICCResult(kind=kind, description=ICC_KINDS[kind], value=float(value), f=float(f), df1=float(df1),
-                     df2=float(df2), p=p, ci95_low=float(low), ci95_high=float(high), n_targets=n, n_raters=k)
+    return ICCResult(
+        kind=kind,
+        description=ICC_KINDS[kind],
+        value=float(value),
+        f=float(f),
+        df1=float(df1),
+        df2=float(df2),
+        p=p,
+        ci95_low=float(low),
+        ci95_high=float(high),
+        n_targets=n,
+        n_raters=k,
+    )
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -402,11 +428,16 @@ def bland_altman(a, b, *, agreement: float = 1.96, confidence: float = 0.95) -> 
     upper, lower = bias + agreement * sd, bias - agreement * sd
     t = float(stats.t.ppf(0.5 + confidence / 2, n - 1))
     se_bias = sd / np.sqrt(n)
-    se_limit = np.sqrt(3 * sd ** 2 / n)
+    se_limit = np.sqrt(3 * sd**2 / n)
     return BlandAltman(
-        bias=bias, sd=sd, lower_loa=lower, upper_loa=upper, agreement=float(agreement),
+        bias=bias,
+        sd=sd,
+        lower_loa=lower,
+        upper_loa=upper,
+        agreement=float(agreement),
         bias_ci=(float(bias - t * se_bias), float(bias + t * se_bias)),
         lower_loa_ci=(float(lower - t * se_limit), float(lower + t * se_limit)),
         upper_loa_ci=(float(upper - t * se_limit), float(upper + t * se_limit)),
-        confidence=float(confidence), n=n,
+        confidence=float(confidence),
+        n=n,
     )
