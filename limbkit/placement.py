@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from limbkit import frames
+from limbkit.recording import RecordingInfo
 
 SEGMENTS = ("trunk", "upperarm", "forearm", "hand")
 """Segments limbkit knows (lower case, as in channel names)."""
@@ -130,7 +131,7 @@ def parse_assignment(text: str) -> tuple[str, str]:
 
 def placement_from_meta(meta: Mapping, device: str | None = None) -> Placement | None:
     """The placement a ``motion.json`` sidecar states under ``limbkit.placement``, or None."""
-    own = (meta.get("limbkit") or {}).get("placement")
+    own = RecordingInfo(meta).get("placement")
     if own is None:
         return None
     if isinstance(own, str):
@@ -152,7 +153,7 @@ def placement_of(recording) -> Placement | None:
     The ``placement`` column of ``channels.tsv`` is free text in BIDS; limbkit reads it when it is a placement as
     :func:`parse_placement` writes it (a segment name first). None when neither says.
     """
-    device = str((recording.meta.get("limbkit") or {}).get("device", "")) or None
+    device = str(recording.info.get("device", "")) or None
     found = placement_from_meta(recording.meta, device)
     if found is not None:
         return found

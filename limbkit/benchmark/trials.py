@@ -87,7 +87,7 @@ class BroadTrial:
     def from_session(cls, session) -> BroadTrial:
         """From the :class:`~limbkit.recording.Session` of :func:`limbkit.datasets.load_broad_trial`."""
         imu, omc = session.recordings["imu"], session.recordings["omc"]
-        info = imu.meta["limbkit"]
+        info = imu.info
         return cls(
             name=info["trial"],
             number=int(info["trial"].split("_", 1)[0]),

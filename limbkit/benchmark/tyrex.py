@@ -270,7 +270,7 @@ def run_tyrex_benchmark(
                 "gyro_missing_s": float((~gyro_present).sum() / fs_hz),
                 "results": {},
             }
-            platform = session.recordings["phone"].meta["limbkit"].get("platform", "android")
+            platform = session.recordings["phone"].info.get("platform", "android")
             entry["platform"] = platform
             entry["results"][TYREX_OWN_FUSION[platform]] = {
                 **tyrex_errors(q_android, q_ref, mask & np.isfinite(q_android).all(axis=1)),

@@ -625,8 +625,8 @@ class Calibration:
         """
         name = f"recording '{recording.tracksys}'"
         recording = prepare_recording(recording)
-        limbkit_meta = recording.meta.get("limbkit") or {}
-        device_id = limbkit_meta.get("device_id")
+        info = recording.info
+        device_id = info.get("device_id")
         if device_id is None:
             raise CalibrationError(
                 f"{name} has no meta['limbkit']['device_id'], so it cannot be matched to "
@@ -637,10 +637,10 @@ class Calibration:
                 f"{name} is from device {device_id!r} but calibration {self.calibration_id} is "
                 f"of device {self.device_id!r}; use that device's calibration"
             )
-        if limbkit_meta.get("calibration_id"):
+        if info.get("calibration_id"):
             raise CalibrationError(
                 f"{name} is already calibrated (calibration_id "
-                f"{limbkit_meta['calibration_id']!r}); apply a calibration to raw data only"
+                f"{info['calibration_id']!r}); apply a calibration to raw data only"
             )
         channels = recording.channels.copy()
         samples = recording.samples.copy()

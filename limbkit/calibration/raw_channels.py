@@ -56,7 +56,7 @@ def only_point(recording) -> str:
 
 def device_of(recording) -> str:
     """The device kind of a recording (``meta["limbkit"]["device"]``, empty when unknown)."""
-    return str((recording.meta.get("limbkit") or {}).get("device", ""))
+    return str(recording.info.get("device", ""))
 
 
 def recording_name(recording, label: str | None = None) -> str:

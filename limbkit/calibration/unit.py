@@ -61,6 +61,7 @@ from limbkit.calibration.segments import POSES, Segment, ranges_from_events, six
 from limbkit.calibration.transitions import detect_static_quantised, gravity_matching_gyro
 from limbkit.calibration.turntable import TurntableMeasurement, measure_turn360, measure_turntable_run
 from limbkit.frames import GRAVITY_MPS2
+from limbkit.recording import RecordingInfo
 
 CALIBRATION_FOLDER = "calibration"
 """Folder of the derivative holding the calibration files (listed in ``.bidsignore``: not BIDS data)."""
@@ -94,8 +95,7 @@ def device_id_of(meta: Mapping, tracksys: str) -> str:
 
     Falls back to ``tracksys-<label>`` (a tracksys label names one unit within a dataset).
     """
-    own = meta.get("limbkit") or {}
-    for value in (own.get("device_id"), meta.get("DeviceSerialNumber")):
+    for value in (RecordingInfo(meta).get("device_id"), meta.get("DeviceSerialNumber")):
         if isinstance(value, str) and value.strip() and value != "n/a":
             return value.strip()
     return f"tracksys-{tracksys}"
@@ -481,7 +481,7 @@ def calibrate_unit(
                 f"{device_id_of(magcal.meta, magcal.tracksys)!r}, not {device_id!r}"
             )
         sensors["mag"] = magnetometer_calibration(magcal)
-    model = str(sixpos.meta.get("ManufacturersModelName") or (sixpos.meta.get("limbkit") or {}).get("device", ""))
+    model = str(sixpos.meta.get("ManufacturersModelName") or sixpos.info.get("device", ""))
     segments = {label: (s.start, s.stop) for label, s in found.poses.items()}
     warnings = tuple(sensors["mag"].residuals.get("notes", ())) if "mag" in sensors else ()
     if "mag" not in sensors and has_raw_mag:

@@ -41,6 +41,7 @@ from limbkit.calibration.unit import FACTORY_METHOD, MAG_UNCALIBRATED_WARNING
 from limbkit.devices import psmove, wiimote
 from limbkit.devices.errors import DecodeError
 from limbkit.frames import GRAVITY_MPS2
+from limbkit.recording import RecordingInfo
 
 FACTORY_TOLERANCE_MPS2 = {"psmove": 0.05, "wiimote": 0.25}
 """Largest error of the static |acc| (m/s^2) a factory calibration of each device allows, as stated in the
@@ -52,7 +53,7 @@ sensitivity (up to 1 %) is not in the EEPROM (0.25 m/s^2 = 2.5 %)."""
 
 
 def _field(meta: Mapping, where: str) -> dict:
-    info = (meta.get("limbkit") or {}).get("device_info")
+    info = RecordingInfo(meta).get("device_info")
     if info is None:
         return {}
     if not isinstance(info, Mapping):
@@ -78,7 +79,7 @@ def _hex(info: Mapping, key: str, where: str) -> bytes | None:
 
 def has_factory_calibration(meta: Mapping, device: str) -> bool:
     """True when the sidecar holds the factory calibration data of a device of kind ``device``."""
-    info = (meta.get("limbkit") or {}).get("device_info")
+    info = RecordingInfo(meta).get("device_info")
     if not isinstance(info, Mapping):
         return False
     if device == "psmove":

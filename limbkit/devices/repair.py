@@ -11,7 +11,6 @@ import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 
@@ -21,6 +20,7 @@ from limbkit.devices.recording_files import ACQUISITION_EVENTS_SIDECAR, write_fa
 from limbkit.devices.transport import read_capture
 from limbkit.recording import (
     CONTENT_DIGEST_FIELD,
+    RecordingInfo,
     parse_bids_filename,
     read_recording,
     read_scans,
@@ -117,11 +117,10 @@ def _repair_motion(
         meta = read_json_checked(json_path, what="motion sidecar")
     except (OSError, ValueError):
         return
-    found = meta.get("limbkit") if isinstance(meta, dict) else None
-    limbkit_meta: dict[str, Any] = found if isinstance(found, dict) else {}
-    acquisition = limbkit_meta.get("acquisition")
+    info = RecordingInfo(meta if isinstance(meta, dict) else {})
+    acquisition = info.get("acquisition")
     interrupted = isinstance(acquisition, dict) and not acquisition.get("complete", True)
-    if not interrupted and _cut_last_line(motion_path, actions) and CONTENT_DIGEST_FIELD in limbkit_meta:
+    if not interrupted and _cut_last_line(motion_path, actions) and CONTENT_DIGEST_FIELD in info:
         # the file was cut after it was closed (a full disk, a crash while copying it): what is left is what
         # was written, less the incomplete line just removed
         restamp_recording(motion_path)
@@ -157,7 +156,7 @@ def _repair_motion(
             samples=recording.n_samples,
             repaired="closed by 'limbkit repair' after an interrupted acquisition",
         )
-        recording.meta["limbkit"] = dict(recording.meta.get("limbkit", {}), acquisition=acquisition)
+        recording.meta["limbkit"] = dict(recording.info, acquisition=acquisition)
         stem = motion_path.name[: -len("_motion.tsv")]
         write_recording(recording, motion_path.parent, stem)
         actions.append(
@@ -169,7 +168,7 @@ def _repair_motion(
         )
     elif not motion_path.stat().st_size:
         return
-    _scans_entry(root, motion_path, limbkit_meta.get("acq_time"), scans)
+    _scans_entry(root, motion_path, info.get("acq_time"), scans)
 
 
 def _cut_last_line(motion_path: Path, actions: list[RepairAction]) -> bool:

@@ -66,6 +66,7 @@ from limbkit.orientation.reference import (
     initial_orientation,
     kalman,
 )
+from limbkit.orientation.steady_state import steady_state_kalman_gain
 
 ESTIMATORS = {
     # The paper's four (compiled twins where a filter has state; acc_mag is vectorised NumPy already).
@@ -127,6 +128,7 @@ __all__ = [
     "complementary",
     "complementary_quaternion",
     "kalman",
+    "steady_state_kalman_gain",
     "gyro_fast",
     "gyro_small_angle_fast",
     "complementary_fast",

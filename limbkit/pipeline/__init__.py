@@ -8,11 +8,16 @@
 The pipeline orchestrates; the algorithms stay in their modules (calibration, orientation, placement, sync,
 kinematics, tasks, smoothness). Modules:
 
-* :mod:`.session`: one session in memory, from calibrated recordings to arms with joint angles and repetitions;
+* :mod:`.calibrate`, :mod:`.raw_dataset`: ``limbkit calibrate``: the raw dataset's recordings grouped by device
+  unit, each unit calibrated (or its factory calibration), applied, and written as a BIDS derivative;
+* :mod:`.session`: one session in memory, from calibrated recordings to arms with joint angles and repetitions,
+  by way of :mod:`.orientations` (each sensor's orientation), :mod:`.chains` (an arm on one time base, aligned,
+  ISB angles) and :mod:`.repetitions` (repetitions and the wrist's transfers); :mod:`.errors`: ``SessionError``;
 * :mod:`.quality`: the quality flags of a recording (gaps, saturation, magnetic disturbance, calibration age);
 * :mod:`.derivative`: a processed session as BIDS-motion recordings (JNTANG, ORNT);
+* :mod:`.report`: the offline HTML report of a processed session and its index;
 * :mod:`.run`: the dataset: calibration when raw, sessions over a process pool or a Dask cluster, reruns of only
-  what changed, the HTML reports (:mod:`limbkit.session_report`).
+  what changed, the HTML reports.
 """
 
 from limbkit.pipeline.run import PipelineError, ProcessReport, process

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import shutil
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -38,31 +37,31 @@ from tqdm import tqdm
 
 from limbkit._io import atomic_write_text, outputs_intact, read_state
 from limbkit._version import __version__
-from limbkit.calibration import POSES, CalibrationError
+from limbkit.calibration import CalibrationError
 from limbkit.calibration.model import Calibration, today
 from limbkit.calibration.pipeline import METHODS
 from limbkit.calibration.raw_channels import only_point, raw_units_of
-from limbkit.calibration.turntable import TURN360_EVENT, TURNTABLE_EVENT
 from limbkit.calibration.unit import (
     CALIBRATION_FOLDER,
-    FACTORY_CALIBRATED,
-    FACTORY_CALIBRATED_MANUFACTURERS,
     FACTORY_METHOD,
-    MAG_POSE_EVENT,
     SIXPOS_TASKS,
     apply_calibration,
     calibrate_unit,
     calibration_file_name,
-    device_id_of,
     gyro_offset_check,
     six_position,
 )
 from limbkit.devices.factory import factory_calibration, has_factory_calibration
 from limbkit.manifest import build_manifest, compare_manifest, install_tree, sha256_file
+from limbkit.pipeline.raw_dataset import (
+    DeviceUnit,
+    RecordingEntry,
+    acquisition_date,
+    recording_files,
+    recording_stem,
+    scan_dataset,
+)
 from limbkit.recording import (
-    RecordingFormatError,
-    parse_bids_filename,
-    read_json,
     read_recording,
     write_dataset_description,
     write_recording,
@@ -72,200 +71,6 @@ STATE_FILE = ".limbkit-calibrate.json"
 """Bookkeeping of a derivative (SHA-256 of inputs and outputs) in its root; not part of the dataset proper."""
 STATE_VERSION = 1
 DERIVATIVE_NAME = "limbkit calibrated recordings"
-
-_FILE_SUFFIXES = ("_motion.tsv", "_motion.json", "_channels.tsv", "_channels.json", "_events.tsv", "_events.json")
-
-
-# ----------------------------------------------------------------------------------------------------------------
-# The raw dataset: devices and their recordings
-# ----------------------------------------------------------------------------------------------------------------
-
-
-def _stem_of(motion_path: Path) -> str:
-    return motion_path.name[: -len("_motion.tsv")]
-
-
-def recording_files(motion_path: Path) -> list[Path]:
-    """The files of one recording that exist (motion, channels, events, and their sidecars)."""
-    stem = _stem_of(motion_path)
-    return [
-        motion_path.with_name(stem + suffix)
-        for suffix in _FILE_SUFFIXES
-        if motion_path.with_name(stem + suffix).exists()
-    ]
-
-
-@dataclass(frozen=True)
-class RecordingEntry:
-    """One raw recording as found on disk (its sidecar read, not its samples)."""
-
-    path: Path
-    relative: str
-    tracksys: str
-    task: str
-    run: int | None
-    device_id: str
-    device: str
-    model: str
-    trial_types: tuple[str, ...]
-    action: str
-    """``calibrate``, ``pass-through`` (factory-calibrated), ``copy`` (truth or already calibrated)."""
-
-
-@dataclass
-class DeviceUnit:
-    """All recordings of one physical unit in a dataset."""
-
-    device_id: str
-    tracksys: str
-    device: str
-    model: str
-    action: str
-    recordings: list[RecordingEntry] = field(default_factory=list)
-
-    def with_events(self, predicate) -> list[RecordingEntry]:
-        """Recordings whose events satisfy ``predicate(trial_types)``, sorted by path."""
-        return sorted((r for r in self.recordings if predicate(set(r.trial_types))), key=lambda r: r.relative)
-
-    @property
-    def sixpos(self) -> RecordingEntry | None:
-        """The six-position recording: events naming all six faces."""
-        found = self.with_events(lambda types: all(f"pose_{pose}" in types for pose in POSES))
-        return found[0] if found else None
-
-    @property
-    def sixpos_by_task(self) -> list[RecordingEntry]:
-        """Recordings whose task label says six-position (:data:`SIXPOS_TASKS`), whatever their events."""
-        return sorted((r for r in self.recordings if r.task.lower() in SIXPOS_TASKS), key=lambda r: r.relative)
-
-    @property
-    def turn360(self) -> list[RecordingEntry]:
-        """360 deg turns about the vertical on a table: an event ``turn360_<axis>`` (``--protocol turn360``)."""
-        return self.with_events(lambda types: any(TURN360_EVENT.match(t) for t in types))
-
-    def calibration_entries(self) -> list[RecordingEntry]:
-        """The recordings a calibration of this unit is computed from (their digests decide a rerun).
-
-        With a six-position recording found by its events: it, the magnetometer recording, the turntable runs
-        and the 360 deg turns. Otherwise any recording may hold the six faces or the factory calibration, so all.
-        """
-        if self.sixpos is None:
-            return sorted(self.recordings, key=lambda r: r.relative)
-        entries = [self.sixpos, self.magcal, *self.turntable]
-        entries += [e for e in self.turn360 if e not in entries]
-        return [e for e in entries if e is not None]
-
-    @property
-    def magcal(self) -> RecordingEntry | None:
-        """The magnetometer calibration recording: events pointing axes north and south (``mag_x_north`` ...)."""
-        found = self.with_events(lambda types: any(MAG_POSE_EVENT.match(t) for t in types))
-        return found[0] if found else None
-
-    @property
-    def turntable(self) -> list[RecordingEntry]:
-        """Turntable runs: an event ``turntable_<rpm>rpm``."""
-        return self.with_events(lambda types: any(TURNTABLE_EVENT.match(t) for t in types))
-
-
-def _read_trial_types(events_path: Path) -> tuple[str, ...]:
-    if not events_path.exists():
-        return ()
-    lines = events_path.read_text(encoding="utf-8").splitlines()
-    if not lines:
-        return ()
-    header = lines[0].split("\t")
-    if "trial_type" not in header:
-        return ()
-    column = header.index("trial_type")
-    return tuple(dict.fromkeys(line.split("\t")[column] for line in lines[1:] if line.strip()))
-
-
-def _action_of(tracksys: str, meta: Mapping) -> str:
-    own = meta.get("limbkit") or {}
-    if tracksys == "truth" or own.get("device") == "truth" or own.get("calibration_id"):
-        return "copy"
-    if own.get("device") in FACTORY_CALIBRATED or meta.get("Manufacturer") in FACTORY_CALIBRATED_MANUFACTURERS:
-        return "pass-through"
-    return "calibrate"
-
-
-def scan_dataset(raw_root: Path | str) -> dict[str, DeviceUnit]:
-    """Every recording of a raw dataset, grouped by device unit (sidecars and events only, no samples).
-
-    Raises
-    ------
-    CalibrationError
-        When the folder is not a BIDS dataset, holds no recording, or one device id is used by two tracksys
-        labels (two units cannot share an id).
-    """
-    root = Path(raw_root)
-    if not (root / "dataset_description.json").is_file():
-        raise CalibrationError(f"{root}: not a BIDS dataset (no dataset_description.json)")
-    paths = sorted(list(root.glob("sub-*/motion/*_motion.tsv")) + list(root.glob("sub-*/ses-*/motion/*_motion.tsv")))
-    if not paths:
-        raise CalibrationError(f"{root}: no *_motion.tsv recording found")
-    units: dict[str, DeviceUnit] = {}
-    for path in paths:
-        try:
-            entities = parse_bids_filename(path.name)
-            meta = read_json(path.with_name(_stem_of(path) + "_motion.json"))
-        except (ValueError, RecordingFormatError) as exc:
-            raise CalibrationError(str(exc)) from None
-        tracksys = entities.get("tracksys")
-        if not tracksys:
-            raise CalibrationError(f"{path}: file name has no tracksys-<label> entity")
-        own = meta.get("limbkit") or {}
-        device_id = device_id_of(meta, tracksys)
-        entry = RecordingEntry(
-            path=path,
-            relative=path.relative_to(root).as_posix(),
-            tracksys=tracksys,
-            task=entities.get("task", ""),
-            run=int(entities["run"]) if str(entities.get("run", "")).isdigit() else None,
-            device_id=device_id,
-            device=str(own.get("device", "")),
-            model=str(meta.get("ManufacturersModelName", "")),
-            trial_types=_read_trial_types(path.with_name(_stem_of(path) + "_events.tsv")),
-            action=_action_of(tracksys, meta),
-        )
-        key = f"truth/{entry.relative}" if entry.action == "copy" and tracksys == "truth" else device_id
-        unit = units.setdefault(
-            key,
-            DeviceUnit(
-                device_id=device_id, tracksys=tracksys, device=entry.device, model=entry.model, action=entry.action
-            ),
-        )
-        if unit.tracksys != tracksys:
-            raise CalibrationError(
-                f"{path}: device id {device_id!r} is also used by tracksys '{unit.tracksys}'; "
-                f"each unit needs its own id (meta['limbkit']['device_id'] or "
-                f"DeviceSerialNumber)"
-            )
-        if entry.action == "calibrate" and unit.action != "calibrate":
-            unit.action = "calibrate"
-        unit.recordings.append(entry)
-    return units
-
-
-def acquisition_date(raw_root: Path | None, entry: RecordingEntry | None) -> str | None:
-    """``YYYY-MM-DD`` of a recording from its ``*_scans.tsv`` (None when unknown)."""
-    if raw_root is None or entry is None:
-        return None
-    parts = Path(entry.relative).parts
-    scans = Path(raw_root).joinpath(*parts[:-2]) / f"{'_'.join(parts[:-2])}_scans.tsv"
-    if not scans.exists():
-        return None
-    lines = scans.read_text(encoding="utf-8").splitlines()
-    header = lines[0].split("\t") if lines else []
-    if "filename" not in header or "acq_time" not in header:
-        return None
-    wanted = "/".join(parts[-2:])
-    for line in lines[1:]:
-        cells = line.split("\t")
-        if len(cells) == len(header) and cells[header.index("filename")] == wanted:
-            match = re.match(r"^(\d{4}-\d{2}-\d{2})T", cells[header.index("acq_time")])
-            return match.group(1) if match else None
-    return None
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -411,7 +216,7 @@ def find_six_position(unit: DeviceUnit):
 def _factory_fallback(root: Path, unit: DeviceUnit) -> Calibration | None:
     """The unit's factory calibration from the first of its recordings whose sidecar holds it, or None."""
     for entry in sorted(unit.recordings, key=lambda r: r.relative):
-        json_path = entry.path.with_name(_stem_of(entry.path) + "_motion.json")
+        json_path = entry.path.with_name(recording_stem(entry.path) + "_motion.json")
         meta = json.loads(json_path.read_text(encoding="utf-8"))
         if not has_factory_calibration(meta, unit.device):
             continue
@@ -454,7 +259,7 @@ def _write_recording_job(
             calibrated = apply_calibration(calibration, recording)
         except CalibrationError as exc:
             raise CalibrationError(f"{relative}: {exc}") from None
-        written = write_recording(calibrated, target_dir, _stem_of(raw))
+        written = write_recording(calibrated, target_dir, recording_stem(raw))
     return {p.relative_to(out_root).as_posix(): sha256_file(p) for p in written}
 
 

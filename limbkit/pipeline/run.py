@@ -20,13 +20,44 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Mapping
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping
+
+from tqdm import tqdm
 
 from limbkit._io import outputs_intact, read_state, write_text_digest
+from limbkit._version import __version__
+from limbkit.calibration import Calibration, CalibrationError
+from limbkit.calibration.unit import FACTORY_CALIBRATED
 from limbkit.manifest import sha256_file
+from limbkit.orientation import ESTIMATORS
+from limbkit.orientation.limbkit_filter import LIMBKIT_DEFAULTS
+from limbkit.pipeline import quality, repetitions
+from limbkit.pipeline.calibrate import calibrate_dataset
+from limbkit.pipeline.derivative import chain_recording, recording_texts, sensor_recording
 from limbkit.pipeline.report import index_html, session_html
+from limbkit.pipeline.session import (
+    ALIGNMENTS,
+    CALIBRATION_TASKS,
+    ONBOARD,
+    SessionError,
+    device_kind,
+    is_calibration_session,
+    process_session,
+    session_stem,
+)
+from limbkit.placement import Placement, PlacementError, parse_placement
+from limbkit.recording import (
+    RecordingFormatError,
+    RecordingInfo,
+    bids_stem,
+    list_sessions,
+    read_recording,
+    read_session,
+    write_dataset_description,
+)
 
 STATE_FILE = ".limbkit-process.json"
 STATE_VERSION = 1
@@ -71,11 +102,15 @@ class ProcessReport:
 
     @property
     def ok(self) -> bool:
+        """True when no session failed."""
         return not self.failed
 
     def format(self) -> str:
-        lines = [f"{self.out}: {len(self.processed)} session(s) processed, {len(self.unchanged)} unchanged, "
-                 f"{len(self.skipped)} skipped, {len(self.failed)} failed ({self.executor})"]
+        """The report as text, one line per session skipped, left out or failed."""
+        lines = [
+            f"{self.out}: {len(self.processed)} session(s) processed, {len(self.unchanged)} unchanged, "
+            f"{len(self.skipped)} skipped, {len(self.failed)} failed ({self.executor})"
+        ]
         if self.calibrated is not None:
             lines.append(f"  raw recordings calibrated into {self.calibrated}")
         for stem, reason in self.skipped.items():
@@ -92,10 +127,9 @@ class ProcessReport:
 # Inputs
 # ----------------------------------------------------------------------------------------------------------------
 
-def check_estimator(name: str) -> str:
-    from limbkit.orientation import ESTIMATORS
-    from limbkit.pipeline.session import ONBOARD
 
+def check_estimator(name: str) -> str:
+    """``name`` when it is a key of :data:`limbkit.orientation.ESTIMATORS` or ``"onboard"``."""
     if name != ONBOARD and name not in ESTIMATORS:
         raise PipelineError(f"unknown estimator {name!r}; known: {', '.join(list(ESTIMATORS) + [ONBOARD])}")
     return name
@@ -103,8 +137,6 @@ def check_estimator(name: str) -> str:
 
 def check_placements(placements: Mapping | None) -> dict[str, str]:
     """``tracksys -> placement text``, each checked (:func:`limbkit.placement.parse_placement`)."""
-    from limbkit.placement import Placement, PlacementError, parse_placement
-
     out = {}
     for tracksys, value in (placements or {}).items():
         if tracksys == "truth":
@@ -125,7 +157,7 @@ def _channels_table(path: Path) -> list[dict]:
     if not lines:
         raise PipelineError(f"{path}: empty channels table")
     header = lines[0].split("\t")
-    return [dict(zip(header, line.split("\t"))) for line in lines[1:] if line]
+    return [dict(zip(header, line.split("\t"), strict=False)) for line in lines[1:] if line]
 
 
 def needs_calibration(channels_path: Path) -> bool:
@@ -143,17 +175,15 @@ def _motion_files(root: Path) -> list[Path]:
 
 
 def _session_files(root: Path, key) -> list[Path]:
-    from limbkit.recording import bids_stem
-
     subject, ses, task, run = key
     folder = root / f"sub-{subject}" / (f"ses-{ses}" if ses else "") / "motion"
     prefix = bids_stem(subject, task, "X", ses, run).split("_tracksys-")[0] + "_tracksys-"
     suffix = f"_run-{run}" if run is not None else ""
     files = []
     for path in sorted(folder.glob(prefix + "*")):
-        tracksys_part = path.name[len(prefix):]
+        tracksys_part = path.name[len(prefix) :]
         label, _, rest = tracksys_part.partition("_")
-        if (f"_{rest}".startswith(suffix + "_") if suffix else not rest.startswith("run-")):
+        if f"_{rest}".startswith(suffix + "_") if suffix else not rest.startswith("run-"):
             files.append(path)
     return files
 
@@ -162,7 +192,7 @@ def _calibration_files(source: Path, files: list[Path]) -> list[Path]:
     found = []
     for path in files:
         if path.name.endswith("_motion.json"):
-            own = (json.loads(path.read_text(encoding="utf-8")).get("limbkit") or {})
+            own = RecordingInfo(json.loads(path.read_text(encoding="utf-8")))
             if own.get("calibration_file") and (source / own["calibration_file"]).is_file():
                 found.append(source / own["calibration_file"])
     return found
@@ -172,22 +202,25 @@ def _calibration_files(source: Path, files: list[Path]) -> list[Path]:
 # One session (runs in a worker)
 # ----------------------------------------------------------------------------------------------------------------
 
-def _calibration_info(source: Path, recording) -> dict:
-    from limbkit.calibration import Calibration, CalibrationError
-    from limbkit.calibration.unit import FACTORY_CALIBRATED
 
-    own = recording.meta.get("limbkit") or {}
+def _calibration_info(source: Path, recording) -> dict:
+    own = recording.info
     info = {"calibration_id": own.get("calibration_id"), "calibration_file": own.get("calibration_file")}
     if own.get("calibration_file"):
         path = source / own["calibration_file"]
         try:  # loaded, not just parsed: an edited or damaged calibration file is refused here too
             calibration = Calibration.load(path)
         except (OSError, CalibrationError) as error:
-            raise PipelineError(f"{path}: calibration file named by {recording.tracksys}'s motion.json "
-                                f"(limbkit.calibration_file) cannot be used: {error}") from None
-        info.update(calibration_date=calibration.date, calibration_method=calibration.method,
-                    calibration_source=f"calibration {own.get('calibration_id') or calibration.calibration_id} "
-                                       f"({calibration.method})")
+            raise PipelineError(
+                f"{path}: calibration file named by {recording.tracksys}'s motion.json "
+                f"(limbkit.calibration_file) cannot be used: {error}"
+            ) from None
+        info.update(
+            calibration_date=calibration.date,
+            calibration_method=calibration.method,
+            calibration_source=f"calibration {own.get('calibration_id') or calibration.calibration_id} "
+            f"({calibration.method})",
+        )
     elif own.get("device") in FACTORY_CALIBRATED or recording.meta.get("Manufacturer") == "Xsens":
         info["calibration_source"] = "factory calibration of the device (date not recorded)"
     else:
@@ -204,16 +237,24 @@ def _summary(result, flags: dict, stem: str, report: str) -> dict:
             reps.append(f"{chain.label} {chain.main_angle}: {len(peaks)}, mean peak {sum(peaks) / len(peaks):.1f} deg")
         else:
             reps.append(f"{chain.label}: none")
-    return {"stem": stem, "task": result.task, "status": "processed", "report": f"{stem}.html",
-            "arms": "; ".join(f"{c.label} ({', '.join(c.sensors.values())})" for c in result.chains) or "none",
-            "repetitions": "; ".join(reps), "warnings": warnings, "synthetic": bool(result.synthetic),
-            "left_out": [f"{w}: {r}" for w, r in result.skipped],
-            "note": "; ".join(f"{w}: {r}" for w, r in result.skipped)}
+    return {
+        "stem": stem,
+        "task": result.task,
+        "status": "processed",
+        "report": f"{stem}.html",
+        "arms": "; ".join(f"{c.label} ({', '.join(c.sensors.values())})" for c in result.chains) or "none",
+        "repetitions": "; ".join(reps),
+        "warnings": warnings,
+        "synthetic": bool(result.synthetic),
+        "left_out": [f"{w}: {r}" for w, r in result.skipped],
+        "note": "; ".join(f"{w}: {r}" for w, r in result.skipped),
+    }
 
 
 def participant_lengths(source: Path, subject: str) -> dict | None:
     """``{"upperarm": m, "forearm": m}`` from the columns ``upper_arm_m`` and ``forearm_m`` of the dataset's
-    ``participants.tsv`` for ``sub-<subject>``; None when the file or the columns are absent or the values ``n/a``."""
+    ``participants.tsv`` for ``sub-<subject>``; None when the file or the columns are absent or the values ``n/a``.
+    """
     path = source / "participants.tsv"
     if not path.is_file():
         return None
@@ -222,46 +263,51 @@ def participant_lengths(source: Path, subject: str) -> dict | None:
         return None
     header = lines[0]
     for row in lines[1:]:
-        values = dict(zip(header, row))
+        values = dict(zip(header, row, strict=False))
         if values.get("participant_id") == f"sub-{subject}":
             if values.get("upper_arm_m", "n/a") == "n/a" or values.get("forearm_m", "n/a") == "n/a":
                 return None
             try:
                 return {"upperarm": float(values["upper_arm_m"]), "forearm": float(values["forearm_m"])}
             except ValueError:
-                raise PipelineError(f"{path}: sub-{subject}: upper_arm_m {values['upper_arm_m']!r} / forearm_m "
-                                    f"{values['forearm_m']!r} are not lengths in metres") from None
+                raise PipelineError(
+                    f"{path}: sub-{subject}: upper_arm_m {values['upper_arm_m']!r} / forearm_m "
+                    f"{values['forearm_m']!r} are not lengths in metres"
+                ) from None
     return None
 
 
 def check_segment_lengths(segment_lengths) -> dict | None:
-    from limbkit.pipeline.session import SessionError, check_segment_lengths as check
-
+    """The segment lengths checked (:func:`limbkit.pipeline.repetitions.check_segment_lengths`), or None."""
     try:
-        return check(None if segment_lengths is None else dict(segment_lengths))
+        return repetitions.check_segment_lengths(None if segment_lengths is None else dict(segment_lengths))
     except (SessionError, TypeError, ValueError) as error:
         raise PipelineError(str(error)) from None
 
 
-def session_job(source_root: str, raw_root: str | None, key: tuple, estimator: str,
-                placement_texts: Mapping[str, str], alignment: str = "pose",
-                segment_lengths: Mapping | None = None) -> dict:
+def session_job(
+    source_root: str,
+    raw_root: str | None,
+    key: tuple,
+    estimator: str,
+    placement_texts: Mapping[str, str],
+    alignment: str = "pose",
+    segment_lengths: Mapping | None = None,
+) -> dict:
     """Worker: process one session; returns ``{"status", "files": {relative path: text}, "summary"}`` or
-    ``{"status": "failed", "error"}`` / ``{"status": "skipped", "reason"}``."""
-    from limbkit.pipeline import quality
-    from limbkit.pipeline.derivative import chain_recording, recording_texts, sensor_recording
-    from limbkit.pipeline.session import SessionError, is_calibration_session, process_session, session_stem
-    from limbkit.placement import PlacementError, parse_placement
-    from limbkit.recording import RecordingFormatError, bids_stem, read_recording, read_session
-
+    ``{"status": "failed", "error"}`` / ``{"status": "skipped", "reason"}``.
+    """
     subject, ses, task, run = key
     stem = session_stem(subject, task, ses, run)
     source = Path(source_root)
     try:
         session = read_session(source, subject, task, ses, run)
         if is_calibration_session(session):
-            return {"status": "skipped", "stem": stem,
-                    "reason": "calibration protocol (six-position, magnetometer or turntable), used by calibrate"}
+            return {
+                "status": "skipped",
+                "stem": stem,
+                "reason": "calibration protocol (six-position, magnetometer or turntable), used by calibrate",
+            }
         devices = [t for t in session.recordings if t != "truth"]
         if not devices:
             return {"status": "skipped", "stem": stem, "reason": "only a truth recording"}
@@ -270,18 +316,24 @@ def session_job(source_root: str, raw_root: str | None, key: tuple, estimator: s
         placements = {}
         for tracksys, text in placement_texts.items():
             if tracksys in session.recordings:
-                from limbkit.pipeline.session import device_kind
-
                 try:
                     placements[tracksys] = parse_placement(text, device_kind(session.recordings[tracksys]))
                 except PlacementError as error:
                     raise SessionError(f"placement for {tracksys}: {error}") from None
-        from limbkit.orientation.limbkit_filter import LIMBKIT_DEFAULTS
-
-        lengths, lengths_source = (dict(segment_lengths), "given") if segment_lengths else (
-            participant_lengths(source, subject), "participants.tsv (upper_arm_m, forearm_m)")
-        result = process_session(session, estimator=estimator, placements=placements, paths=paths,
-                                 alignment=alignment, segment_lengths=lengths, segment_lengths_source=lengths_source)
+        lengths, lengths_source = (
+            (dict(segment_lengths), "given")
+            if segment_lengths
+            else (participant_lengths(source, subject), "participants.tsv (upper_arm_m, forearm_m)")
+        )
+        result = process_session(
+            session,
+            estimator=estimator,
+            placements=placements,
+            paths=paths,
+            alignment=alignment,
+            segment_lengths=lengths,
+            segment_lengths_source=lengths_source,
+        )
         calibrations, flags = {}, {}
         for tracksys in devices:
             recording = session.recordings[tracksys]
@@ -294,11 +346,22 @@ def session_job(source_root: str, raw_root: str | None, key: tuple, estimator: s
             sensor = result.sensors.get(tracksys)
             items = [quality.gaps(recording), quality.saturation(recording, raw, sensor.device if sensor else None)]
             if sensor is not None:
-                items.append(quality.magnetic_disturbance(sensor.acc, sensor.mag, gyr=sensor.gyr,
-                                                          mag_norm_tol=LIMBKIT_DEFAULTS["mag_norm_tol"],
-                                                          mag_dip_tol_rad=LIMBKIT_DEFAULTS["mag_dip_tol_rad"]))
-            items.append(quality.calibration_age(calibrations[tracksys].get("calibration_date"), session.acq_time,
-                                                 source=calibrations[tracksys]["calibration_source"]))
+                items.append(
+                    quality.magnetic_disturbance(
+                        sensor.acc,
+                        sensor.mag,
+                        gyr=sensor.gyr,
+                        mag_norm_tol=LIMBKIT_DEFAULTS["mag_norm_tol"],
+                        mag_dip_tol_rad=LIMBKIT_DEFAULTS["mag_dip_tol_rad"],
+                    )
+                )
+            items.append(
+                quality.calibration_age(
+                    calibrations[tracksys].get("calibration_date"),
+                    session.acq_time,
+                    source=calibrations[tracksys]["calibration_source"],
+                )
+            )
             flags[tracksys] = [f.as_dict() for f in items]
         sources = [f"{folder_rel}/{Path(paths[t]).name}" for t in devices]
         recordings = {}
@@ -310,16 +373,23 @@ def session_job(source_root: str, raw_root: str | None, key: tuple, estimator: s
         for tracksys in devices:
             if tracksys in result.sensors:
                 recordings[bids_stem(subject, task, tracksys, ses, run)] = sensor_recording(
-                    result, tracksys, calibrations, f"{folder_rel}/{Path(paths[tracksys]).name}")
+                    result, tracksys, calibrations, f"{folder_rel}/{Path(paths[tracksys]).name}"
+                )
         files = recording_texts(recordings, folder_rel)
         report_rel = f"{REPORTS_FOLDER}/{stem}.html"
         files[report_rel] = session_html(result, flags, sorted(files))
         summary = _summary(result, flags, stem, report_rel)
         summary["sources"] = sources
-        return {"status": "processed", "stem": stem, "files": files, "summary": summary,
-                "acq_time": session.acq_time}
-    except (SessionError, PipelineError, RecordingFormatError, PlacementError, FileNotFoundError, KeyError,
-            ValueError) as error:
+        return {"status": "processed", "stem": stem, "files": files, "summary": summary, "acq_time": session.acq_time}
+    except (
+        SessionError,
+        PipelineError,
+        RecordingFormatError,
+        PlacementError,
+        FileNotFoundError,
+        KeyError,
+        ValueError,
+    ) as error:
         return {"status": "failed", "stem": stem, "error": str(error).strip("'\"")}
 
 
@@ -327,19 +397,19 @@ def session_job(source_root: str, raw_root: str | None, key: tuple, estimator: s
 # Executors
 # ----------------------------------------------------------------------------------------------------------------
 
+
 def _run_jobs(arguments: list[tuple], *, jobs: int, scheduler, progress: bool):
     """Run :func:`session_job` over ``arguments``; yields ``(index, result)`` as they finish."""
-    from tqdm import tqdm
-
     bar = tqdm(total=len(arguments), desc="processing", unit="session", disable=not progress)
     try:
         if scheduler is not None:
-            from distributed import Client, as_completed
+            from distributed import Client  # dask's distributed: an optional dependency, imported when asked for
+            from distributed import as_completed as completed_on_cluster
 
             client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
             try:
                 futures = {client.submit(session_job, *a, pure=False): i for i, a in enumerate(arguments)}
-                for future in as_completed(futures):
+                for future in completed_on_cluster(futures):
                     yield futures[future], future.result()
                     bar.update()
             finally:
@@ -350,11 +420,9 @@ def _run_jobs(arguments: list[tuple], *, jobs: int, scheduler, progress: bool):
                 yield i, session_job(*a)
                 bar.update()
         else:
-            from concurrent.futures import ProcessPoolExecutor, as_completed as done
-
             with ProcessPoolExecutor(max_workers=min(jobs, len(arguments))) as pool:
                 futures = {pool.submit(session_job, *a): i for i, a in enumerate(arguments)}
-                for future in done(futures):
+                for future in as_completed(futures):
                     yield futures[future], future.result()
                     bar.update()
     finally:
@@ -398,32 +466,49 @@ recomputed (`{state}`).
 _ALIGNMENT_TEXT = {
     "pose": "from the static pose at the start of each recording (arm hanging, elbow extended,\nthumb forward)",
     "functional": "functional (`--alignment functional`): segment long axes from gravity in the static\npose at the "
-                  "start, rotation about them from the elbow flexion axis fitted over each session's movements; an arm "
-                  "whose\nmovement does not excite the axis is left out, with the reason",
+    "start, rotation about them from the elbow flexion axis fitted over each session's movements; an arm "
+    "whose\nmovement does not excite the axis is left out, with the reason",
     "auto": "functional where a session's movements excite the elbow flexion axis, else from\nthe static pose at "
-            "the start (`--alignment auto`; each recording's motion.json says which)",
+    "the start (`--alignment auto`; each recording's motion.json says which)",
 }
 
 
-def _write_dataset_files(dataset: Path, out: Path, estimator: str, calibrated: bool, state: dict,
-                         alignment: str = "pose") -> None:
-    from limbkit._version import __version__
-    from limbkit.recording import write_dataset_description
-
+def _write_dataset_files(
+    dataset: Path, out: Path, estimator: str, calibrated: bool, state: dict, alignment: str = "pose"
+) -> None:
     try:
         source_name = json.loads((dataset / "dataset_description.json").read_text(encoding="utf-8")).get("Name", "")
     except (OSError, json.JSONDecodeError) as error:
         raise PipelineError(f"{dataset / 'dataset_description.json'}: cannot be read ({error})") from None
     relative = os.path.relpath(dataset, out).replace(os.sep, "/")
     name = f"{DERIVATIVE_NAME}: {source_name}" if source_name else DERIVATIVE_NAME
-    write_dataset_description(out, name, dataset_type="derivative", source_datasets=[{"URL": relative}],
-                              generated_by=[{"Name": "limbkit", "Version": __version__,
-                                             "Description": f"limbkit process, estimator '{estimator}'"}])
-    calibrated_text = (f"- `{CALIBRATED_FOLDER}/`: the source's raw recordings calibrated by `limbkit calibrate` "
-                       f"(its own README says how).\n" if calibrated else "")
-    (out / "README.md").write_text(_README.format(name=name, source=relative, version=__version__, estimator=estimator,
-                                                  calibrated=calibrated_text, state=STATE_FILE,
-                                                  alignment=_ALIGNMENT_TEXT[alignment]), encoding="utf-8")
+    write_dataset_description(
+        out,
+        name,
+        dataset_type="derivative",
+        source_datasets=[{"URL": relative}],
+        generated_by=[
+            {"Name": "limbkit", "Version": __version__, "Description": f"limbkit process, estimator '{estimator}'"}
+        ],
+    )
+    calibrated_text = (
+        f"- `{CALIBRATED_FOLDER}/`: the source's raw recordings calibrated by `limbkit calibrate` "
+        f"(its own README says how).\n"
+        if calibrated
+        else ""
+    )
+    (out / "README.md").write_text(
+        _README.format(
+            name=name,
+            source=relative,
+            version=__version__,
+            estimator=estimator,
+            calibrated=calibrated_text,
+            state=STATE_FILE,
+            alignment=_ALIGNMENT_TEXT[alignment],
+        ),
+        encoding="utf-8",
+    )
     (out / ".bidsignore").write_text(f"{REPORTS_FOLDER}\n", encoding="utf-8")
     for extra in ("participants.tsv", "participants.json"):
         if (dataset / extra).is_file():
@@ -436,8 +521,9 @@ def _write_dataset_files(dataset: Path, out: Path, estimator: str, calibrated: b
                 parts = rel.split("/")
                 folder = out / "/".join(parts[:-2])
                 stem_dir = "_".join(parts[:-2])
-                scans.setdefault(folder / f"{stem_dir.replace('/', '_')}_scans.tsv", {})[
-                    "/".join(parts[-2:])] = entry.get("acq_time") or "n/a"
+                scans.setdefault(folder / f"{stem_dir.replace('/', '_')}_scans.tsv", {})["/".join(parts[-2:])] = (
+                    entry.get("acq_time") or "n/a"
+                )
     for path in sorted(out.glob("sub-*/**/*_scans.tsv")):
         if path not in scans:
             path.unlink()
@@ -445,14 +531,26 @@ def _write_dataset_files(dataset: Path, out: Path, estimator: str, calibrated: b
         lines = ["filename\tacq_time"] + [f"{name}\t{rows[name]}" for name in sorted(rows)]
         write_text_digest(path, "\n".join(lines) + "\n")
     rows = [entry["summary"] for _, entry in sorted(state["sessions"].items())]
-    rows += [{"stem": stem, "task": "", "status": f"skipped: {reason}", "warnings": 0}
-             for stem, reason in sorted(state.get("skipped", {}).items())]
+    rows += [
+        {"stem": stem, "task": "", "status": f"skipped: {reason}", "warnings": 0}
+        for stem, reason in sorted(state.get("skipped", {}).items())
+    ]
     write_text_digest(out / REPORTS_FOLDER / "index.html", index_html(rows, title=f"limbkit process: {name}"))
 
 
-def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | None = None, jobs: int | None = None,
-            scheduler=None, progress: bool = True, force: bool = False, alignment: str = "pose",
-            segment_lengths: Mapping | None = None) -> ProcessReport:
+def process(
+    dataset,
+    out,
+    *,
+    estimator: str = "limbkit",
+    placements: Mapping | None = None,
+    jobs: int | None = None,
+    scheduler=None,
+    progress: bool = True,
+    force: bool = False,
+    alignment: str = "pose",
+    segment_lengths: Mapping | None = None,
+) -> ProcessReport:
     """Process every recording session of a BIDS-motion dataset into joint angles, measures and reports.
 
     Parameters
@@ -496,10 +594,6 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
         On a folder that is not a BIDS dataset or holds no recording, an unknown estimator, a bad placement, an
         output folder that is not a dataset, or a calibration that fails.
     """
-    from limbkit._version import __version__
-    from limbkit.recording import list_sessions
-    from limbkit.pipeline.session import CALIBRATION_TASKS, session_stem
-
     dataset = Path(dataset)
     out_path = Path(out)
     if not dataset.is_dir():
@@ -508,8 +602,6 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
         raise PipelineError(f"{dataset}: not a BIDS dataset (no dataset_description.json)")
     estimator = check_estimator(estimator)
     placement_texts = check_placements(placements)
-    from limbkit.pipeline.session import ALIGNMENTS
-
     if alignment not in ALIGNMENTS:
         raise PipelineError(f"unknown alignment {alignment!r}; known: {', '.join(ALIGNMENTS)}")
     lengths = check_segment_lengths(segment_lengths)
@@ -520,14 +612,18 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
     out_resolved = out_path.resolve()
     if out_resolved == raw:
         raise PipelineError(f"{out_path}: the output folder must not be the dataset itself")
-    if out_resolved.exists() and any(out_resolved.iterdir()) and not (out_resolved / "dataset_description.json").exists():
+    if (
+        out_resolved.exists()
+        and any(out_resolved.iterdir())
+        and not (out_resolved / "dataset_description.json").exists()
+    ):
         raise PipelineError(f"{out_path} is not empty and is not a dataset; refusing to write into it")
     motion = _motion_files(raw)
     if not motion:
         raise PipelineError(f"{dataset}: no recording (no sub-*/[ses-*/]motion/*_motion.tsv)")
     raw_needed = []
     for path in motion:
-        channels = path.with_name(path.name[:-len("_motion.tsv")] + "_channels.tsv")
+        channels = path.with_name(path.name[: -len("_motion.tsv")] + "_channels.tsv")
         if not channels.is_file():
             raise PipelineError(f"{channels}: missing (every *_motion.tsv needs its *_channels.tsv)")
         if needs_calibration(channels):
@@ -536,15 +632,13 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
     out_resolved.mkdir(parents=True, exist_ok=True)
     source, raw_root = raw, None
     if raw_needed:
-        from limbkit.calibration import CalibrationError
-        from limbkit.pipeline.calibrate import calibrate_dataset
-
         calibrated = out_resolved / CALIBRATED_FOLDER
         try:
             calibrate_dataset(raw, calibrated, jobs=jobs, progress=progress, force=force)
         except CalibrationError as error:
-            raise PipelineError(f"calibration of the raw recordings of {dataset} (e.g. {raw_needed[0].name}) "
-                                f"failed: {error}") from None
+            raise PipelineError(
+                f"calibration of the raw recordings of {dataset} (e.g. {raw_needed[0].name}) failed: {error}"
+            ) from None
         source, raw_root = calibrated, raw
         report.calibrated = out_path / CALIBRATED_FOLDER
 
@@ -552,8 +646,12 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
     if not keys:
         raise PipelineError(f"{source}: no recording session with BIDS sub/task/tracksys entities")
     previous = {} if force else read_state(out_resolved / STATE_FILE, STATE_VERSION)
-    options = {"estimator": estimator, "limbkit_version": __version__, "alignment": alignment,
-               "segment_lengths_m": lengths}
+    options = {
+        "estimator": estimator,
+        "limbkit_version": __version__,
+        "alignment": alignment,
+        "segment_lengths_m": lengths,
+    }
     if previous.get("options") != options:
         previous = {}
     state = {"state_version": STATE_VERSION, "options": options, "sessions": {}, "skipped": {}}
@@ -567,27 +665,47 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
         files = _session_files(source, key)
         inputs = {p.relative_to(source).as_posix(): sha256_file(p) for p in files + _calibration_files(source, files)}
         if raw_root is not None:
-            inputs.update({f"raw:{p.relative_to(raw_root).as_posix()}": sha256_file(p)
-                           for p in _session_files(raw_root, key)})
-        session_placements = {t: text for t, text in sorted(placement_texts.items())
-                              if any(f"_tracksys-{t}_" in p.name for p in files)}
+            inputs.update(
+                {f"raw:{p.relative_to(raw_root).as_posix()}": sha256_file(p) for p in _session_files(raw_root, key)}
+            )
+        session_placements = {
+            t: text for t, text in sorted(placement_texts.items()) if any(f"_tracksys-{t}_" in p.name for p in files)
+        }
         if lengths is None and (source / "participants.tsv").is_file():
             inputs["participants.tsv"] = sha256_file(source / "participants.tsv")
         digest = {"inputs": inputs, "placements": session_placements}
         old = (previous.get("sessions") or {}).get(stem)
-        if old and all(old.get(k) == v for k, v in digest.items()) and outputs_intact(out_resolved, old.get("files", {})):
+        if (
+            old
+            and all(old.get(k) == v for k, v in digest.items())
+            and outputs_intact(out_resolved, old.get("files", {}))
+        ):
             state["sessions"][stem] = old
             report.unchanged.append(stem)
             if old["summary"].get("left_out"):
                 report.left_out[stem] = old["summary"]["left_out"]
             continue
-        work.append((stem, key, digest, (str(source), None if raw_root is None else str(raw_root), key, estimator,
-                                         session_placements, alignment, lengths)))
+        work.append(
+            (
+                stem,
+                key,
+                digest,
+                (
+                    str(source),
+                    None if raw_root is None else str(raw_root),
+                    key,
+                    estimator,
+                    session_placements,
+                    alignment,
+                    lengths,
+                ),
+            )
+        )
     report.executor = _describe_executor(jobs, scheduler, len(work))
     results = {}
     for index, result in _run_jobs([w[3] for w in work], jobs=jobs, scheduler=scheduler, progress=progress):
         results[index] = result
-    for index, (stem, key, digest, _) in enumerate(work):
+    for index, (stem, _key, digest, _) in enumerate(work):
         result = results[index]
         old_files = ((previous.get("sessions") or {}).get(stem) or {}).get("files", {})
         if result["status"] == "skipped":
@@ -597,9 +715,15 @@ def process(dataset, out, *, estimator: str = "limbkit", placements: Mapping | N
             report.failed[stem] = result["error"]
             new_files = {}
         else:
-            new_files = {rel: write_text_digest(out_resolved / rel, text) for rel, text in sorted(result["files"].items())}
-            state["sessions"][stem] = {**digest, "files": new_files, "summary": result["summary"],
-                                       "acq_time": result.get("acq_time")}
+            new_files = {
+                rel: write_text_digest(out_resolved / rel, text) for rel, text in sorted(result["files"].items())
+            }
+            state["sessions"][stem] = {
+                **digest,
+                "files": new_files,
+                "summary": result["summary"],
+                "acq_time": result.get("acq_time"),
+            }
             report.processed.append(stem)
             if result["summary"].get("left_out"):
                 report.left_out[stem] = result["summary"]["left_out"]

@@ -79,7 +79,7 @@ def device_truth(truth, tracksys: str, fs_hz: float | None = None) -> dict[str, 
         Arm: ``time_s`` (N,) on the device's clock, ``time_true_s`` (N,) on the true clock, ``q_gs`` and
         ``gyr_rad_s`` at the device's samples (soft-tissue wobble included).
     """
-    mounts = truth.meta["limbkit"]["mounts"]
+    mounts = truth.info["mounts"]
     if tracksys not in mounts:
         raise KeyError(f"truth has no mount '{tracksys}'; it has {sorted(mounts)}")
     mount = mounts[tracksys]

@@ -89,7 +89,7 @@ def calibration_for_recording(recording, model: str = psmove.ZCM1) -> psmove.PSM
     model : {"ZCM1", "ZCM2"}
         Which blob layout the calibration is for (ZCM1: bias and +80 rpm; ZCM2: drift, +-90 rpm).
     """
-    params = recording.meta["limbkit"]["true_parameters"]
+    params = recording.info["true_parameters"]
     unit = params["unit"]
     acc_k = float(params["acc"]["counts_per_mps2"])
     gyr_k = float(params["gyr"]["counts_per_rad_s"])

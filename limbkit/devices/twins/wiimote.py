@@ -117,7 +117,7 @@ class SentSample:
 
 def accel_calibration_for(recording) -> wiimote.AccelCalibration:
     """The EEPROM accelerometer calibration of the sim unit behind ``recording`` (module docstring)."""
-    acc = (recording.meta.get("limbkit", {}).get("true_parameters", {}) or {}).get("acc") or {}
+    acc = (recording.info.get("true_parameters", {}) or {}).get("acc") or {}
     try:
         gain = acc["gain_matrix"]
         offset = acc["offset_total"]
