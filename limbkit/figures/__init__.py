@@ -1,0 +1,1 @@
+"""Figures of the notebooks: one function per figure, taking data and returning a matplotlib Figure."""
