@@ -23,8 +23,8 @@ byte, the two lowest, or higher) and the largest change per channel.
 
 Usage: ``python benchmarks/corruption.py [--frames N] [--rates 0.01 0.05] [--only NAME ...] [--out FILE]``.
 Prints a table and writes the figures as JSON (default ``reports/results/corruption_decoders.json``). It takes
-several minutes at the default 10^6 frames per case; never part of the tests (``tests/devices/test_integrity_decoders.py``
-runs a small version of the same code).
+several minutes at the default 10^6 frames per case; never part of the tests
+(``tests/devices/test_integrity_decoders.py`` runs a small version of the same code).
 """
 
 from __future__ import annotations

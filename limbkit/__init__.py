@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import importlib
 
-from limbkit._version import __version__
+from limbkit._version import __version__ as __version__  # re-exported: the package version
 
 _EXPORTS = {
     # Recordings and sessions (the one data model, BIDS-motion on disk).

@@ -150,15 +150,16 @@ class FolderLock:
     exist; the callers also create their files with ``O_EXCL``, which refuses a taken name everywhere."""
 
     def __init__(self, folder: Path) -> None:
-        self.folder, self._fd = Path(folder), None
+        self.folder = Path(folder)
+        self._fd: int | None = None
 
     def __enter__(self) -> FolderLock:
         try:
             import fcntl  # POSIX only: imported where the lock is taken, so that importing this module works everywhere
         except ImportError:
             return self
-        self._fd = os.open(self.folder, os.O_RDONLY)
-        fcntl.flock(self._fd, fcntl.LOCK_EX)
+        self._fd = fd = os.open(self.folder, os.O_RDONLY)
+        fcntl.flock(fd, fcntl.LOCK_EX)
         return self
 
     def __exit__(self, *exc) -> None:

@@ -35,8 +35,8 @@ Angles are radians; positions metres; quaternions scalar-first ``[w, x, y, z]``.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -70,6 +70,7 @@ def _check_length(value: float, name: str) -> float:
 # Orientations in the trunk frame (eq. 15) and the sensor-to-segment alignment
 # ----------------------------------------------------------------------------------------------------------------
 
+
 def segment_orientations(q_gs, q_sensor_segment, q_gt=None) -> np.ndarray:
     """Paper eq. 15 with the alignment: ``R_T,segment = R_GT^T R_GS R_S,segment``.
 
@@ -98,7 +99,8 @@ def segment_orientations(q_gs, q_sensor_segment, q_gt=None) -> np.ndarray:
 
 def mean_orientation(q) -> np.ndarray:
     """Average orientation of a quaternion series (the eigenvector of ``sum q q^T`` with the largest eigenvalue,
-    Markley et al., J Guid Control Dyn 30:1193, 2007); insensitive to the sign of each quaternion."""
+    Markley et al., J Guid Control Dyn 30:1193, 2007); insensitive to the sign of each quaternion.
+    """
     q = _quats(q, "q")
     q = q.reshape(-1, 4)
     if not np.all(np.isfinite(q)):
@@ -150,9 +152,15 @@ class SegmentAlignment:
         return self.q_gt
 
 
-def reference_pose_alignment(q_gs_reference: Mapping[str, np.ndarray], q_segment_sensor_nominal: Mapping[str, np.ndarray],
-                             *, q_t_segment_reference: Mapping[str, np.ndarray] | None = None, q_gt=None,
-                             mode: str = "pose", shared_heading: bool = True) -> SegmentAlignment:
+def reference_pose_alignment(
+    q_gs_reference: Mapping[str, np.ndarray],
+    q_segment_sensor_nominal: Mapping[str, np.ndarray],
+    *,
+    q_t_segment_reference: Mapping[str, np.ndarray] | None = None,
+    q_gt=None,
+    mode: str = "pose",
+    shared_heading: bool = True,
+) -> SegmentAlignment:
     """Sensor-to-segment alignment from a static reference pose (arm hanging by default).
 
     Parameters
@@ -216,15 +224,18 @@ def reference_pose_alignment(q_gs_reference: Mapping[str, np.ndarray], q_segment
     if q_gt is None:
         headings = []
         for name in names:
-            implied_gt = frames.quat_to_matrix(frames.quat_multiply(nominal_g[name], frames.quat_conjugate(
-                reference[name])))
+            implied_gt = frames.quat_to_matrix(
+                frames.quat_multiply(nominal_g[name], frames.quat_conjugate(reference[name]))
+            )
             headings.append(_yaw_of(implied_gt))
         mean_heading = float(np.arctan2(np.mean(np.sin(headings)), np.mean(np.cos(headings))))
         deviation = frames.wrap_angle(np.array(headings) - mean_heading)
         spread = float(np.max(deviation) - np.min(deviation))
         q_gt_used = frames.quat_from_axis_angle([0.0, 0.0, 1.0], mean_heading)
         if not shared_heading:
-            own_gt = {name: frames.quat_from_axis_angle([0.0, 0.0, 1.0], h) for name, h in zip(names, headings)}
+            own_gt = {
+                name: frames.quat_from_axis_angle([0.0, 0.0, 1.0], h) for name, h in zip(names, headings, strict=True)
+            }
             spread = float("nan")
     else:
         q_gt_used = frames.quat_normalize(_quats(q_gt, "q_gt"))
@@ -250,14 +261,17 @@ def _smallest_rotation(a: np.ndarray, b: np.ndarray, name: str) -> np.ndarray:
     if s < 1e-12:
         if c > 0:
             return np.array([1.0, 0.0, 0.0, 0.0])
-        raise ValueError(f"segment {name!r}: the nominal segment axis is opposite to the reference pose's; the "
-                         "nominal mounting is wrong by 180 deg")
+        raise ValueError(
+            f"segment {name!r}: the nominal segment axis is opposite to the reference pose's; the "
+            "nominal mounting is wrong by 180 deg"
+        )
     return frames.quat_from_axis_angle(axis / s, np.arctan2(s, c))
 
 
 # ----------------------------------------------------------------------------------------------------------------
 # Positions (eq. 16)
 # ----------------------------------------------------------------------------------------------------------------
+
 
 def chain_positions(q_t_segments: Sequence, lengths_m: Sequence[float], origin_m=None) -> list[np.ndarray]:
     """Joint positions of a serial chain of segments: ``P_(k+1) = P_k + R_k (L_k SEGMENT_AXIS)``.
@@ -283,7 +297,7 @@ def chain_positions(q_t_segments: Sequence, lengths_m: Sequence[float], origin_m
     shape = np.broadcast_shapes(*(q.shape[:-1] for q in qs)) + (3,)
     position = np.broadcast_to(np.zeros(3) if origin_m is None else np.asarray(origin_m, dtype=float), shape)
     out = [np.array(position, dtype=float)]
-    for i, (q, length) in enumerate(zip(qs, lengths_m)):
+    for i, (q, length) in enumerate(zip(qs, lengths_m, strict=True)):
         vector = _check_length(length, f"lengths_m[{i}]") * SEGMENT_AXIS
         position = position + frames.rotate_to_global(q, np.broadcast_to(vector, q.shape[:-1] + (3,)))
         out.append(position)
@@ -299,8 +313,9 @@ class ArmPositions:
     wrist_m: np.ndarray
 
 
-def two_segment_positions(q_t_upperarm, q_t_forearm, *, upper_arm_m: float, forearm_m: float,
-                          shoulder_m=None) -> ArmPositions:
+def two_segment_positions(
+    q_t_upperarm, q_t_forearm, *, upper_arm_m: float, forearm_m: float, shoulder_m=None
+) -> ArmPositions:
     """Paper eq. 16: elbow and wrist from the two segment orientations, the shoulder fixed (at the origin).
 
     Parameters
@@ -316,8 +331,9 @@ def two_segment_positions(q_t_upperarm, q_t_forearm, *, upper_arm_m: float, fore
     return ArmPositions(shoulder, elbow, wrist)
 
 
-def two_segment_positions_as_printed(q_sh_s_upper, q_sh_s_fore, *, upper_arm_m: float,
-                                     forearm_m: float) -> ArmPositions:
+def two_segment_positions_as_printed(
+    q_sh_s_upper, q_sh_s_fore, *, upper_arm_m: float, forearm_m: float
+) -> ArmPositions:
     """Paper eq. 16 as printed: ``P_elbow = R^sh_s,elbow (-L1, 0, 0)``, ``P_wrist = R^sh_s,wrist (-L2, 0, 0) +
     P_elbow`` with ``R^sh_s`` the sensors' own orientations in the shoulder frame (eq. 15 without alignment).
 
@@ -354,25 +370,41 @@ class TwoSegmentArm:
     alignment: SegmentAlignment
 
     @classmethod
-    def from_reference_pose(cls, q_gs_upperarm, q_gs_forearm, *, upper_arm_m: float, forearm_m: float,
-                            nominal_upperarm, nominal_forearm, q_gt=None, mode: str = "pose",
-                            shared_heading: bool = True) -> "TwoSegmentArm":
+    def from_reference_pose(
+        cls,
+        q_gs_upperarm,
+        q_gs_forearm,
+        *,
+        upper_arm_m: float,
+        forearm_m: float,
+        nominal_upperarm,
+        nominal_forearm,
+        q_gt=None,
+        mode: str = "pose",
+        shared_heading: bool = True,
+    ) -> TwoSegmentArm:
         """Align both sensors in a static reference pose (see :func:`reference_pose_alignment`).
 
         ``q_gs_*`` are the sensor orientations during the pose ((M, 4) or their mean); ``nominal_*`` the nominal
         mountings ``R_segment,S``; ``shared_heading=False`` for 6D orientations (no magnetometer), whose headings
         are each arbitrary.
         """
-        alignment = reference_pose_alignment({"upperarm": q_gs_upperarm, "forearm": q_gs_forearm},
-                                             {"upperarm": nominal_upperarm, "forearm": nominal_forearm},
-                                             q_gt=q_gt, mode=mode, shared_heading=shared_heading)
+        alignment = reference_pose_alignment(
+            {"upperarm": q_gs_upperarm, "forearm": q_gs_forearm},
+            {"upperarm": nominal_upperarm, "forearm": nominal_forearm},
+            q_gt=q_gt,
+            mode=mode,
+            shared_heading=shared_heading,
+        )
         return cls(_check_length(upper_arm_m, "upper_arm_m"), _check_length(forearm_m, "forearm_m"), alignment)
 
     def segment_orientations(self, q_gs_upperarm, q_gs_forearm) -> tuple[np.ndarray, np.ndarray]:
         """Eq. 15: ``(R_T,upperarm, R_T,forearm)`` from the two sensors' ``R_GS``."""
         a = self.alignment
-        return (segment_orientations(q_gs_upperarm, a.q_sensor_segment["upperarm"], a.trunk_of("upperarm")),
-                segment_orientations(q_gs_forearm, a.q_sensor_segment["forearm"], a.trunk_of("forearm")))
+        return (
+            segment_orientations(q_gs_upperarm, a.q_sensor_segment["upperarm"], a.trunk_of("upperarm")),
+            segment_orientations(q_gs_forearm, a.q_sensor_segment["forearm"], a.trunk_of("forearm")),
+        )
 
     def positions(self, q_gs_upperarm, q_gs_forearm) -> ArmPositions:
         """Eq. 16: shoulder (origin), elbow and wrist in the trunk frame."""
@@ -383,6 +415,7 @@ class TwoSegmentArm:
 # ----------------------------------------------------------------------------------------------------------------
 # Joint angles (ISB)
 # ----------------------------------------------------------------------------------------------------------------
+
 
 def _isb_matrices(q, side: str) -> np.ndarray:
     if side not in ("right", "left"):
@@ -440,8 +473,9 @@ def shoulder_angles(q_t_humerus, side: str = "right") -> ShoulderAngles:
 
 def elbow_angles(q_t_humerus, q_t_forearm, side: str = "right") -> ElbowAngles:
     """Elbow angles (ISB Z-X-Y) of the forearm relative to the humerus: flexion, carrying angle, pronation."""
-    q_rel = frames.quat_multiply(frames.quat_conjugate(_quats(q_t_humerus, "q_t_humerus")),
-                                 _quats(q_t_forearm, "q_t_forearm"))
+    q_rel = frames.quat_multiply(
+        frames.quat_conjugate(_quats(q_t_humerus, "q_t_humerus")), _quats(q_t_forearm, "q_t_forearm")
+    )
     r_isb = _isb_matrices(q_rel, side)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
@@ -466,6 +500,7 @@ def segment_inclination(q_t_segment) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------------------------
 # Range of motion per repetition
 # ----------------------------------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class RangeOfMotion:
@@ -493,6 +528,7 @@ class RangeOfMotion:
 
     @property
     def mean_peak_rad(self) -> float:
+        """Mean of the peaks, rad."""
         return float(np.mean(self.peak_rad))
 
     @property
@@ -502,10 +538,12 @@ class RangeOfMotion:
 
     @property
     def mean_arc_rad(self) -> float:
+        """Mean of the arcs (peak minus trough), rad."""
         return float(np.mean(self.arc_rad))
 
     @property
     def sd_arc_rad(self) -> float:
+        """Sample standard deviation (n - 1) of the arcs; NaN for one repetition."""
         return float(np.std(self.arc_rad, ddof=1)) if len(self.arc_rad) > 1 else float("nan")
 
 
@@ -533,8 +571,9 @@ def range_of_motion(angle_rad, bounds: Sequence[tuple[int, int]]) -> RangeOfMoti
     peaks, troughs, index = [], [], []
     for k, (start, stop) in enumerate(bounds):
         if not 0 <= start < stop <= len(angle):
-            raise ValueError(f"repetition {k}: range ({start}, {stop}) is empty or outside the series of "
-                             f"{len(angle)} samples")
+            raise ValueError(
+                f"repetition {k}: range ({start}, {stop}) is empty or outside the series of {len(angle)} samples"
+            )
         part = angle[start:stop]
         if not np.any(np.isfinite(part)):
             raise ValueError(f"repetition {k}: no finite sample in ({start}, {stop})")
@@ -612,10 +651,17 @@ def relative_angular_velocity(gyr_upper, gyr_fore, q_gs_upper, q_gs_fore) -> tup
     g_f = np.asarray(gyr_fore, dtype=float)
     q_u = _quats(q_gs_upper, "q_gs_upper")
     q_f = _quats(q_gs_fore, "q_gs_fore")
-    if not (g_u.shape == g_f.shape and g_u.ndim == 2 and g_u.shape[1] == 3 and q_u.shape == q_f.shape
-            and q_u.shape[0] == g_u.shape[0]):
-        raise ValueError(f"gyr_upper, gyr_fore must be (N, 3) and q_gs_upper, q_gs_fore (N, 4) on the same samples, got "
-                         f"{g_u.shape}, {g_f.shape}, {q_u.shape}, {q_f.shape}")
+    if not (
+        g_u.shape == g_f.shape
+        and g_u.ndim == 2
+        and g_u.shape[1] == 3
+        and q_u.shape == q_f.shape
+        and q_u.shape[0] == g_u.shape[0]
+    ):
+        raise ValueError(
+            f"gyr_upper, gyr_fore must be (N, 3) and q_gs_upper, q_gs_fore (N, 4) on the same samples, got "
+            f"{g_u.shape}, {g_f.shape}, {q_u.shape}, {q_f.shape}"
+        )
     q_uf = frames.quat_multiply(frames.quat_conjugate(q_u), q_f)
     in_upper = frames.rotate_to_global(q_uf, g_f) - g_u
     in_fore = g_f - frames.rotate_to_global(frames.quat_conjugate(q_uf), g_u)
@@ -630,10 +676,19 @@ def _unit_vector(v, name: str) -> np.ndarray:
     return v / n
 
 
-def flexion_axis_in_sensors(gyr_upper, gyr_fore, q_gs_upper, q_gs_fore, *, forearm_axis_fore=None,
-                            reference_index: int = 0, min_range_rad: float = MIN_FLEXION_RANGE_RAD,
-                            min_hinge_fraction: float = MIN_HINGE_FRACTION, require: bool = True,
-                            name: str = "the movement") -> HingeAxisFit:
+def flexion_axis_in_sensors(
+    gyr_upper,
+    gyr_fore,
+    q_gs_upper,
+    q_gs_fore,
+    *,
+    forearm_axis_fore=None,
+    reference_index: int = 0,
+    min_range_rad: float = MIN_FLEXION_RANGE_RAD,
+    min_hinge_fraction: float = MIN_HINGE_FRACTION,
+    require: bool = True,
+    name: str = "the movement",
+) -> HingeAxisFit:
     """The elbow's flexion axis in both sensors' frames, from a flexion-extension movement.
 
     The flexion axis is fixed in the humerus, so in the upper-arm sensor's frame the relative angular velocity
@@ -715,32 +770,50 @@ def flexion_axis_in_sensors(gyr_upper, gyr_fore, q_gs_upper, q_gs_fore, *, forea
     flexion[ok] = angle
     axis_fore = frames.rotate_to_global(frames.quat_conjugate(q_uf[k]), axis)
     excited = bool(flexion_range >= min_range_rad and hinge_fraction >= min_hinge_fraction)
-    reason = (f"flexion range {np.degrees(flexion_range):.1f} deg (needs {np.degrees(min_range_rad):.0f}), "
-              f"{100 * hinge_fraction:.1f} % of the relative rotation{' without pronation' if long_fore is not None else ''} "
-              f"along the axis (needs {100 * min_hinge_fraction:.0f} %), {int(ok.sum())} samples")
+    reason = (
+        f"flexion range {np.degrees(flexion_range):.1f} deg (needs {np.degrees(min_range_rad):.0f}), "
+        f"{100 * hinge_fraction:.1f} % of the relative rotation{' without pronation' if long_fore is not None else ''} "
+        f"along the axis (needs {100 * min_hinge_fraction:.0f} %), {int(ok.sum())} samples"
+    )
     if require and not excited:
         raise HingeAxisError(f"{name}: the movement does not excite the elbow flexion axis enough to fit it: {reason}")
-    return HingeAxisFit(axis / np.linalg.norm(axis), axis_fore / np.linalg.norm(axis_fore), hinge_fraction,
-                        flexion_share, flexion_range, flexion, int(ok.sum()), excited, reason)
+    return HingeAxisFit(
+        axis / np.linalg.norm(axis),
+        axis_fore / np.linalg.norm(axis_fore),
+        hinge_fraction,
+        flexion_share,
+        flexion_range,
+        flexion,
+        int(ok.sum()),
+        excited,
+        reason,
+    )
 
 
 def _frame_from_axes(z_sensor: np.ndarray, flexion_sensor: np.ndarray, name: str) -> np.ndarray:
     """``R_S,segment`` (as a quaternion) whose segment z is ``z_sensor`` and whose flexion axis (segment -y) is
-    ``flexion_sensor`` made perpendicular to z."""
+    ``flexion_sensor`` made perpendicular to z.
+    """
     z = _unit_vector(z_sensor, f"{name} long axis")
     y = -(flexion_sensor - (flexion_sensor @ z) * z)
     norm = float(np.linalg.norm(y))
     if norm < np.sin(np.radians(20.0)):
-        raise HingeAxisError(f"segment {name!r}: the flexion axis is within 20 deg of the segment's long axis "
-                             f"({np.degrees(np.arcsin(min(norm, 1.0))):.1f} deg off it); it cannot fix the rotation "
-                             f"about the segment")
+        raise HingeAxisError(
+            f"segment {name!r}: the flexion axis is within 20 deg of the segment's long axis "
+            f"({np.degrees(np.arcsin(min(norm, 1.0))):.1f} deg off it); it cannot fix the rotation "
+            f"about the segment"
+        )
     y = y / norm
     return frames.quat_from_matrix(np.column_stack([np.cross(y, z), y, z]))
 
 
-def functional_hinge_alignment(q_gs_reference: Mapping[str, np.ndarray], fit: HingeAxisFit,
-                               q_segment_sensor_nominal: Mapping[str, np.ndarray] | None = None, *,
-                               shared_heading: bool = True) -> SegmentAlignment:
+def functional_hinge_alignment(
+    q_gs_reference: Mapping[str, np.ndarray],
+    fit: HingeAxisFit,
+    q_segment_sensor_nominal: Mapping[str, np.ndarray] | None = None,
+    *,
+    shared_heading: bool = True,
+) -> SegmentAlignment:
     """Sensor-to-segment alignment from a static pose (the segment long axes, by gravity) and a functional
     flexion-extension movement (the flexion axis, :func:`flexion_axis_in_sensors`).
 
@@ -792,7 +865,9 @@ def functional_hinge_alignment(q_gs_reference: Mapping[str, np.ndarray], fit: Hi
     deviation = frames.wrap_angle(np.array(headings) - mean_heading)
     q_gt = frames.quat_from_axis_angle([0.0, 0.0, 1.0], mean_heading)
     if not shared_heading:
-        own = {name: frames.quat_from_axis_angle([0.0, 0.0, 1.0], h) for name, h in zip(("upperarm", "forearm"),
-                                                                                       headings)}
+        own = {
+            name: frames.quat_from_axis_angle([0.0, 0.0, 1.0], h)
+            for name, h in zip(("upperarm", "forearm"), headings, strict=True)
+        }
         return SegmentAlignment(q_gt, alignment, tilt, float("nan"), "functional", own)
     return SegmentAlignment(q_gt, alignment, tilt, float(np.max(deviation) - np.min(deviation)), "functional")

@@ -52,6 +52,8 @@ from typing import TYPE_CHECKING
 from limbkit._io import sha256_file
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     import numpy as np
 
 MANIFEST_HEADER = ("path", "size", "sha256", "values")
@@ -108,7 +110,7 @@ def _weights(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return magnitude, magnitude * sign_a, magnitude * sign_b
 
 
-def group_fingerprint(values: np.ndarray) -> list:
+def group_fingerprint(values: np.ndarray | Sequence[float]) -> list:
     """``[n, largest magnitude, min, max, sum_1, sum_2, sum_3]`` of a float vector (see the module text)."""
     import numpy as np  # not at the top: limbkit.datasets imports this module and stays free of numpy
 
@@ -151,7 +153,7 @@ def _is_motion_table(relative: str) -> bool:
 
 
 def _text_fingerprint(text: str) -> dict | None:
-    values = []
+    values: list[float] = []
 
     def take(match: re.Match) -> str:
         value = float(match.group())
@@ -163,7 +165,7 @@ def _text_fingerprint(text: str) -> dict | None:
     skeleton = FLOAT_TOKEN.sub(take, _CONTENT_DIGEST.sub("", text))
     if not values:
         return None
-    document = {"skeleton": hashlib.sha256(skeleton.encode("utf-8")).hexdigest()[:32]}
+    document: dict[str, object] = {"skeleton": hashlib.sha256(skeleton.encode("utf-8")).hexdigest()[:32]}
     if len(values) <= SMALL_FILE_FLOATS:
         document["floats"] = values
     else:

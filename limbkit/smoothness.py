@@ -59,8 +59,9 @@ def _profile(values, name: str, *, min_samples: int) -> np.ndarray:
     """A finite 1-D speed profile or (N, d) velocity profile as float array."""
     profile = np.asarray(values, dtype=float)
     if profile.ndim not in (1, 2) or profile.shape[0] < min_samples:
-        raise ValueError(f"{name} must be a (N,) speed or (N, d) velocity profile with N >= {min_samples}, "
-                         f"got shape {profile.shape}")
+        raise ValueError(
+            f"{name} must be a (N,) speed or (N, d) velocity profile with N >= {min_samples}, got shape {profile.shape}"
+        )
     if not np.all(np.isfinite(profile)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(profile.reshape(len(profile), -1)), axis=1))[0])
         raise ValueError(f"{name} holds a non-finite value at sample {bad}; segment or fill gaps first")
@@ -74,8 +75,9 @@ def _positive_rate(fs_hz: float) -> float:
     return fs_hz
 
 
-def sparc_spectrum(speed, fs_hz: float, *, pad_level: int = 4, max_cutoff_hz: float = 10.0,
-                   amplitude_threshold: float = 0.05) -> SparcSpectrum:
+def sparc_spectrum(
+    speed, fs_hz: float, *, pad_level: int = 4, max_cutoff_hz: float = 10.0, amplitude_threshold: float = 0.05
+) -> SparcSpectrum:
     """Spectral arc length of a speed profile, with the spectrum (Balasubramanian et al. 2015, SPARC).
 
     Parameters
@@ -119,21 +121,26 @@ def sparc_spectrum(speed, fs_hz: float, *, pad_level: int = 4, max_cutoff_hz: fl
     freq_hz, magnitude = freq_hz[in_band], magnitude[in_band]
     above = np.flatnonzero(magnitude >= amplitude_threshold)
     if len(above) == 0:
-        raise ValueError(f"no part of the speed spectrum below {max_cutoff_hz:g} Hz reaches amplitude_threshold; "
-                         "this is not the speed profile of a movement (or max_cutoff_hz is too low)")
+        raise ValueError(
+            f"no part of the speed spectrum below {max_cutoff_hz:g} Hz reaches amplitude_threshold; "
+            "this is not the speed profile of a movement (or max_cutoff_hz is too low)"
+        )
     first, last = int(above[0]), int(above[-1])
     if last == first:
-        raise ValueError("the speed spectrum drops below amplitude_threshold within one frequency bin; the profile "
-                         "is too short for SPARC at this sampling rate")
-    f_sel = freq_hz[first:last + 1]
-    m_sel = magnitude[first:last + 1]
+        raise ValueError(
+            "the speed spectrum drops below amplitude_threshold within one frequency bin; the profile "
+            "is too short for SPARC at this sampling rate"
+        )
+    f_sel = freq_hz[first : last + 1]
+    m_sel = magnitude[first : last + 1]
     span_hz = f_sel[-1] - f_sel[0]
     arc = np.sum(np.sqrt((np.diff(f_sel) / span_hz) ** 2 + np.diff(m_sel) ** 2))
     return SparcSpectrum(value=float(-arc), freq_hz=freq_hz, magnitude=magnitude, cutoff_hz=float(f_sel[-1]))
 
 
-def sparc(speed, fs_hz: float, *, pad_level: int = 4, max_cutoff_hz: float = 10.0,
-          amplitude_threshold: float = 0.05) -> float:
+def sparc(
+    speed, fs_hz: float, *, pad_level: int = 4, max_cutoff_hz: float = 10.0, amplitude_threshold: float = 0.05
+) -> float:
     """Spectral arc length (SPARC) of a speed profile; see :func:`sparc_spectrum` for the parameters.
 
     Examples
@@ -142,8 +149,9 @@ def sparc(speed, fs_hz: float, *, pad_level: int = 4, max_cutoff_hz: float = 10.
     >>> round(sparc(np.exp(-5 * t ** 2), fs_hz=100.0), 5)
     -1.41403
     """
-    return sparc_spectrum(speed, fs_hz, pad_level=pad_level, max_cutoff_hz=max_cutoff_hz,
-                          amplitude_threshold=amplitude_threshold).value
+    return sparc_spectrum(
+        speed, fs_hz, pad_level=pad_level, max_cutoff_hz=max_cutoff_hz, amplitude_threshold=amplitude_threshold
+    ).value
 
 
 def dimensionless_jerk(velocity, fs_hz: float) -> float:
@@ -175,9 +183,9 @@ def dimensionless_jerk(velocity, fs_hz: float) -> float:
     peak = np.max(np.linalg.norm(vectors, axis=1))
     if peak == 0:
         raise ValueError("velocity is zero everywhere: a movement without motion has no smoothness")
-    jerk = np.diff(vectors, n=2, axis=0) / dt_s ** 2
+    jerk = np.diff(vectors, n=2, axis=0) / dt_s**2
     duration_s = len(vectors) * dt_s
-    return float(-(duration_s ** 3 / peak ** 2) * np.sum(jerk ** 2) * dt_s)
+    return float(-(duration_s**3 / peak**2) * np.sum(jerk**2) * dt_s)
 
 
 def log_dimensionless_jerk(velocity, fs_hz: float) -> float:

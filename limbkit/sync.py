@@ -85,7 +85,7 @@ def short_time_energy(gyr, window_n: int, *, bias=None) -> np.ndarray:
     energy = np.full(len(norm), np.nan)
     if len(norm) >= n:
         cumulative = np.concatenate([[0.0], np.cumsum(norm)])
-        energy[n - 1:] = cumulative[n:] - cumulative[:-n]
+        energy[n - 1 :] = cumulative[n:] - cumulative[:-n]
     return energy
 
 
@@ -143,7 +143,8 @@ def _rest_statistics(gyr: np.ndarray, fs_hz: float, rest_s: float, window_n: int
     if rest_stop < window_n + 10 or rest_stop >= len(gyr):
         raise NoRestPhaseError(
             f"a rest phase of {rest_s} s ({rest_stop} samples at {fs_hz} Hz) needs at least {window_n + 10} samples "
-            f"and must end before the recording does ({len(gyr)} samples)")
+            f"and must end before the recording does ({len(gyr)} samples)"
+        )
     rest = gyr[:rest_stop]
     if not np.all(np.isfinite(rest)):
         raise NoRestPhaseError(f"the rest phase (first {rest_s} s) holds NaN or inf rates")
@@ -152,14 +153,24 @@ def _rest_statistics(gyr: np.ndarray, fs_hz: float, rest_s: float, window_n: int
         raise NoRestPhaseError(
             f"no rest phase precedes the motion: in the first {rest_s} s the rate varies by "
             f"{np.round(spread, 4).tolist()} (SD per axis) > {max_rest_sd_rad_s}; the subject must keep still "
-            "before the test (or pass a shorter rest_s)")
+            "before the test (or pass a shorter rest_s)"
+        )
     bias = rest.mean(axis=0)
     return rest_stop, bias
 
 
-def motion_bounds(gyr, fs_hz: float, *, time_s=None, rest_s: float = 1.0, window_s: float = 0.1,
-                  k_sd: float = 5.0, min_duration_s: float = 0.2, max_rest_sd_rad_s: float = 0.1,
-                  min_rate_rad_s: float = 1e-6) -> MotionBounds:
+def motion_bounds(
+    gyr,
+    fs_hz: float,
+    *,
+    time_s=None,
+    rest_s: float = 1.0,
+    window_s: float = 0.1,
+    k_sd: float = 5.0,
+    min_duration_s: float = 0.2,
+    max_rest_sd_rad_s: float = 0.1,
+    min_rate_rad_s: float = 1e-6,
+) -> MotionBounds:
     """Motion onset and offset by the short-time energy of the gyro norm (paper eq. 26).
 
     Parameters
@@ -196,28 +207,41 @@ def motion_bounds(gyr, fs_hz: float, *, time_s=None, rest_s: float = 1.0, window
     n = window_samples(window_s, fs_hz)
     rest_stop, bias = _rest_statistics(gyr, fs_hz, rest_s, n, max_rest_sd_rad_s)
     energy = short_time_energy(gyr, n, bias=bias)
-    rest_energy = energy[n - 1:rest_stop]
+    rest_energy = energy[n - 1 : rest_stop]
     mean, sd = float(np.mean(rest_energy)), float(np.std(rest_energy))
     threshold = mean + max(float(k_sd) * sd, n * float(min_rate_rad_s))
     above = np.nan_to_num(energy, nan=-np.inf) > threshold
     # Motion already inside the rest phase: the last part of the rest is above the threshold.
-    tail = above[max(n - 1, rest_stop - n):rest_stop]
+    tail = above[max(n - 1, rest_stop - n) : rest_stop]
     if tail.size and tail.all():
-        raise NoRestPhaseError(f"no rest phase precedes the motion: E exceeds the rest threshold already at "
-                               f"{time[rest_stop - 1]:.3f} s, inside the first {rest_s} s")
+        raise NoRestPhaseError(
+            f"no rest phase precedes the motion: E exceeds the rest threshold already at "
+            f"{time[rest_stop - 1]:.3f} s, inside the first {rest_s} s"
+        )
     min_n = max(1, int(round(_positive(min_duration_s, "min_duration_s") * fs_hz)))
     onset = _first_sustained(above, rest_stop, min_n)
     if onset is None:
-        raise NoMotionError(f"no motion after the rest phase: E never exceeds the threshold {threshold:.4g} "
-                               f"for {min_duration_s} s")
+        raise NoMotionError(
+            f"no motion after the rest phase: E never exceeds the threshold {threshold:.4g} for {min_duration_s} s"
+        )
     # The last sample of the last sustained stretch above the threshold (searched backwards, so that a lone
     # noise excursion in the final rest does not count).
     last = max(len(gyr) - 1 - _first_sustained(above[::-1], 0, min_n), onset)  # a run exists: the onset's
     ended = last < len(gyr) - min_n
     offset_index = max(last - (n - 1), onset) if ended else None
-    return MotionBounds(onset, offset_index, float(time[onset]),
-                        float(time[offset_index]) if offset_index is not None else None,
-                        threshold, mean, sd, rest_stop, n, bias, energy)
+    return MotionBounds(
+        onset,
+        offset_index,
+        float(time[onset]),
+        float(time[offset_index]) if offset_index is not None else None,
+        threshold,
+        mean,
+        sd,
+        rest_stop,
+        n,
+        bias,
+        energy,
+    )
 
 
 def _first_sustained(above: np.ndarray, start: int, min_n: int) -> int | None:
@@ -230,8 +254,9 @@ def _first_sustained(above: np.ndarray, start: int, min_n: int) -> int | None:
     return None
 
 
-def motion_segments(bounds: MotionBounds, *, fs_hz: float, min_gap_s: float = 0.3,
-                    min_duration_s: float = 0.2) -> list[tuple[int, int]]:
+def motion_segments(
+    bounds: MotionBounds, *, fs_hz: float, min_gap_s: float = 0.3, min_duration_s: float = 0.2
+) -> list[tuple[int, int]]:
     """Every stretch of motion (first and last moving sample, inclusive) by the same threshold rule.
 
     Stretches separated by less than ``min_gap_s`` of rest merge; stretches shorter than ``min_duration_s`` are
@@ -239,13 +264,13 @@ def motion_segments(bounds: MotionBounds, *, fs_hz: float, min_gap_s: float = 0.
     """
     n = bounds.window_n
     above = np.nan_to_num(bounds.energy, nan=-np.inf) > bounds.threshold
-    above[:bounds.rest_stop_index] = False
+    above[: bounds.rest_stop_index] = False
     edges = np.diff(np.concatenate([[0], above.astype(int), [0]]))
     starts = np.flatnonzero(edges == 1)
     stops = np.flatnonzero(edges == -1) - 1 - (n - 1)  # last moving sample of each stretch
     segments: list[list[int]] = []
     gap_n = int(round(min_gap_s * fs_hz))
-    for a, b in zip(starts, stops):
+    for a, b in zip(starts, stops, strict=True):
         b = max(int(b), int(a))
         if segments and a - segments[-1][1] <= gap_n:
             segments[-1][1] = b
@@ -258,6 +283,7 @@ def motion_segments(bounds: MotionBounds, *, fs_hz: float, min_gap_s: float = 0.
 # ----------------------------------------------------------------------------------------------------------------
 # Resampling
 # ----------------------------------------------------------------------------------------------------------------
+
 
 def regular_time_base(time_s, *, breaks_s=(), max_step_periods: float | None = 10.0) -> np.ndarray:
     """Sample times of a device that samples at a fixed rate, from the host's receive times.
@@ -308,7 +334,7 @@ def regular_time_base(time_s, *, breaks_s=(), max_step_periods: float | None = 1
         starts.update(int(i) + 1 for i in np.flatnonzero(steps > max_step_periods * nominal))
     starts.update(int(np.searchsorted(t, b)) for b in breaks_s if t[0] < b <= t[-1])
     bounds = sorted(i for i in starts if i < len(t)) + [len(t)]
-    stretches = [(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+    stretches = [(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
     # One period for all stretches (pooled within-stretch regression), one offset per stretch.
     sxy = sxx = 0.0
     for a, b in stretches:
@@ -355,8 +381,9 @@ def resample(time_s, values, new_time_s) -> np.ndarray:
     if len(time_s) > 1 and np.any(np.diff(time_s) <= 0):
         raise ValueError("time_s must increase strictly")
     flat = values.reshape(len(time_s), -1)
-    out = np.column_stack([np.interp(new_time_s, time_s, flat[:, j], left=np.nan, right=np.nan)
-                           for j in range(flat.shape[1])])
+    out = np.column_stack(
+        [np.interp(new_time_s, time_s, flat[:, j], left=np.nan, right=np.nan) for j in range(flat.shape[1])]
+    )
     return out.reshape((len(new_time_s),) + values.shape[1:])
 
 
@@ -381,6 +408,7 @@ def resample_quaternions(time_s, q, new_time_s) -> np.ndarray:
 # Cross-correlation and synchronisation
 # ----------------------------------------------------------------------------------------------------------------
 
+
 def cross_correlation_lag(a, b, fs_hz: float, *, max_lag_s: float) -> tuple[float, float]:
     """The lag that best aligns ``b`` with ``a``: ``b(t + lag) ~ a(t)``, with sub-sample resolution.
 
@@ -402,8 +430,8 @@ def cross_correlation_lag(a, b, fs_hz: float, *, max_lag_s: float) -> tuple[floa
     lags = np.arange(-k_max, k_max + 1)
     r = np.full(len(lags), np.nan)
     for j, k in enumerate(lags):
-        x = a[max(0, -k):len(a) - max(0, k)]
-        y = b[max(0, k):len(b) - max(0, -k)]
+        x = a[max(0, -k) : len(a) - max(0, k)]
+        y = b[max(0, k) : len(b) - max(0, -k)]
         ok = np.isfinite(x) & np.isfinite(y)
         if ok.sum() > 2 and np.std(x[ok]) > 0 and np.std(y[ok]) > 0:
             r[j] = np.corrcoef(x[ok], y[ok])[0, 1]
@@ -455,9 +483,21 @@ def _norm_on(time_s, gyr, bias, grid) -> np.ndarray:
     return gyro_norm(resample(time_s, gyr, grid), bias)
 
 
-def synchronise(time_a, gyr_a, time_b, gyr_b, *, fs_a_hz: float, fs_b_hz: float, fs_hz: float | None = None,
-                rest_s: float = 1.0, window_s: float = 0.1, k_sd: float = 5.0, max_lag_s: float = 0.5,
-                margin_s: float = 0.5) -> SyncResult:
+def synchronise(
+    time_a,
+    gyr_a,
+    time_b,
+    gyr_b,
+    *,
+    fs_a_hz: float,
+    fs_b_hz: float,
+    fs_hz: float | None = None,
+    rest_s: float = 1.0,
+    window_s: float = 0.1,
+    k_sd: float = 5.0,
+    max_lag_s: float = 0.5,
+    margin_s: float = 0.5,
+) -> SyncResult:
     """Align two systems that recorded the same motion (ideally sensors on the same segment).
 
     1. Motion onset of each system (:func:`motion_bounds`); the onsets give a first offset.
@@ -486,7 +526,8 @@ def synchronise(time_a, gyr_a, time_b, gyr_b, *, fs_a_hz: float, fs_b_hz: float,
     end_a = bounds_a.offset_s if bounds_a.offset_s is not None else time_a[-1]
     end_b = (bounds_b.offset_s if bounds_b.offset_s is not None else time_b[-1]) + coarse
     window = (grid >= min(bounds_a.onset_s, bounds_b.onset_s + coarse) - margin_s) & (
-        grid <= max(end_a, end_b) + margin_s)
+        grid <= max(end_a, end_b) + margin_s
+    )
     grid = grid[window]
     norm_a = _norm_on(time_a, gyr_a, bounds_a.bias, grid)
 

@@ -42,36 +42,67 @@ def _devices(rng: np.random.Generator, n: int, fs_hz: float) -> dict[str, Record
     time_s = np.arange(n) / fs_hz
     quats = rng.normal(size=(n, 4))
     quats /= np.linalg.norm(quats, axis=1, keepdims=True)
-    events = pd.DataFrame({"onset": [0.0, n / fs_hz / 2], "duration": [n / fs_hz / 2, n / fs_hz / 2],
-                           "trial_type": ["pose_z_up", "turntable_45rpm"], "speed_rpm": [0.0, 45.0]})
+    events = pd.DataFrame(
+        {
+            "onset": [0.0, n / fs_hz / 2],
+            "duration": [n / fs_hz / 2, n / fs_hz / 2],
+            "trial_type": ["pose_z_up", "turntable_45rpm"],
+            "speed_rpm": [0.0, 45.0],
+        }
+    )
     raw = Recording.from_arrays(
-        "psmove1", fs_hz, time_s,
-        {("forearm", "acc"): rng.integers(-32768, 32768, (n, 3)),
-         ("forearm", "gyr"): rng.integers(-32768, 32768, (n, 3)),
-         ("forearm", "mag"): rng.integers(-2048, 2048, (n, 3)), ("forearm", "temp"): rng.integers(0, 4096, n),
-         ("forearm", "counter"): np.arange(n) % 16},
+        "psmove1",
+        fs_hz,
+        time_s,
+        {
+            ("forearm", "acc"): rng.integers(-32768, 32768, (n, 3)),
+            ("forearm", "gyr"): rng.integers(-32768, 32768, (n, 3)),
+            ("forearm", "mag"): rng.integers(-2048, 2048, (n, 3)),
+            ("forearm", "temp"): rng.integers(0, 4096, n),
+            ("forearm", "counter"): np.arange(n) % 16,
+        },
         units={"acc": "n/a", "gyr": "n/a", "mag": "n/a", "temp": "n/a", "counter": "n/a"},
         raw_units={"acc": "count", "gyr": "count", "mag": "count", "temp": "count"},
-        meta={"Manufacturer": "Sony", "ManufacturersModelName": "CECH-ZCM1", "TaskDescription": "simulated",
-              "limbkit": {**SYNTHETIC, "device": "psmove"}},
+        meta={
+            "Manufacturer": "Sony",
+            "ManufacturersModelName": "CECH-ZCM1",
+            "TaskDescription": "simulated",
+            "limbkit": {**SYNTHETIC, "device": "psmove"},
+        },
         events=events,
     )
     raw.events_sidecar = {"speed_rpm": {"Description": "Turntable speed", "Units": "rpm"}}
     mtx = Recording.from_arrays(
-        "mtx1", fs_hz, time_s,
-        {("forearm", "acc"): rng.normal(size=(n, 3)), ("forearm", "gyr"): rng.normal(size=(n, 3)),
-         ("forearm", "mag"): rng.normal(size=(n, 3)), ("forearm", "ori"): quats},
+        "mtx1",
+        fs_hz,
+        time_s,
+        {
+            ("forearm", "acc"): rng.normal(size=(n, 3)),
+            ("forearm", "gyr"): rng.normal(size=(n, 3)),
+            ("forearm", "mag"): rng.normal(size=(n, 3)),
+            ("forearm", "ori"): quats,
+        },
         units={"acc": "m/s^2", "gyr": "rad/s", "mag": "n/a"},
         reference_frame={"ori": "global"},
-        meta={"Manufacturer": "Xsens", "ManufacturersModelName": "MTx", "TaskDescription": "simulated",
-              "limbkit": {**SYNTHETIC, "device": "mtx"}},
+        meta={
+            "Manufacturer": "Xsens",
+            "ManufacturersModelName": "MTx",
+            "TaskDescription": "simulated",
+            "limbkit": {**SYNTHETIC, "device": "mtx"},
+        },
         events=events[["onset", "duration", "trial_type"]],
     )
     truth = Recording.from_arrays(
-        "truth", fs_hz, time_s,
-        {("forearm", "ori"): quats, ("forearm", "pos"): rng.normal(size=(n, 3)),
-         ("forearm", "gyr"): rng.normal(size=(n, 3))},
-        units={"pos": "m", "gyr": "rad/s"}, reference_frame={"ori": "global", "pos": "global"},
+        "truth",
+        fs_hz,
+        time_s,
+        {
+            ("forearm", "ori"): quats,
+            ("forearm", "pos"): rng.normal(size=(n, 3)),
+            ("forearm", "gyr"): rng.normal(size=(n, 3)),
+        },
+        units={"pos": "m", "gyr": "rad/s"},
+        reference_frame={"ori": "global", "pos": "global"},
         meta={"TaskDescription": "simulated ground truth", "limbkit": {**SYNTHETIC, "device": "truth"}},
     )
     truth.samples.iloc[3, 4] = np.nan  # a missing sample, written n/a
@@ -82,16 +113,30 @@ def _devices(rng: np.random.Generator, n: int, fs_hz: float) -> dict[str, Record
 def dataset(tmp_path_factory):
     root = tmp_path_factory.mktemp("bids")
     rng = np.random.default_rng(11)
-    write_dataset_description(root, "limbkit validation test dataset (simulated)",
-                              authors=["limbkit contributors", "test suite"],
-                              generated_by=[{"Name": "limbkit", "Version": "0.1.0"}])
+    write_dataset_description(
+        root,
+        "limbkit validation test dataset (simulated)",
+        authors=["limbkit contributors", "test suite"],
+        generated_by=[{"Name": "limbkit", "Version": "0.1.0"}],
+    )
     write_readme(root, README)
     write_participants(root, [{"participant_id": "bench"}, {"participant_id": "01", "age": 30, "sex": "F"}])
-    write_session(Session("bench", "calib", session="lab", recordings=_devices(rng, 60, 100.0),
-                          acq_time="2020-03-01T09:30:00"), root)
+    write_session(
+        Session("bench", "calib", session="lab", recordings=_devices(rng, 60, 100.0), acq_time="2020-03-01T09:30:00"),
+        root,
+    )
     for run in (1, 2):
-        write_session(Session("bench", "turntable", session="lab", run=run, recordings=_devices(rng, 40, 50.0),
-                              acq_time=f"2020-03-01T10:0{run}:00.250000"), root)
+        write_session(
+            Session(
+                "bench",
+                "turntable",
+                session="lab",
+                run=run,
+                recordings=_devices(rng, 40, 50.0),
+                acq_time=f"2020-03-01T10:0{run}:00.250000",
+            ),
+            root,
+        )
     write_session(Session("01", "elbow", session="lab", recordings=_devices(rng, 30, 100.0)), root)
     return root
 
@@ -122,9 +167,13 @@ def test_validator_errors_are_reported(dataset, tmp_path):
 @needs_validator
 def test_derivative_dataset_has_no_bids_errors(tmp_path):
     rng = np.random.default_rng(12)
-    write_dataset_description(tmp_path, "limbkit calibrated recordings (simulated)", dataset_type="derivative",
-                              authors=["limbkit contributors", "test suite"],
-                              source_datasets=[{"URL": "../raw"}])
+    write_dataset_description(
+        tmp_path,
+        "limbkit calibrated recordings (simulated)",
+        dataset_type="derivative",
+        authors=["limbkit contributors", "test suite"],
+        source_datasets=[{"URL": "../raw"}],
+    )
     write_readme(tmp_path, README)
     write_participants(tmp_path, [{"participant_id": "bench"}])
     recordings = _devices(rng, 20, 100.0)
@@ -144,7 +193,9 @@ def test_parse_validator_json_keeps_errors_and_warnings_only():
     issues, schema_version = parse_validator_json(text)
     assert schema_version == "1.2.7"
     assert [(i.code, i.severity, i.location) for i in issues] == [
-        ("A_ERROR", "error", "sub-01/x_motion.tsv"), ("B_WARN", "warning", "sub-01/x_motion.json")]
+        ("A_ERROR", "error", "sub-01/x_motion.tsv"),
+        ("B_WARN", "warning", "sub-01/x_motion.json"),
+    ]
     assert issues[0].message == "Something is wrong. (line 3)"
     assert "Manufacturer" in issues[1].message
     with pytest.raises(RuntimeError, match="not JSON"):

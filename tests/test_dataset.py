@@ -31,8 +31,9 @@ def test_committed_sidecars_equal_the_regenerated_ones(regenerated):
     assert committed, "no committed sidecars under data/raw"
     for path in committed:
         relative = path.relative_to(RAW).as_posix()
-        assert manifest.files_agree(path, regenerated / relative, relative), \
+        assert manifest.files_agree(path, regenerated / relative, relative), (
             f"{path.relative_to(REPO)} differs from the simulator's output"
+        )
 
 
 @pytest.mark.slow
@@ -57,7 +58,7 @@ def test_simulate_refuses_to_overwrite_a_folder_that_is_not_a_dataset(tmp_path, 
 def test_data_raw_validates_with_zero_bids_errors():
     from limbkit.recording import validate_dataset
 
-    if not manifest.compare_manifest(RAW, manifest.read_manifest(MANIFEST)) == []:
+    if manifest.compare_manifest(RAW, manifest.read_manifest(MANIFEST)) != []:
         pytest.fail("data/raw does not match its manifest: run `make data` first")
     report = validate_dataset(RAW)
     assert report.errors == [], report.format()

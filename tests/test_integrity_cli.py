@@ -9,7 +9,6 @@ import io
 import json
 import os
 import signal
-import socket
 import ssl
 import subprocess
 import sys
@@ -36,7 +35,7 @@ def _tree(folder):
 def _scans(root):
     lines = (root / "sub-01" / "sub-01_scans.tsv").read_text().splitlines()
     header = lines[0].split("\t")
-    return {row["filename"]: row for row in (dict(zip(header, line.split("\t"))) for line in lines[1:])}
+    return {row["filename"]: row for row in (dict(zip(header, line.split("\t"), strict=True)) for line in lines[1:])}
 
 
 def _one_error_line(stderr):
@@ -53,8 +52,7 @@ def _one_error_line(stderr):
 def test_two_concurrent_recorders_into_one_folder_each_get_their_own_complete_run(tmp_path):
     out = tmp_path / "same"
     command = LIMBKIT + ["record", "--device", "sim-psmove", "--duration", "1", "--out", str(out), "--quiet"]
-    processes = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-                 for _ in range(2)]
+    processes = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
     results = [(p.wait(timeout=120), *p.communicate()) for p in processes]
     assert [code for code, _, _ in results] == [0, 0], results
     motions = sorted((out / MOTION).glob("*_motion.tsv"))
@@ -64,8 +62,9 @@ def test_two_concurrent_recorders_into_one_folder_each_get_their_own_complete_ru
         assert recording.n_samples > 50
         assert recording.meta["limbkit"]["acquisition"]["complete"] is True
     captures = sorted((out / CAPTURES).glob("*_capture.lkcap"))
-    assert [p.name.replace("_capture.lkcap", "") for p in captures] == [p.name.replace("_motion.tsv", "")
-                                                                         for p in motions]
+    assert [p.name.replace("_capture.lkcap", "") for p in captures] == [
+        p.name.replace("_motion.tsv", "") for p in motions
+    ]
     digests = {hashlib.sha256(p.read_bytes()).hexdigest() for p in captures}
     assert len(digests) == 2 and all(read_capture(p).truncated_bytes == 0 for p in captures)
     assert set(_scans(out)) == {f"motion/{p.name}" for p in motions}
@@ -79,8 +78,9 @@ def test_two_concurrent_recorders_into_one_folder_each_get_their_own_complete_ru
 # --- 2. a full disk ----------------------------------------------------------------------------------------
 
 
-def test_a_full_disk_during_record_and_repair_is_one_error_line_and_keeps_what_was_written(tmp_path, monkeypatch,
-                                                                                           capsys):
+def test_a_full_disk_during_record_and_repair_is_one_error_line_and_keeps_what_was_written(
+    tmp_path, monkeypatch, capsys
+):
     out = tmp_path / "rec"
     real_fsync = os.fsync
     calls = {"n": 0}
@@ -126,8 +126,9 @@ def test_a_full_disk_during_record_and_repair_is_one_error_line_and_keeps_what_w
 # --- 3. a missing device -----------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("devices", [["psmove"], ["wiimote"], ["mtx:/dev/ttyNONE"],
-                                     ["sim-psmove", "xbus:/dev/ttyNONE"]])
+@pytest.mark.parametrize(
+    "devices", [["psmove"], ["wiimote"], ["mtx:/dev/ttyNONE"], ["sim-psmove", "xbus:/dev/ttyNONE"]]
+)
 def test_a_missing_device_is_one_error_line_naming_it_and_leaves_no_folder_behind(tmp_path, capsys, devices):
     existing = tmp_path / "existing"
     (existing / "notes").mkdir(parents=True)
@@ -171,8 +172,11 @@ def test_a_device_failing_during_configuration_keeps_its_capture_and_the_rerun_t
 @pytest.mark.slow
 def test_repair_lists_a_killed_recording_in_scans_tsv_with_its_acq_time(tmp_path):
     out = tmp_path / "rec"
-    process = subprocess.Popen(LIMBKIT + ["record", "--device", "sim-psmove", "--duration", "600", "--out", str(out),
-                                          "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process = subprocess.Popen(
+        LIMBKIT + ["record", "--device", "sim-psmove", "--duration", "600", "--out", str(out), "--quiet"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     motion = out / MOTION / "sub-01_task-recording_tracksys-psmove1_run-1_motion.tsv"
     sidecar = motion.with_name(motion.name.replace("_motion.tsv", "_motion.json"))
     try:
@@ -237,7 +241,9 @@ def test_repair_removes_a_cut_last_line_of_a_finished_recording_and_restamps_it(
         read_recording(motion)
     actions = repair(out)
     assert [a.what.split(" (")[0] for a in actions if a.path == motion] == [
-        "removed an incomplete last line", "content digest re-stamped after removing the incomplete line"]
+        "removed an incomplete last line",
+        "content digest re-stamped after removing the incomplete line",
+    ]
     repaired = read_recording(motion)
     assert repaired.n_samples == original.n_samples - 1
     assert repaired.samples.equals(original.samples.iloc[:-1])
@@ -250,8 +256,11 @@ def test_repair_of_a_missing_path_a_file_or_a_folder_without_dataset_is_an_error
     a_file = tmp_path / "file.txt"
     a_file.write_text("x\n")
     (tmp_path / "empty").mkdir()
-    cases = {tmp_path / "no" / "such": "no such folder", a_file: "not a folder",
-             tmp_path / "empty": "not a BIDS dataset"}
+    cases = {
+        tmp_path / "no" / "such": "no such folder",
+        a_file: "not a folder",
+        tmp_path / "empty": "not a BIDS dataset",
+    }
     for path, reason in cases.items():
         with pytest.raises(RecordError, match=f"{path}: {reason}"):
             repair(path)
@@ -268,11 +277,19 @@ TOY = {"a.txt": b"first file\n", "sub/b.bin": bytes(range(256)) * 400}
 
 @pytest.fixture
 def toy(monkeypatch):
-    files = tuple(DatasetFile(path, len(data), hashlib.sha256(data).hexdigest(), f"upstream/{path}")
-                  for path, data in TOY.items())
-    info = DatasetInfo(name="toy", repository="someone/toy", commit="0123456789abcdef0123456789abcdef01234567",
-                       upstream_folder="upstream", licence="MIT", citation="Someone, Toy data, 2026",
-                       description="toy", files=files)
+    files = tuple(
+        DatasetFile(path, len(data), hashlib.sha256(data).hexdigest(), f"upstream/{path}") for path, data in TOY.items()
+    )
+    info = DatasetInfo(
+        name="toy",
+        repository="someone/toy",
+        commit="0123456789abcdef0123456789abcdef01234567",
+        upstream_folder="upstream",
+        licence="MIT",
+        citation="Someone, Toy data, 2026",
+        description="toy",
+        files=files,
+    )
     monkeypatch.setitem(DATASETS, "toy", info)
     return info
 
@@ -294,17 +311,23 @@ class Reply(io.BytesIO):
 def test_fetch_turns_every_malformed_reply_into_a_one_line_download_error_naming_file_and_url(toy, tmp_path):
     url = toy.url(toy.file("sub/b.bin"))
     data = TOY["sub/b.bin"]
-    raised = [http.client.IncompleteRead(b"abc", 10), http.client.RemoteDisconnected("Remote end closed connection"),
-              http.client.BadStatusLine("HTTP/1.1 2OO\r\nOK"), http.client.InvalidURL("nonnumeric port: 'x'"),
-              http.client.HTTPException(), ssl.SSLError(1, "[SSL: DECRYPTION_FAILED_OR_BAD_RECORD_MAC]"),
-              ValueError("unknown url type: 'htp'"), socket.timeout("timed out"), TimeoutError()]
+    raised = [
+        http.client.IncompleteRead(b"abc", 10),
+        http.client.RemoteDisconnected("Remote end closed connection"),
+        http.client.BadStatusLine("HTTP/1.1 2OO\r\nOK"),
+        http.client.InvalidURL("nonnumeric port: 'x'"),
+        http.client.HTTPException(),
+        ssl.SSLError(1, "[SSL: DECRYPTION_FAILED_OR_BAD_RECORD_MAC]"),
+        ValueError("unknown url type: 'htp'"),
+        TimeoutError("timed out"),
+        TimeoutError(),
+    ]
     openers = [lambda u, e=e: (_ for _ in ()).throw(e) for e in raised]  # the request itself fails
     openers += [lambda u, e=e: Reply(data, fail_after=1 << 16, error=e) for e in raised[:3]]  # a reply cut mid-way
     for opener in openers:
         dest = tmp_path / "toy"
         with pytest.raises(DatasetDownloadError) as info:
-            fetch("toy", dest, progress=False, opener=lambda u, o=opener: Reply(TOY["a.txt"]) if "a.txt" in u
-                  else o(u))
+            fetch("toy", dest, progress=False, opener=lambda u, o=opener: Reply(TOY["a.txt"]) if "a.txt" in u else o(u))
         message = str(info.value)
         assert "\n" not in message and "sub/b.bin" in message and url in message
         assert type(info.value.__cause__).__name__ in message
@@ -326,16 +349,22 @@ def test_fetch_removes_stale_part_files_and_stops_at_its_deadline(toy, tmp_path)
 
     started = time.monotonic()
     with pytest.raises(DatasetDownloadError, match=r"sub/b\.bin from .* passed the deadline of 0\.5 s") as info:
-        fetch("toy", dest, progress=False, deadline_s=0.5,
-              opener=lambda u: Reply(TOY["sub/b.bin"] if u.endswith("b.bin") else TOY["a.txt"], delay_s=0.05))
+        fetch(
+            "toy",
+            dest,
+            progress=False,
+            deadline_s=0.5,
+            opener=lambda u: Reply(TOY["sub/b.bin"] if u.endswith("b.bin") else TOY["a.txt"], delay_s=0.05),
+        )
     assert time.monotonic() - started < 5.0 and "\n" not in str(info.value)
     assert not stale.exists() and other.exists() and fresh.exists()
     assert not list(dest.glob("sub/.b.bin.*.part"))
     with pytest.raises(ValueError, match="deadline_s must be positive"):
         fetch("toy", dest, progress=False, deadline_s=0)
     # with time enough, the same fetch completes
-    fetch("toy", dest, progress=False,
-          opener=lambda u: Reply(TOY["sub/b.bin"] if u.endswith("b.bin") else TOY["a.txt"]))
+    fetch(
+        "toy", dest, progress=False, opener=lambda u: Reply(TOY["sub/b.bin"] if u.endswith("b.bin") else TOY["a.txt"])
+    )
     assert verify("toy", dest) == []
 
 
@@ -363,21 +392,37 @@ def test_every_subcommand_given_a_bad_path_says_error_without_a_traceback(tmp_pa
     a_file = tmp_path / "file.tsv"
     a_file.write_text("time\tx\n0\t1\n")
     commands = [
-        ["validate", str(missing)], ["validate", str(a_file)],
+        ["validate", str(missing)],
+        ["validate", str(a_file)],
         ["calibrate", str(missing), "--out", str(tmp_path / "cal")],
         ["process", str(missing), "--out", str(tmp_path / "proc")],
         ["reproduce", "--root", str(missing), "--seeds", "1"],
         ["simulate", "--out", str(a_file / "x"), "--quiet"],
         ["fetch-data", "wise", "--dest", str(a_file / "x"), "--quiet"],
         ["record", "--device", "sim-psmove", "--duration", "1", "--out", str(a_file / "x"), "--quiet"],
-        ["record", "--device", "replay:" + str(missing / "x_capture.lkcap"), "--duration", "1", "--out",
-         str(tmp_path / "rec")],
-        ["repair", str(missing)], ["repair", str(a_file)],
+        [
+            "record",
+            "--device",
+            "replay:" + str(missing / "x_capture.lkcap"),
+            "--duration",
+            "1",
+            "--out",
+            str(tmp_path / "rec"),
+        ],
+        ["repair", str(missing)],
+        ["repair", str(a_file)],
     ]
     processes = []
     for i in range(0, len(commands), 4):  # a few at a time: the machine has few cores
-        batch = [(c, subprocess.Popen(LIMBKIT + c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                      stdin=subprocess.DEVNULL)) for c in commands[i:i + 4]]
+        batch = [
+            (
+                c,
+                subprocess.Popen(
+                    LIMBKIT + c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL
+                ),
+            )
+            for c in commands[i : i + 4]
+        ]
         processes += [(c, p, *p.communicate(timeout=180)) for c, p in batch]
     for command, process, _, stderr in processes:
         assert "Traceback" not in stderr, (command, stderr)

@@ -72,7 +72,7 @@ MOTION = "sub-01/motion/sub-01_task-x_tracksys-y_motion.tsv"
 def write_motion(root, values, counts):
     path = root / MOTION
     path.parent.mkdir(parents=True, exist_ok=True)
-    rows = [f"{t / 100!r}\t{float(v)!r}\t{int(c)}\tn/a" for t, (v, c) in enumerate(zip(values, counts))]
+    rows = [f"{t / 100!r}\t{float(v)!r}\t{int(c)}\tn/a" for t, (v, c) in enumerate(zip(values, counts, strict=True))]
     path.write_text("\n".join(rows) + "\n")
     return path
 
@@ -106,12 +106,15 @@ def test_last_digit_differences_are_the_same_dataset_and_keep_the_first_file(dat
     assert (root / "sub-01" / "motion" / "sidecar.json").read_bytes() == before
 
 
-@pytest.mark.parametrize("change, phrase", [
-    (lambda v, c: (v + 1e-6, c), "column 2"),                           # a uniform shift beyond the tolerance
-    (lambda v, c: (np.where(np.arange(v.size) == 7, v * 1.01, v), c), "column 2"),  # one sample, 1 %
-    (lambda v, c: (v, np.where(np.arange(c.size) == 5, c + 1, c)), "text other than float values"),  # a count
-    (lambda v, c: (v[::-1].copy(), c), "weighted sum"),                # the same values, reordered
-])
+@pytest.mark.parametrize(
+    "change, phrase",
+    [
+        (lambda v, c: (v + 1e-6, c), "column 2"),  # a uniform shift beyond the tolerance
+        (lambda v, c: (np.where(np.arange(v.size) == 7, v * 1.01, v), c), "column 2"),  # one sample, 1 %
+        (lambda v, c: (v, np.where(np.arange(c.size) == 5, c + 1, c)), "text other than float values"),  # a count
+        (lambda v, c: (v[::-1].copy(), c), "weighted sum"),  # the same values, reordered
+    ],
+)
 def test_a_real_change_is_reported(dataset, tmp_path, change, phrase):
     root, values, entries = dataset
     other = tmp_path / "other"

@@ -34,9 +34,20 @@ def _imucal(folder):
     gyr = session[["gyr_x", "gyr_y", "gyr_z"]].to_numpy()
     acc = session[["acc_x", "acc_y", "acc_z"]].to_numpy()
     ranges = cal.ranges_from_section_list(folder / "example_ferraris_session_list.json")
-    calibrations = {method: cal.calibrate_imu(gyr, acc, FS_IMUCAL, device_id="nilspod-example", method=method,
-                                              ranges=ranges, acc_units="m/s^2", gyr_units="deg/s", date="2020-01-01")
-                    for method in ("paper", "misalignment")}
+    calibrations = {
+        method: cal.calibrate_imu(
+            gyr,
+            acc,
+            FS_IMUCAL,
+            device_id="nilspod-example",
+            method=method,
+            ranges=ranges,
+            acc_units="m/s^2",
+            gyr_units="deg/s",
+            date="2020-01-01",
+        )
+        for method in ("paper", "misalignment")
+    }
     return session, gyr, acc, ranges, calibrations
 
 
@@ -49,8 +60,12 @@ def imucal():
 def test_01_imucal_face_norms_after_calibration(imucal):
     _, _, _, acc, ranges, real = imucal
     printed = {  # face: raw, paper eq. 17-19, Ferraris (limbkit), m/s^2
-        "x_up": (10.341, 9.807, 9.806), "x_down": (9.270, 9.808, 9.807), "y_up": (9.235, 9.808, 9.807),
-        "y_down": (10.478, 9.808, 9.807), "z_up": (10.467, 9.807, 9.806), "z_down": (9.682, 9.807, 9.807),
+        "x_up": (10.341, 9.807, 9.806),
+        "x_down": (9.270, 9.808, 9.807),
+        "y_up": (9.235, 9.808, 9.807),
+        "y_down": (10.478, 9.808, 9.807),
+        "z_up": (10.467, 9.807, 9.806),
+        "z_down": (9.682, 9.807, 9.807),
     }
     columns = (lambda a: a, real["paper"].sensors["acc"].apply, real["misalignment"].sensors["acc"].apply)
     for face, expected in printed.items():
@@ -94,9 +109,16 @@ def test_01_imucal_out_of_sample_face_norms(imucal):
     halves = {pose: cal.segment_halves(segment, gyr, acc) for pose, segment in poses.items()}
     printed = {"paper": (0.0017, 0.0039), "misalignment": (0.0006, 0.0032)}  # in sample, out of sample (m/s^2)
     for method, (in_sample, out_of_sample) in printed.items():
-        first_half = cal.calibrate_from_segments({p: h[0] for p, h in halves.items()}, FS_IMUCAL,
-                                                 device_id="nilspod-example", turns=turns, method=method,
-                                                 acc_units="m/s^2", gyr_units="deg/s", date="2020-01-01")
+        first_half = cal.calibrate_from_segments(
+            {p: h[0] for p, h in halves.items()},
+            FS_IMUCAL,
+            device_id="nilspod-example",
+            turns=turns,
+            method=method,
+            acc_units="m/s^2",
+            gyr_units="deg/s",
+            date="2020-01-01",
+        )
         first = cal.face_norm_residuals(first_half.sensors["acc"], {p: h[0] for p, h in halves.items()})
         second = cal.face_norm_residuals(first_half.sensors["acc"], {p: h[1] for p, h in halves.items()})
         assert first["face_norm_max_error_mps2"] == pytest.approx(in_sample, abs=1e-4), method
@@ -109,19 +131,30 @@ def test_02_imucal_hand_turn_angles(imucal):
     _, _, gyr, acc, ranges, real = imucal
     turns = cal.turn_segments(gyr, acc, FS_IMUCAL, ranges=ranges)
     poses = cal.six_position_segments(gyr, acc, FS_IMUCAL, ranges=ranges)
-    matched = gravity_matching_gyro(gyr, FS_IMUCAL, detect_static_quantised(gyr, acc, FS_IMUCAL),
-                                    cal.ferraris_accel(poses, input_units="m/s^2"),
-                                    bias=cal.gyro_offset(poses).offset, input_units="deg/s",
-                                    initial_si_per_unit=math.pi / 180)
+    matched = gravity_matching_gyro(
+        gyr,
+        FS_IMUCAL,
+        detect_static_quantised(gyr, acc, FS_IMUCAL),
+        cal.ferraris_accel(poses, input_units="m/s^2"),
+        bias=cal.gyro_offset(poses).offset,
+        input_units="deg/s",
+        initial_si_per_unit=math.pi / 180,
+    )
     angles = {
-        "raw": {t: math.degrees(np.linalg.norm(gyr[slice(*ranges[t])].sum(axis=0) / FS_IMUCAL * math.pi / 180))
-                for t in cal.TURNS},
+        "raw": {
+            t: math.degrees(np.linalg.norm(gyr[slice(*ranges[t])].sum(axis=0) / FS_IMUCAL * math.pi / 180))
+            for t in cal.TURNS
+        },
         "per-axis": real["paper"].sensors["gyr"].residuals["turn_angle_deg"],
         "Ferraris": real["misalignment"].sensors["gyr"].residuals["turn_angle_deg"],
         "gravity matching": cal.turn_angle_residuals(matched, turns, FS_IMUCAL)["turn_angle_deg"],
     }
-    printed = {"raw": (371.94, 354.84, 359.18), "per-axis": (360.02, 360.01, 360.01),
-               "Ferraris": (360.00, 360.00, 360.00), "gravity matching": (361.19, 355.88, 360.85)}  # deg, x y z
+    printed = {
+        "raw": (371.94, 354.84, 359.18),
+        "per-axis": (360.02, 360.01, 360.01),
+        "Ferraris": (360.00, 360.00, 360.00),
+        "gravity matching": (361.19, 355.88, 360.85),
+    }  # deg, x y z
     for name, expected in printed.items():
         assert [angles[name][t] for t in cal.TURNS] == pytest.approx(expected, abs=0.01), name
 
@@ -135,14 +168,18 @@ PEAK_TOLERANCE_DEG = 1.0
 def _wise(root):
     trials = datasets.wise_trials(root)
     loaded = {(row.subject, row.exercise): datasets.load_wise_trial(row.path) for row in trials.itertuples()}
-    tables = {s: datasets.load_wise_peaks(root / s / f"{s}_true.txt")[0] for s in trials["subject"].unique()
-              if (root / s / f"{s}_true.txt").is_file()}
+    tables = {
+        s: datasets.load_wise_peaks(root / s / f"{s}_true.txt")[0]
+        for s in trials["subject"].unique()
+        if (root / s / f"{s}_true.txt").is_file()
+    }
     return trials, loaded, tables
 
 
 def _peaks(samples, kinect_column, imu_column, joint):
-    return tasks.wise_repetition_peaks(samples.index.to_numpy(), samples[kinect_column].to_numpy(),
-                                       samples[imu_column].to_numpy(), joint=joint)
+    return tasks.wise_repetition_peaks(
+        samples.index.to_numpy(), samples[kinect_column].to_numpy(), samples[imu_column].to_numpy(), joint=joint
+    )
 
 
 @functools.lru_cache(maxsize=1)
@@ -158,12 +195,19 @@ def _wise_comparison(root):
             for r in tab.itertuples():
                 j = r.repetition - 1
                 found = j < len(result.repetitions)
-                rows.append({"subject": subject, "exercise": exercise, "repetition": r.repetition,
-                             "kinect_error_deg": result.kinect_peak_deg[j] - r.kinect_peak_deg if found else np.nan,
-                             "imu_error_deg": result.imu_peak_deg[j] - r.imu_peak_deg if found else np.nan})
+                rows.append(
+                    {
+                        "subject": subject,
+                        "exercise": exercise,
+                        "repetition": r.repetition,
+                        "kinect_error_deg": result.kinect_peak_deg[j] - r.kinect_peak_deg if found else np.nan,
+                        "imu_error_deg": result.imu_peak_deg[j] - r.imu_peak_deg if found else np.nan,
+                    }
+                )
     comparison = pd.DataFrame(rows)
-    comparison["match"] = ((comparison["kinect_error_deg"].abs() <= PEAK_TOLERANCE_DEG)
-                           & (comparison["imu_error_deg"].abs() <= PEAK_TOLERANCE_DEG))
+    comparison["match"] = (comparison["kinect_error_deg"].abs() <= PEAK_TOLERANCE_DEG) & (
+        comparison["imu_error_deg"].abs() <= PEAK_TOLERANCE_DEG
+    )
     return comparison, results
 
 
@@ -181,15 +225,22 @@ def test_05_wise_files_and_column_mapping(wise):
     assert sum(len(r.dropped) for r in reports) == 0
     missing = pd.Series({c: sum(r.missing_values[c] for r in reports) for c in datasets.WISE_COLUMNS[1:]})
     assert missing[missing > 0].to_dict() == {
-        "kinect_left_shoulder_rotation": 17920, "imu_left_shoulder_rotation": 17826,
-        "kinect_right_shoulder_rotation": 18097, "imu_right_shoulder_rotation": 18001}
+        "kinect_left_shoulder_rotation": 17920,
+        "imu_left_shoulder_rotation": 17826,
+        "kinect_right_shoulder_rotation": 18097,
+        "imu_right_shoulder_rotation": 18001,
+    }
     assert (missing == 0).sum() == 12 and len(missing) == 16
 
 
 def test_05_wise_true_mapping_reproduces_the_tables_and_the_header_names_do_not(wise):
     _, loaded, tables = _wise(wise)
     by_header = {name: datasets.WISE_COLUMNS[i] for i, name in enumerate(datasets.WISE_HEADER[:17])}
-    header_names = {"ref": "RightShoulder_Ext.-Flex.", "rbd": "RightShoulder_Abd.-Add.", "rie": "RightShoulder_Int.-Ext."}
+    header_names = {
+        "ref": "RightShoulder_Ext.-Flex.",
+        "rbd": "RightShoulder_Abd.-Add.",
+        "rie": "RightShoulder_Int.-Ext.",
+    }
     counts = {}
     for mapping in ("true", "header"):
         total = matched = 0
@@ -197,8 +248,11 @@ def test_05_wise_true_mapping_reproduces_the_tables_and_the_header_names_do_not(
             for exercise, name in header_names.items():
                 rows = table[table["exercise"] == exercise]
                 stem = datasets.WISE_EXERCISES[exercise][0]
-                columns = ((f"kinect_{stem}", f"imu_{stem}") if mapping == "true"
-                           else (by_header[f"Kinect_{name}"], by_header[f"IMU_{name}"]))
+                columns = (
+                    (f"kinect_{stem}", f"imu_{stem}")
+                    if mapping == "true"
+                    else (by_header[f"Kinect_{name}"], by_header[f"IMU_{name}"])
+                )
                 total += len(rows)
                 try:
                     result = _peaks(loaded[(subject, exercise)][0], *columns, stem.split("_", 1)[1])
@@ -206,9 +260,11 @@ def test_05_wise_true_mapping_reproduces_the_tables_and_the_header_names_do_not(
                     continue
                 for r in rows.itertuples():
                     j = r.repetition - 1
-                    matched += int(j < len(result.repetitions)
-                                   and abs(result.kinect_peak_deg[j] - r.kinect_peak_deg) <= PEAK_TOLERANCE_DEG
-                                   and abs(result.imu_peak_deg[j] - r.imu_peak_deg) <= PEAK_TOLERANCE_DEG)
+                    matched += int(
+                        j < len(result.repetitions)
+                        and abs(result.kinect_peak_deg[j] - r.kinect_peak_deg) <= PEAK_TOLERANCE_DEG
+                        and abs(result.imu_peak_deg[j] - r.imu_peak_deg) <= PEAK_TOLERANCE_DEG
+                    )
         counts[mapping] = (matched, total)
     assert counts == {"true": (181, 184), "header": (0, 184)}
 
@@ -237,9 +293,17 @@ def test_05_wise_tabulated_peaks_found_by_limbkit(wise):
 
 def test_05_wise_agreement_of_the_jacket_with_the_kinect(wise):
     _, results = _wise_comparison(wise)
-    peaks = pd.DataFrame([{"joint": datasets.WISE_EXERCISES[exercise][0].split("_", 1)[1],
-                           "kinect_deg": result.kinect_peak_deg[j], "imu_deg": result.imu_peak_deg[j]}
-                          for (_, exercise), result in results.items() for j in range(len(result.repetitions))])
+    peaks = pd.DataFrame(
+        [
+            {
+                "joint": datasets.WISE_EXERCISES[exercise][0].split("_", 1)[1],
+                "kinect_deg": result.kinect_peak_deg[j],
+                "imu_deg": result.imu_peak_deg[j],
+            }
+            for (_, exercise), result in results.items()
+            for j in range(len(result.repetitions))
+        ]
+    )
     printed = {  # n, bias, lower and upper LoA (deg), ICC(2,1) with its 95 % interval, ICC(3,1)
         "all": (725, -2.4, -20.5, 15.7, 0.98, 0.97, 0.98, 0.98),
         "shoulder_flexion": (145, -6.0, -17.7, 5.8, 0.85, 0.36, 0.94, 0.92),
@@ -255,7 +319,8 @@ def test_05_wise_agreement_of_the_jacket_with_the_kinect(wise):
         assert ba.n == n, joint
         assert [ba.bias, ba.lower_loa, ba.upper_loa] == pytest.approx([bias, low, high], abs=0.1), joint
         assert [i2.value, i2.ci95_low, i2.ci95_high, i3.value] == pytest.approx(
-            [icc2, icc2_low, icc2_high, icc3], abs=0.01), joint
+            [icc2, icc2_low, icc2_high, icc3], abs=0.01
+        ), joint
 
 
 def test_08_wise_elbow_test_retest(wise):
@@ -264,14 +329,22 @@ def test_08_wise_elbow_test_retest(wise):
     available = set(loaded)
 
     def prepared(samples, system, stem):
-        result = tasks.wise_repetition_peaks(samples.index.to_numpy(), samples[f"kinect_{stem}"].to_numpy(),
-                                             samples[f"imu_{stem}"].to_numpy(), joint="elbow_flexion")
+        result = tasks.wise_repetition_peaks(
+            samples.index.to_numpy(),
+            samples[f"kinect_{stem}"].to_numpy(),
+            samples[f"imu_{stem}"].to_numpy(),
+            joint="elbow_flexion",
+        )
         angle = result.kinect_deg if system == "kinect" else result.imu_deg
         return result.time_s, angle, tasks.segment_repetitions(angle, min_peak_deg=80.0, min_prominence_deg=50.0)
 
     def cycles_of(angle, reps):
-        return np.array([reliability.time_normalise(angle[s:e + 1], cycle_frames)
-                         for s, e in zip(reps.start_index, reps.end_index)])
+        return np.array(
+            [
+                reliability.time_normalise(angle[s : e + 1], cycle_frames)
+                for s, e in zip(reps.start_index, reps.end_index, strict=True)
+            ]
+        )
 
     rows = []
     for subject in sorted(trials["subject"].unique(), key=int):
@@ -282,8 +355,12 @@ def test_08_wise_elbow_test_retest(wise):
             stem = datasets.WISE_EXERCISES[first][0]
             samples = {c: loaded[(subject, c)][0] for c in (first, second)}
             row = {"subject": subject, "side": side}
-            row.update({f"abduction_{i}": float(np.nanmedian(samples[c][f"kinect_{side}_shoulder_abduction"]))
-                        for i, c in enumerate((first, second))})
+            row.update(
+                {
+                    f"abduction_{i}": float(np.nanmedian(samples[c][f"kinect_{side}_shoulder_abduction"]))
+                    for i, c in enumerate((first, second))
+                }
+            )
             for system in ("imu", "kinect"):
                 series = {c: prepared(samples[c], system, stem) for c in samples}
                 end = min(series[c][0][-1] for c in series)
@@ -291,10 +368,15 @@ def test_08_wise_elbow_test_retest(wise):
                 on_grid = [np.interp(grid, series[c][0], series[c][1]) for c in (first, second)]
                 result = reliability.dtw_pearson(*on_grid)
                 mean_cycles = [cycles_of(series[c][1], series[c][2]).mean(axis=0) for c in (first, second)]
-                row.update({f"{system}_r_before": result.before.r, f"{system}_r_after": result.after.r,
-                            f"{system}_p_after": result.after.p,
-                            f"{system}_cmc_between": reliability.coefficient_of_multiple_correlation(on_grid),
-                            f"{system}_r_mean_cycle": reliability.pearson(*mean_cycles).r})
+                row.update(
+                    {
+                        f"{system}_r_before": result.before.r,
+                        f"{system}_r_after": result.after.r,
+                        f"{system}_p_after": result.after.p,
+                        f"{system}_cmc_between": reliability.coefficient_of_multiple_correlation(on_grid),
+                        f"{system}_r_mean_cycle": reliability.pearson(*mean_cycles).r,
+                    }
+                )
             rows.append(row)
     retest = pd.DataFrame(rows)
     assert len(retest) == 19 and retest["subject"].nunique() == 10
@@ -312,9 +394,11 @@ def test_08_wise_elbow_test_retest(wise):
     for system, (before, before_min, before_max, after, after_min, after_max, mean_cycle, defined) in printed.items():
         r_before, r_after = retest[f"{system}_r_before"], retest[f"{system}_r_after"]
         assert [r_before.median(), r_before.min(), r_before.max()] == pytest.approx(
-            [before, before_min, before_max], abs=1e-3), system
+            [before, before_min, before_max], abs=1e-3
+        ), system
         assert [r_after.median(), r_after.min(), r_after.max()] == pytest.approx(
-            [after, after_min, after_max], abs=1e-3), system
+            [after, after_min, after_max], abs=1e-3
+        ), system
         assert retest[f"{system}_r_mean_cycle"].median() == pytest.approx(mean_cycle, abs=1e-3), system
         assert bool((retest[f"{system}_p_after"] < 1e-10).all())
         assert int(retest[f"{system}_cmc_between"].notna().sum()) == defined, system
@@ -357,13 +441,17 @@ def test_10_tyrex_benchmark_reproduces_the_stored_results(tmp_path):
         assert alignment["earth_tilt_deg"] == pytest.approx(reference["earth_tilt_deg"], abs=0.005), name
         assert alignment["earth_heading_deg"] == pytest.approx(reference["earth_heading_deg"], abs=0.05), name
         assert alignment["body_from_phone_residual_rps"] == pytest.approx(
-            reference["body_from_phone_residual_rps"], abs=5e-4), name
+            reference["body_from_phone_residual_rps"], abs=5e-4
+        ), name
         assert set(found["results"]) == set(expected["results"])
         for estimator, result in expected["results"].items():
             for metric, value in result.items():
                 if metric.endswith("_deg"):
                     assert found["results"][estimator][metric] == pytest.approx(value, abs=0.01), (
-                        name, estimator, metric)
+                        name,
+                        estimator,
+                        metric,
+                    )
     # The E6 comparison the notebook records: the limbkit filter on the recording with complete data.
     complete = document["recordings"]["Guillaume_Nexus5_Dist_AR"]["results"]["limbkit"]
     assert complete["inclination_rmse_deg"] == pytest.approx(1.478, abs=1e-3)

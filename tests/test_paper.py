@@ -91,9 +91,15 @@ def test_every_experiment_has_results_and_a_notebook():
     assert list(EXPERIMENTS) == [f"E{i}" for i in range(1, 10)]
     assert {r.experiment for r in PAPER_RESULTS} == set(EXPERIMENTS)
     assert EXPERIMENT_NOTEBOOKS == {
-        "E1": "02_turntable_gyro", "E2": "02_turntable_gyro", "E3": "03_goniometer_accuracy",
-        "E4": "04_roll_filter_comparison", "E5": "05_range_of_motion", "E6": "05_range_of_motion",
-        "E7": "06_nine_hole_peg", "E8": "07_bean_bag", "E9": "08_test_retest",
+        "E1": "02_turntable_gyro",
+        "E2": "02_turntable_gyro",
+        "E3": "03_goniometer_accuracy",
+        "E4": "04_roll_filter_comparison",
+        "E5": "05_range_of_motion",
+        "E6": "05_range_of_motion",
+        "E7": "06_nine_hole_peg",
+        "E8": "07_bean_bag",
+        "E9": "08_test_retest",
     }
     assert all(title for title in EXPERIMENTS.values())
 

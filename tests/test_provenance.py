@@ -5,7 +5,7 @@ import os
 import re
 import subprocess
 import sys
-from datetime import datetime, timedelta, timezone
+from datetime import UTC, datetime, timedelta
 
 import numpy as np
 import pytest
@@ -18,8 +18,19 @@ VERSION = re.compile(r"\d+(\.\d+)+([.+\-]?\w+)*")
 
 def test_every_field_is_there_and_has_a_sane_form():
     stamp = prov.provenance()
-    assert set(stamp) >= {"limbkit", "git_commit", "git_dirty", "date_utc", "python", "numpy", "numpy_simd",
-                          "numpy_cpu_env", "numba", "numba_cpu", "machine"}
+    assert set(stamp) >= {
+        "limbkit",
+        "git_commit",
+        "git_dirty",
+        "date_utc",
+        "python",
+        "numpy",
+        "numpy_simd",
+        "numpy_cpu_env",
+        "numba",
+        "numba_cpu",
+        "machine",
+    }
     for field in ("limbkit", "python", "numpy"):
         assert VERSION.fullmatch(stamp[field]), (field, stamp[field])
     assert stamp["limbkit"] == limbkit.__version__ and stamp["numpy"] == np.__version__
@@ -29,7 +40,7 @@ def test_every_field_is_there_and_has_a_sane_form():
     assert (stamp["git_dirty"] is None) == (stamp["git_commit"] == "unknown")
     date = datetime.fromisoformat(stamp["date_utc"])
     assert date.utcoffset() == timedelta(0)
-    assert abs(datetime.now(timezone.utc) - date) < timedelta(minutes=5)
+    assert abs(datetime.now(UTC) - date) < timedelta(minutes=5)
     simd = stamp["numpy_simd"]
     assert isinstance(simd["baseline"], list) and isinstance(simd["dispatch"], list)
     assert simd["highest"] == (simd["dispatch"] or simd["baseline"] or ["unknown"])[-1]
@@ -76,8 +87,10 @@ def test_disabled_cpu_features_are_seen():
     if not simd["dispatch"]:
         pytest.skip("numpy dispatches to no optional SIMD target on this CPU")
     top = simd["dispatch"][-1]
-    code = "import json; from limbkit import provenance as p; s = p.provenance(); " \
-           "print(json.dumps([s['numpy_simd'], s['numpy_cpu_env']]))"
+    code = (
+        "import json; from limbkit import provenance as p; s = p.provenance(); "
+        "print(json.dumps([s['numpy_simd'], s['numpy_cpu_env']]))"
+    )
     env = {**os.environ, "NPY_DISABLE_CPU_FEATURES": top}
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     simd_off, cpu_env = json.loads(done.stdout)
@@ -86,10 +99,19 @@ def test_disabled_cpu_features_are_seen():
 
 
 def test_one_line_names_everything():
-    stamp = {"limbkit": "0.1.0", "git_commit": "abc1234", "git_dirty": False, "date_utc": "2026-05-10T09:12:44+00:00",
-             "python": "3.11.7", "numpy": "2.4.6", "numpy_simd": {"baseline": ["X86_V2"], "dispatch": ["X86_V3"],
-                                                                 "highest": "X86_V3"},
-             "numpy_cpu_env": {"NPY_DISABLE_CPU_FEATURES": "X86_V4"}, "numba": "0.68.1", "numba_cpu": "skylake"}
+    stamp = {
+        "limbkit": "0.1.0",
+        "git_commit": "abc1234",
+        "git_dirty": False,
+        "date_utc": "2026-05-10T09:12:44+00:00",
+        "python": "3.11.7",
+        "numpy": "2.4.6",
+        "numpy_simd": {"baseline": ["X86_V2"], "dispatch": ["X86_V3"], "highest": "X86_V3"},
+        "numpy_cpu_env": {"NPY_DISABLE_CPU_FEATURES": "X86_V4"},
+        "numba": "0.68.1",
+        "numba_cpu": "skylake",
+    }
     assert prov.provenance_line(stamp) == (
         "limbkit 0.1.0, commit abc1234, 2026-05-10T09:12:44+00:00, Python 3.11.7, numpy 2.4.6 (SIMD X86_V3; "
-        "NPY_DISABLE_CPU_FEATURES=X86_V4), numba 0.68.1 (CPU skylake)")
+        "NPY_DISABLE_CPU_FEATURES=X86_V4), numba 0.68.1 (CPU skylake)"
+    )

@@ -39,7 +39,7 @@ def test_page_loads_nothing_from_the_network(page):
     text = page.read_text(encoding="utf-8")
     for pattern in _EXTERNAL_LOADS:
         match = pattern.search(text)
-        assert match is None, f"{page.name} loads from the network: {text[match.start():match.start() + 120]}"
+        assert match is None, f"{page.name} loads from the network: {text[match.start() : match.start() + 120]}"
     assert "cdn." not in text.lower() and "cdnjs." not in text.lower()
     found = report_assets.check_page(page)  # the same, plus: every relative asset is there
     assert found.ok, "\n".join(found.errors)
@@ -65,8 +65,10 @@ def test_render_html_writes_an_offline_page_with_its_assets(tmp_path):
     import nbformat
 
     notebook = nbformat.v4.new_notebook()
-    notebook.cells = [nbformat.v4.new_markdown_cell("# Maths\n\nThe rate $\\omega = 2\\pi f$ and\n\n$$x^2$$"),
-                      nbformat.v4.new_code_cell("print(1)")]
+    notebook.cells = [
+        nbformat.v4.new_markdown_cell("# Maths\n\nThe rate $\\omega = 2\\pi f$ and\n\n$$x^2$$"),
+        nbformat.v4.new_code_cell("print(1)"),
+    ]
     path = tmp_path / "01_maths.ipynb"
     nbformat.write(notebook, path)
     page = reports.render_html(path, tmp_path / "out")
@@ -79,9 +81,11 @@ def test_render_html_writes_an_offline_page_with_its_assets(tmp_path):
 
 
 def test_make_offline_gives_the_animation_buttons_svg_icons():
-    page = ('<link href="https://maxcdn.bootstrapcdn.com/font-awesome/4.4.0/css/font-awesome.min.css" '
-            'rel="stylesheet"/>\n<button title="Play backwards">\n<i class="fa fa-play fa-flip-horizontal"></i>'
-            '</button><button title="Play"><i class="fa fa-play"></i></button>')
+    page = (
+        '<link href="https://maxcdn.bootstrapcdn.com/font-awesome/4.4.0/css/font-awesome.min.css" '
+        'rel="stylesheet"/>\n<button title="Play backwards">\n<i class="fa fa-play fa-flip-horizontal"></i>'
+        '</button><button title="Play"><i class="fa fa-play"></i></button>'
+    )
     offline = report_assets.make_offline(page)
     assert "font-awesome" not in offline and 'class="fa' not in offline
     assert offline.count("<svg") == 2 and offline.count("matrix(-1 0 0 1 16 0)") == 1
@@ -94,10 +98,19 @@ def test_the_text_check_finds_what_a_page_would_load(tmp_path):
     page.write_text(
         '<script src="https://cdnjs.cloudflare.com/x.js"></script><script src="assets/missing.js"></script>'
         '<style>@import url("https://fonts.example/a.css"); .a {background: url(//img.example/b.png)}</style>'
-        '<i class="fa fa-play"></i><pre class="mermaid">graph TD</pre>', encoding="utf-8")
+        '<i class="fa fa-play"></i><pre class="mermaid">graph TD</pre>',
+        encoding="utf-8",
+    )
     errors = "\n".join(report_assets.check_page(page).errors)
-    for expected in ("https://cdnjs.cloudflare.com/x.js", "assets/missing.js, which is not there", "fonts.example",
-                     "//img.example/b.png", "CDN", "font-awesome", "mermaid"):
+    for expected in (
+        "https://cdnjs.cloudflare.com/x.js",
+        "assets/missing.js, which is not there",
+        "fonts.example",
+        "//img.example/b.png",
+        "CDN",
+        "font-awesome",
+        "mermaid",
+    ):
         assert expected in errors
 
 
@@ -109,16 +122,21 @@ def test_the_command_line_check_passes_on_the_committed_reports(capsys):
 
 def _chromium():
     if report_assets.find_chromium() is None:
-        pytest.skip(f"no Chromium ({report_assets.CHROMIUM}): install Debian's chromium (.ci/run does) "
-                    "to open the reports offline")
+        pytest.skip(
+            f"no Chromium ({report_assets.CHROMIUM}): install Debian's chromium (.ci/run does) "
+            "to open the reports offline"
+        )
     pytest.importorskip("playwright.sync_api", reason="playwright (pinned in environment.txt) is not installed")
 
 
 def test_the_browser_check_reports_a_page_that_needs_the_network(tmp_path):
     _chromium()
     page = tmp_path / "bad.html"
-    page.write_text('<!DOCTYPE html><html><head><script src="https://cdnjs.cloudflare.com/x.js"></script></head>'
-                    '<body><p>Untypeset $x^2$ here</p></body></html>', encoding="utf-8")
+    page.write_text(
+        '<!DOCTYPE html><html><head><script src="https://cdnjs.cloudflare.com/x.js"></script></head>'
+        "<body><p>Untypeset $x^2$ here</p></body></html>",
+        encoding="utf-8",
+    )
     [found] = report_assets.check_pages_in_browser([page])
     errors = "\n".join(found.errors)
     assert "external request: https://cdnjs.cloudflare.com/x.js" in errors

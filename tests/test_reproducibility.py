@@ -43,8 +43,13 @@ def test_a_bench_protocol_and_an_arm_task_regenerated_on_another_processor_match
     if not MANIFEST.exists():
         pytest.skip(f"{MANIFEST.name} is absent")
     env = {**os.environ, **OTHER_CPU}
-    run = subprocess.run([sys.executable, "-c", REGENERATE, str(tmp_path), "rollsweep", "elbowExtension"],
-                         env=env, capture_output=True, text=True, timeout=900)
+    run = subprocess.run(
+        [sys.executable, "-c", REGENERATE, str(tmp_path), "rollsweep", "elbowExtension"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert run.returncode == 0, run.stderr[-3000:]
     settings = json.loads(run.stdout.strip().splitlines()[-1])
     assert settings["numba_cpu"] == "generic"
@@ -57,4 +62,6 @@ def test_a_bench_protocol_and_an_arm_task_regenerated_on_another_processor_match
     assert truth_files, "no ground-truth file: the files most sensitive to the processor"
     for path in written:
         key = f"sub-bench/motion/{path.name}"
-        assert manifest.compare_entry(path, expected[key]) is None, f"{key}: {manifest.compare_entry(path, expected[key])}"
+        assert manifest.compare_entry(path, expected[key]) is None, (
+            f"{key}: {manifest.compare_entry(path, expected[key])}"
+        )

@@ -60,10 +60,13 @@ def test_the_seed_distribution_interval_is_the_central_95_percent():
 
 
 def test_summarise_joins_each_seeds_row_and_skips_missing_values():
-    documents = [{"seed": s, "rows": [{"experiment": "E1", "metric": "m", "device": "mtx", "unit": "rad/s",
-                                       "value": float(s)}]} for s in range(3)]
-    documents.append({"seed": 3, "rows": [{"experiment": "E1", "metric": "m", "device": "mtx", "unit": "rad/s",
-                                           "value": math.nan}]})
+    documents = [
+        {"seed": s, "rows": [{"experiment": "E1", "metric": "m", "device": "mtx", "unit": "rad/s", "value": float(s)}]}
+        for s in range(3)
+    ]
+    documents.append(
+        {"seed": 3, "rows": [{"experiment": "E1", "metric": "m", "device": "mtx", "unit": "rad/s", "value": math.nan}]}
+    )
     (d,) = study.summarise(documents).values()
     assert d.values == (0.0, 1.0, 2.0) and d.seeds == (0, 1, 2) and d.unit == "rad/s"
 
@@ -104,8 +107,9 @@ def test_stored_seeds_of_other_code_stand_only_while_seed_0_still_finds_the_same
     _store_seed(tmp_path, 1, 4.72)
     ran = []
     monkeypatch.setattr(study, "run_seed", lambda seed, *a, **k: ran.append(seed))  # must not be called
-    documents = study.run_study(tmp_path, tmp_path, seeds=[1], code_version="new", progress=False,
-                                seed0_rows=[dict(sentinel)])
+    documents = study.run_study(
+        tmp_path, tmp_path, seeds=[1], code_version="new", progress=False, seed0_rows=[dict(sentinel)]
+    )
     assert ran == [] and [d["seed"] for d in documents] == [1]
     assert study.sentinel_agrees(tmp_path, [dict(sentinel, value=4.7131 * (1 + 1e-9))])  # another CPU's last bits
     assert not study.sentinel_agrees(tmp_path, [dict(sentinel, value=4.72)])  # the code changed a result

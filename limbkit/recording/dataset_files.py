@@ -57,7 +57,7 @@ def write_dataset_description(
     return atomic_write_text(path, dump_json(description, path))
 
 
-_PARTICIPANT_COLUMN_DESCRIPTIONS = {
+_PARTICIPANT_COLUMN_DESCRIPTIONS: dict[str, dict[str, Any]] = {
     "participant_id": {"Description": "Participant label, 'sub-<label>'."},
     "age": {"Description": "Age of the participant.", "Units": "year"},
     "sex": {"Description": "Sex of the participant.", "Levels": {"M": "male", "F": "female", "O": "other"}},
@@ -103,7 +103,7 @@ def write_participants(root: Path, rows: list[dict], descriptions: dict[str, dic
         format_column(pd.Series([r.get(c) for r in normalised], dtype=object), path, f"column '{c}'") for c in columns
     ]
     atomic_write_text(path, join_tsv(cells, columns))
-    sidecar = {}
+    sidecar: dict[str, dict] = {}
     for column in columns:
         if descriptions and column in descriptions:
             sidecar[column] = descriptions[column]

@@ -28,14 +28,14 @@ _NUMBER_HINT = (
 # The grammar checked over a whole text at once (bytes classes and the pairs of neighbours allowed), so that a
 # large motion file is screened at numpy speed; a text that fails is then searched cell by cell for the message.
 _SEP, _ZERO, _DIGIT, _DOT, _MINUS, _PLUS, _EXP, _N, _SLASH, _A, _I, _F, _OTHER = range(13)
-_CLASS_OF_BYTE = bytearray([_OTHER]) * 256
+_class_table = bytearray([_OTHER]) * 256
 for _byte in b"123456789":
-    _CLASS_OF_BYTE[_byte] = _DIGIT
+    _class_table[_byte] = _DIGIT
 for _byte, _class in zip(
     b"0.-+e\t\nn/aif", (_ZERO, _DOT, _MINUS, _PLUS, _EXP, _SEP, _SEP, _N, _SLASH, _A, _I, _F), strict=True
 ):
-    _CLASS_OF_BYTE[_byte] = _class
-_CLASS_OF_BYTE = bytes(_CLASS_OF_BYTE)
+    _class_table[_byte] = _class
+_CLASS_OF_BYTE = bytes(_class_table)
 _FOLLOWERS = {
     _SEP: (_ZERO, _DIGIT, _MINUS, _N, _I),
     _MINUS: (_ZERO, _DIGIT, _I),
@@ -52,10 +52,10 @@ _FOLLOWERS = {
 }
 # Each pair of neighbours becomes one byte: 0 for a pair the grammar never has, a letter for the pairs that tell a
 # leading zero (S: separator then 0, M: minus then 0, B: 0 then a digit, C: the exponent's minus), "." otherwise.
-_PAIR_MARK = bytearray(256)
+_pair_table = bytearray(256)
 for _first, _nexts in _FOLLOWERS.items():
     for _next in _nexts:
-        _PAIR_MARK[_first << 4 | _next] = ord(".")
+        _pair_table[_first << 4 | _next] = ord(".")
 for _pair, _mark in (
     ((_SEP, _ZERO), "S"),
     ((_MINUS, _ZERO), "M"),
@@ -63,9 +63,9 @@ for _pair, _mark in (
     ((_ZERO, _DIGIT), "B"),
     ((_EXP, _MINUS), "C"),
 ):
-    _PAIR_MARK[_pair[0] << 4 | _pair[1]] = ord(_mark)
-_PAIR_MARK = bytes(_PAIR_MARK)
-del _byte, _class, _first, _nexts, _next, _pair, _mark
+    _pair_table[_pair[0] << 4 | _pair[1]] = ord(_mark)
+_PAIR_MARK = bytes(_pair_table)
+del _class_table, _pair_table, _byte, _class, _first, _nexts, _next, _pair, _mark
 
 
 def numbers_screen(data: bytes) -> bool:

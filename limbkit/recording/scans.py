@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 from limbkit._io import atomic_write_text
@@ -20,7 +21,7 @@ def read_scans(path: Path, root: Path | None = None) -> tuple[list[str], list[di
     return header, [dict(zip(header, row, strict=True)) for row in rows]
 
 
-def update_scans(path: Path, entries: dict[str, str | None]) -> Path:
+def update_scans(path: Path, entries: Mapping[str, str | None]) -> Path:
     """Add or update the rows ``filename -> acq_time`` (None: ``n/a``) of a scans table, sorted by file name."""
     header, rows = read_scans(path)
     if "acq_time" not in header:

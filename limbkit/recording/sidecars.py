@@ -105,7 +105,10 @@ def channels_sidecar(recording: Recording, path: Path | str = "<channels.json>")
                         f"{path}: reference_frame level '{level}' is not one of {sorted(REFERENCE_FRAMES)}; "
                         f"describe it in recording.channels_sidecar['reference_frame']['Levels']['{level}']"
                     )
-            entry = {"LongName": "Reference frame", "Description": "Frame in which the channel's values are expressed."}
+            entry: dict[str, Any] = {
+                "LongName": "Reference frame",
+                "Description": "Frame in which the channel's values are expressed.",
+            }
             entry.update({k: v for k, v in given.items() if k != "Levels"})
             entry["Levels"] = out_levels
             sidecar[column] = entry

@@ -83,14 +83,26 @@ def toy_trials():
         q_true = frames.quat_from_axis_angle(np.tile(Z, (n, 1)), rate * np.arange(n) / fs_hz)
         acc = frames.rotate_to_sensor(q_true, [0.0, 0.0, frames.GRAVITY_MPS2])
         mag = frames.rotate_to_sensor(q_true, [20.0, 0.0, -40.0])
-        trials.append(benchmark.BroadTrial(
-            name=f"{number:02d}_toy", number=number, group="undisturbed" if number < 24 else "acc_disturbed",
-            description="toy", gyr=gyr, acc=acc, mag=mag, q_ref=q_true, movement=np.ones(n, bool), fs_hz=fs_hz))
+        trials.append(
+            benchmark.BroadTrial(
+                name=f"{number:02d}_toy",
+                number=number,
+                group="undisturbed" if number < 24 else "acc_disturbed",
+                description="toy",
+                gyr=gyr,
+                acc=acc,
+                mag=mag,
+                q_ref=q_true,
+                movement=np.ones(n, bool),
+                fs_hz=fs_hz,
+            )
+        )
     return trials
 
 
 def test_grid_search_finds_the_parameter_that_is_right_and_batches_like_single_calls():
     trials = toy_trials()
+
     # A gyroscope scale error: the 'estimator' rotates at scale * rate; only scale = 1 has zero error.
     def scaled(gyr, acc, mag=None, *, fs_hz, scale=1.0):
         from limbkit.orientation import gyro_fast
@@ -117,10 +129,16 @@ def test_grid_search_finds_the_parameter_that_is_right_and_batches_like_single_c
 def test_group_means_split_by_disturbance():
     import pandas as pd
 
-    table = pd.DataFrame({"trial": ["a", "b", "c"], "number": [1, 2, 30], "group": ["undisturbed", "undisturbed",
-                                                                                    "mag_disturbed"],
-                          "total_rmse_deg": [1.0, 3.0, 8.0], "heading_rmse_deg": [1.0, 1.0, 1.0],
-                          "inclination_rmse_deg": [0.0, 0.0, 3.0]})
+    table = pd.DataFrame(
+        {
+            "trial": ["a", "b", "c"],
+            "number": [1, 2, 30],
+            "group": ["undisturbed", "undisturbed", "mag_disturbed"],
+            "total_rmse_deg": [1.0, 3.0, 8.0],
+            "heading_rmse_deg": [1.0, 1.0, 1.0],
+            "inclination_rmse_deg": [0.0, 0.0, 3.0],
+        }
+    )
     means = benchmark.group_means(table)
     assert means["all"]["total_rmse_deg"] == pytest.approx(4.0)
     assert means["undisturbed"]["total_rmse_deg"] == pytest.approx(2.0)
@@ -166,13 +184,21 @@ def test_tyrex_alignment_recovers_known_rotations():
     q_qb = frames.quat_multiply(frames.quat_multiply(frames.quat_conjugate(q_eq), q_ep), frames.quat_conjugate(q_bp))
     acc = frames.rotate_to_sensor(q_ep, [0.0, 0.0, frames.GRAVITY_MPS2])
     mag = frames.rotate_to_sensor(q_ep, [18.0, 0.0, -42.0])
-    phone = Recording.from_arrays("phone", fs_hz, t, {("phone", "acc"): acc, ("phone", "gyr"): rates,
-                                                      ("phone", "mag"): mag, ("phone", "ori"): q_ep},
-                                  units={"acc": "m/s^2", "gyr": "rad/s", "mag": "uT"})
+    phone = Recording.from_arrays(
+        "phone",
+        fs_hz,
+        t,
+        {("phone", "acc"): acc, ("phone", "gyr"): rates, ("phone", "mag"): mag, ("phone", "ori"): q_ep},
+        units={"acc": "m/s^2", "gyr": "rad/s", "mag": "uT"},
+    )
     keep = slice(None, None, 3)  # the motion capture at a third of the rate
-    qualisys = Recording.from_arrays("qualisys", fs_hz / 3, t[keep], {("rigidbody", "ori"): q_qb[keep],
-                                                                      ("rigidbody", "pos"): np.zeros((len(t[keep]), 3))},
-                                     units={"pos": "m"})
+    qualisys = Recording.from_arrays(
+        "qualisys",
+        fs_hz / 3,
+        t[keep],
+        {("rigidbody", "ori"): q_qb[keep], ("rigidbody", "pos"): np.zeros((len(t[keep]), 3))},
+        units={"pos": "m"},
+    )
     session = Session(subject="toy", task="toy", recordings={"phone": phone, "qualisys": qualisys})
     alignment = benchmark.tyrex_alignment(session)
     assert math.degrees(frames.angle_between_quats(alignment.q_body_from_phone, q_bp)) < 0.2
@@ -187,13 +213,30 @@ def test_tyrex_alignment_recovers_known_rotations():
 def labelled_trials():
     """Six stub trials, two per motion type (no data: the cross-validation only reads names and groups)."""
     empty = np.empty((0, 3))
-    specs = [(1, "rotation"), (2, "rotation"), (10, "translation"), (12, "translation"), (32, "attached_magnet"),
-             (33, "attached_magnet")]
-    return [benchmark.BroadTrial(
-        name=f"{n:02d}_{'disturbed' if n > 23 else 'undisturbed'}_{kind}_X", number=n,
-        group="mag_disturbed" if n > 23 else "undisturbed", description="", gyr=empty, acc=empty, mag=empty,
-        q_ref=np.empty((0, 4)), movement=np.empty(0, bool), fs_hz=100.0,
-        labels=("all_trials", "disturbed" if n > 23 else "undisturbed", kind)) for n, kind in specs]
+    specs = [
+        (1, "rotation"),
+        (2, "rotation"),
+        (10, "translation"),
+        (12, "translation"),
+        (32, "attached_magnet"),
+        (33, "attached_magnet"),
+    ]
+    return [
+        benchmark.BroadTrial(
+            name=f"{n:02d}_{'disturbed' if n > 23 else 'undisturbed'}_{kind}_X",
+            number=n,
+            group="mag_disturbed" if n > 23 else "undisturbed",
+            description="",
+            gyr=empty,
+            acc=empty,
+            mag=empty,
+            q_ref=np.empty((0, 4)),
+            movement=np.empty(0, bool),
+            fs_hz=100.0,
+            labels=("all_trials", "disturbed" if n > 23 else "undisturbed", kind),
+        )
+        for n, kind in specs
+    ]
 
 
 def test_folds_by_motion_type_by_number_and_as_given():
@@ -201,7 +244,8 @@ def test_folds_by_motion_type_by_number_and_as_given():
     assert benchmark.trial_folds(trials) == {
         "rotation": ["01_undisturbed_rotation_X", "02_undisturbed_rotation_X"],
         "translation": ["10_undisturbed_translation_X", "12_undisturbed_translation_X"],
-        "attached_magnet": ["32_disturbed_attached_magnet_X", "33_disturbed_attached_magnet_X"]}
+        "attached_magnet": ["32_disturbed_attached_magnet_X", "33_disturbed_attached_magnet_X"],
+    }
     # without BROAD's groups the name tells the motion type
     unlabelled = [benchmark.BroadTrial(**{**t.__dict__, "labels": ()}) for t in trials]
     assert benchmark.trial_folds(unlabelled) == benchmark.trial_folds(trials)
@@ -215,10 +259,7 @@ def test_folds_by_motion_type_by_number_and_as_given():
 
 def test_selection_rules_on_hand_made_errors():
     # 4 trials (folds A A A B), 3 points; total RMSE only matters
-    total = np.array([[1.0, 2.0, 1.5],
-                      [1.0, 2.0, 1.5],
-                      [1.0, 2.0, 1.5],
-                      [9.0, 2.0, 4.0]])
+    total = np.array([[1.0, 2.0, 1.5], [1.0, 2.0, 1.5], [1.0, 2.0, 1.5], [9.0, 2.0, 4.0]])
     errors = np.stack([total, total, total], axis=-1)
     folds = ["A", "A", "A", "B"]
     assert benchmark.select_point(errors, folds, "mean") == 1  # means 3.0, 2.0, 2.125
@@ -235,12 +276,19 @@ def test_selection_rules_on_hand_made_errors():
 def test_cross_validation_scores_each_fold_at_the_point_the_other_folds_chose():
     trials = labelled_trials()
     # point 0 suits rotation, point 1 translation, point 2 the magnet trials; point 1 is best on average
-    total = np.array([[1.0, 2.0, 5.0], [1.0, 2.0, 5.0],
-                      [4.0, 1.0, 5.0], [4.0, 1.0, 5.0],
-                      [6.0, 3.0, 1.0], [6.0, 3.0, 1.0]])
+    total = np.array(
+        [[1.0, 2.0, 5.0], [1.0, 2.0, 5.0], [4.0, 1.0, 5.0], [4.0, 1.0, 5.0], [6.0, 3.0, 1.0], [6.0, 3.0, 1.0]]
+    )
     errors = np.stack([total, 0.5 * total, 0.1 * total], axis=-1)
-    grid = benchmark.GridResult(estimator="toy", use_mag=True, names=["p"], values=[np.array([10.0, 20.0, 30.0])],
-                                trials=[t.name for t in trials], groups=[t.group for t in trials], errors=errors)
+    grid = benchmark.GridResult(
+        estimator="toy",
+        use_mag=True,
+        names=["p"],
+        values=[np.array([10.0, 20.0, 30.0])],
+        trials=[t.name for t in trials],
+        groups=[t.group for t in trials],
+        errors=errors,
+    )
     cv = benchmark.cross_validate(None, trials, result=grid)
     # in-sample: point 1 (mean 2.0) for every trial
     assert cv.in_sample_params == {"p": 20.0}
@@ -264,7 +312,8 @@ def test_cross_validation_scores_each_fold_at_the_point_the_other_folds_chose():
     assert cv.agreement() == {"p": [[2.0, 2], [1.0, 1]]}
     stored = cv.to_dict()
     assert stored["folds"] == cv.folds and stored["out_of_fold"]["means"]["all"]["total_rmse_deg"] == pytest.approx(
-        cv.out_of_fold[:, 0].mean())
+        cv.out_of_fold[:, 0].mean()
+    )
     with pytest.raises(ValueError, match="other trials"):
         benchmark.cross_validate(None, trials[:3], result=grid)
 
@@ -273,9 +322,15 @@ def test_leave_one_trial_out_and_grid_subsets():
     trials = labelled_trials()
     assert benchmark.trial_folds(trials, "trial") == {t.name: [t.name] for t in trials}
     errors = np.arange(6 * 6 * 3, dtype=float).reshape(6, 6, 3)
-    grid = benchmark.GridResult(estimator="toy", use_mag=True, names=["a", "b"],
-                                values=[np.array([1.0, 2.0]), np.array([10.0, 20.0, 30.0])],
-                                trials=[t.name for t in trials], groups=[t.group for t in trials], errors=errors)
+    grid = benchmark.GridResult(
+        estimator="toy",
+        use_mag=True,
+        names=["a", "b"],
+        values=[np.array([1.0, 2.0]), np.array([10.0, 20.0, 30.0])],
+        trials=[t.name for t in trials],
+        groups=[t.group for t in trials],
+        errors=errors,
+    )
     part = grid.subset({"b": 20.0})
     assert part.shape == (2, 1)
     np.testing.assert_array_equal(part.errors, errors[:, [1, 4]])  # flat index a * 3 + b
@@ -289,12 +344,18 @@ def test_defaults_check_replaces_a_default_only_where_every_fold_definition_agre
     # parameter a: 2.0 is better than the registered 1.0 on every trial by 0.5 deg; parameter b only on some
     a1 = np.array([[2.0, 2.2], [2.0, 2.2], [2.0, 1.8], [2.0, 1.8], [2.0, 2.0], [2.0, 2.0]])
     total = np.concatenate([a1, a1 - 0.5], axis=1)  # points (a, b): (1, 10) (1, 20) (2, 10) (2, 20)
-    grid = benchmark.GridResult(estimator="toy", use_mag=True, names=["a", "b"],
-                                values=[np.array([1.0, 2.0]), np.array([10.0, 20.0])], trials=[t.name for t in trials],
-                                groups=[t.group for t in trials], errors=np.stack([total] * 3, axis=-1))
+    grid = benchmark.GridResult(
+        estimator="toy",
+        use_mag=True,
+        names=["a", "b"],
+        values=[np.array([1.0, 2.0]), np.array([10.0, 20.0])],
+        trials=[t.name for t in trials],
+        groups=[t.group for t in trials],
+        errors=np.stack([total] * 3, axis=-1),
+    )
     check = benchmark.defaults_check(grid, trials, {"a": 1.0, "b": 10.0})
     assert check["a"]["better"] == [2.0] and check["a"]["suggested"] == 2.0
-    for value, scores in check["a"]["out_of_fold"]:
+    for _value, scores in check["a"]["out_of_fold"]:
         assert set(scores) == {"motion", "5", "trial"}
     # b: held at 10 -> 1.5 everywhere; at 20 the folds pick a = 2 and score 1.7, 1.3, 1.5: not better by 0.1 deg
     assert check["b"]["better"] == [] and check["b"]["suggested"] == 10.0

@@ -58,11 +58,14 @@ def test_limbkit_defaults_on_broad_are_no_worse_than_today(limbkit_on_broad):
     today = np.array([TODAY[n] for n in table["number"]])
     found = table[list(benchmark.METRICS)].to_numpy()
     bound = (1.0 + MEAN_MARGIN) * today.mean(axis=0)
-    for metric, value, limit in zip(benchmark.METRICS, found.mean(axis=0), bound):
+    for metric, value, limit in zip(benchmark.METRICS, found.mean(axis=0), bound, strict=True):
         today_mean = limit / (1.0 + MEAN_MARGIN)
         assert value <= limit, f"mean {metric} {value:.3f} deg > {limit:.3f} deg (today {today_mean:.3f})"
-    worse = {int(n): (round(float(f), 3), float(t)) for n, f, t in zip(table["number"], found[:, 0], today[:, 0])
-             if f > (1.0 + TRIAL_MARGIN) * t}
+    worse = {
+        int(n): (round(float(f), 3), float(t))
+        for n, f, t in zip(table["number"], found[:, 0], today[:, 0], strict=True)
+        if f > (1.0 + TRIAL_MARGIN) * t
+    }
     assert not worse, f"trials whose total RMSE grew by more than 50 % (found, today): {worse}"
 
 
@@ -81,11 +84,17 @@ def shaken_tumble(n=3000, seed=7):
     rng = np.random.default_rng(seed)
     t = np.arange(n) / FS_HZ
     moving = t >= 3.0
-    rates = np.where(moving[:, None], np.column_stack([0.8 * np.sin(0.7 * t), 0.6 * np.cos(0.5 * t),
-                                                       0.4 * np.sin(0.3 * t + 1.0)]), 0.0)
+    rates = np.where(
+        moving[:, None],
+        np.column_stack([0.8 * np.sin(0.7 * t), 0.6 * np.cos(0.5 * t), 0.4 * np.sin(0.3 * t + 1.0)]),
+        0.0,
+    )
     q_true = ori.gyro_fast(rates, None, fs_hz=FS_HZ, q0=frames.euler_zyx_to_quat(0.3, 0.2, -0.1))
-    linear = 3.0 * np.column_stack([np.sin(2 * np.pi * 1.1 * t), np.cos(2 * np.pi * 0.8 * t),
-                                    np.sin(2 * np.pi * 1.7 * t)]) * moving[:, None]
+    linear = (
+        3.0
+        * np.column_stack([np.sin(2 * np.pi * 1.1 * t), np.cos(2 * np.pi * 0.8 * t), np.sin(2 * np.pi * 1.7 * t)])
+        * moving[:, None]
+    )
     acc = frames.rotate_to_sensor(q_true, np.array([0.0, 0.0, frames.GRAVITY_MPS2]) + linear)
     mag = frames.rotate_to_sensor(q_true, [20.0, 0.0, -44.0])
     gyr = rates + np.array([0.01, -0.02, 0.015]) + rng.normal(0.0, 0.002, rates.shape)

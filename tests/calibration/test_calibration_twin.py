@@ -7,7 +7,7 @@ device's counts per SI unit) and from the ``truth`` recording. Where the raw dat
 Remote's 10-bit accelerometer), the test asserts what the data can support, says why, and shows with the same
 code on the same session simulated without ADC rounding that the bound is then met.
 
-Bounds (issue 3): accelerometer scale within 0.2 % and offset within 0.02 m/s^2; gyro offset within 3 x its
+Bounds: accelerometer scale within 0.2 % and offset within 0.02 m/s^2; gyro offset within 3 x its
 noise floor for the recording length; gyro scale within 0.2 %; magnetometer field norm within 1 % of 1 over the
 tumble after the ellipsoid calibration, with the paper's diagonal model beside it.
 """

@@ -5,6 +5,7 @@ truncation) and mixes in purely random ones; more than 100 000 inputs in total, 
 reproducible from the printed input.
 """
 
+import contextlib
 import io
 import random
 import zipfile
@@ -81,7 +82,10 @@ WIIMOTE_INPUTS = [
     bytes([0x37, 0, 0, 0x80, 0x80, 0x80]) + bytes(10) + bytes.fromhex("10 20 30 87 7E 82"),
 ]
 WIIMOTE_OUTPUTS = [
-    bytes.fromhex("11 10"), bytes.fromhex("12 04 37"), bytes.fromhex("15 00"), bytes.fromhex("17 00 00 00 16 00 0A"),
+    bytes.fromhex("11 10"),
+    bytes.fromhex("12 04 37"),
+    bytes.fromhex("15 00"),
+    bytes.fromhex("17 00 00 00 16 00 0A"),
     *wiimote.motionplus_activation_reports(),
 ]
 ACCEL_CAL = wiimote.encode_accel_calibration(wiimote.AccelCalibration((0x200, 0x200, 0x200), (0x266, 0x264, 0x26A)))
@@ -89,26 +93,40 @@ MP_RANGE = wiimote.MotionPlusCalibrationRange(0x7C00, 0x7D00, 0x7E00, 0xB000, 0x
 MP_CAL = wiimote.encode_motionplus_calibration(wiimote.MotionPlusCalibration(MP_RANGE, MP_RANGE, 1, 2))
 MTDATA_LAYOUTS = [xsens.mtdata_layout(m, s) for m, s in ((6, 1), (0x4000, 1), (0x0004, 0x0209), (0x0807, 0x0105))]
 MTDATA = [bytes(layout.length) for layout in MTDATA_LAYOUTS] + [
-    bytes.fromhex("3DCCCCCD3E4CCCCD411CF5C33C23D70ABCA3D70A3CF5C28F3F0000003DCCCCCDBF4CCCCD3F80000000000000"
-                  "00000000000000000004D2")
+    bytes.fromhex(
+        "3DCCCCCD3E4CCCCD411CF5C33C23D70ABCA3D70A3CF5C28F3F0000003DCCCCCDBF4CCCCD3F8000000000000000000000000000000004D2"
+    )
 ]
 MASTER_LAYOUTS = [xsens.mtdata_layout(2, 0x41), xsens.mtdata_layout(2, 0x41)]
-CONFIG = xsens.encode_configuration(xsens.Configuration(
-    0x00300123, 1152, 0, 0, 0, 0, b"20261201", b"12000000",
-    (xsens.DeviceConfiguration(0x00300123, 54, 6, 1), xsens.DeviceConfiguration(0x00300124, 22, 0x4000, 1)),
-))
+CONFIG = xsens.encode_configuration(
+    xsens.Configuration(
+        0x00300123,
+        1152,
+        0,
+        0,
+        0,
+        0,
+        b"20261201",
+        b"12000000",
+        (xsens.DeviceConfiguration(0x00300123, 54, 6, 1), xsens.DeviceConfiguration(0x00300124, 22, 0x4000, 1)),
+    )
+)
 FRAMES = [
-    xsens.go_to_config(), xsens.set_output_mode(6), xsens.set_period(1152), xsens.encode_frame(0x32, MTDATA[-1]),
-    xsens.encode_frame(0x32, bytes(300)), xsens.acknowledge(xsens.MID.REQ_DID, b"\x00\x30\x01\x23"),
+    xsens.go_to_config(),
+    xsens.set_output_mode(6),
+    xsens.set_period(1152),
+    xsens.encode_frame(0x32, MTDATA[-1]),
+    xsens.encode_frame(0x32, bytes(300)),
+    xsens.acknowledge(xsens.MID.REQ_DID, b"\x00\x30\x01\x23"),
 ]
 MTDATA2 = bytes.fromhex("1020 02 a986 1060 04 0314ed53 4020 0c bc8e5466c0e82f10bf9ad29e")
 
 TEXT = {
     "mtmanager": "// Sample rate: 50.0Hz\nCounter\tAcc_X\tAcc_Y\tAcc_Z\tQuat_w\tQuat_x\tQuat_y\tQuat_z\t\n"
-                 "65535\t0.1\t0.2\t9.8\t1\t0\t0\t0\t\n0\t0.1\t0.2\t9.8\t1\t0\t0\t0\t\n",
+    "65535\t0.1\t0.2\t9.8\t1\t0\t0\t0\t\n0\t0.1\t0.2\t9.8\t1\t0\t0\t0\t\n",
     "hyperimu": "@Sensors: Accelerometer - Gyroscope\n@ SamplingTime: 20ms\n0.1,9.8,0.2,0.01,0.02,0.03\n1,2,3,4,5,6\n",
     "phyphox": '"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)"\n'
-               "0.000E0,1.0E-1,2.0E-1,9.8E0\n1.0E-2,1.1E-1,2.1E-1,9.7E0\n",
+    "0.000E0,1.0E-1,2.0E-1,9.8E0\n1.0E-2,1.1E-1,2.1E-1,9.7E0\n",
     "tyrex": "0.487953008 0.42486572 0.31829834 9.779709\n0.492988409 0.45877075 0.30358887 9.70488\n",
     "tyrex-rv": "0.416114629 0.029551007 -0.013426517 0.75656736 0.6531097 0.17453292\n",
     "logger": "time,seconds_elapsed,z,y,x\n1700000000000000000,0.0,0.3,0.2,0.1\n1700000000010000000,0.01,0.6,0.5,0.4\n",
@@ -147,10 +165,8 @@ def _stream(data):
 
 def _mtdata(data):
     for layout in MTDATA_LAYOUTS:
-        try:
+        with contextlib.suppress(DecodeError):
             xsens.decode_mtdata(data, layout)
-        except DecodeError:
-            pass
 
 
 def _layout(data):
@@ -160,12 +176,16 @@ def _layout(data):
 
 def _replies(data):
     frame = xsens.XbusFrame(0xFF, data[0] if data else 0, data[1:])
-    for decode in (xsens.decode_device_id, xsens.decode_product_code, xsens.decode_firmware_rev, xsens.decode_error,
-                   xsens.decode_output_settings_reply, lambda f: xsens.decode_u16_reply(f, xsens.MID.SET_PERIOD_ACK)):
-        try:
+    for decode in (
+        xsens.decode_device_id,
+        xsens.decode_product_code,
+        xsens.decode_firmware_rev,
+        xsens.decode_error,
+        xsens.decode_output_settings_reply,
+        lambda f: xsens.decode_u16_reply(f, xsens.MID.SET_PERIOD_ACK),
+    ):
+        with contextlib.suppress(DecodeError):
             decode(frame)
-        except DecodeError:
-            pass
 
 
 def _mp_calibration(data):
@@ -197,11 +217,13 @@ CASES = {
     "phone.parse_phyphox_csv": (_text(phone.parse_phyphox_csv), [TEXT["phyphox"].encode()], 3000),
     "phone.parse_tyrex_text": (
         lambda d: phone.parse_tyrex_text(d.decode("latin-1"), "rotation-vector.txt" if len(d) % 2 else "gyroscope.txt"),
-        [TEXT["tyrex"].encode(), TEXT["tyrex-rv"].encode()], 3000,
+        [TEXT["tyrex"].encode(), TEXT["tyrex-rv"].encode()],
+        3000,
     ),
     "phone.parse_sensor_logger_csv": (
         lambda d: phone.parse_sensor_logger_csv(d.decode("latin-1"), "Accelerometer", "fuzz.csv", platform="ios"),
-        [TEXT["logger"].encode()], 3000,
+        [TEXT["logger"].encode()],
+        3000,
     ),
     "phone.read_sensor_logger (zip)": (lambda d: phone.read_sensor_logger(io.BytesIO(d)), [_zip_seed()], 1500),
 }

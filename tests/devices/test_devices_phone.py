@@ -95,8 +95,17 @@ def _zip(members, path=None):
 
 def test_sensor_logger_zip_reads_columns_by_name(tmp_path):
     path = tmp_path / "export.zip"
-    _zip({"rec/Accelerometer.csv": ACCEL_CSV, "rec/TotalAcceleration.csv": TOTAL_CSV, "rec/Gyroscope.csv": GYRO_CSV,
-          "rec/Orientation.csv": ORIENT_CSV, "rec/Annotation.csv": "time,text\n", "rec/Camera/1.jpg": "x"}, path)
+    _zip(
+        {
+            "rec/Accelerometer.csv": ACCEL_CSV,
+            "rec/TotalAcceleration.csv": TOTAL_CSV,
+            "rec/Gyroscope.csv": GYRO_CSV,
+            "rec/Orientation.csv": ORIENT_CSV,
+            "rec/Annotation.csv": "time,text\n",
+            "rec/Camera/1.jpg": "x",
+        },
+        path,
+    )
     export = phone.read_sensor_logger(path)
     np.testing.assert_allclose(export["lin_acc"].values, [[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]])  # z,y,x -> x,y,z
     np.testing.assert_allclose(export["lin_acc"].time_s, [0.0, 0.01])
@@ -111,8 +120,9 @@ def test_sensor_logger_zip_reads_columns_by_name(tmp_path):
 
 def test_sensor_logger_ios_accelerations_are_converted_to_android_signs(tmp_path):
     metadata = "device name,platform,standardisation\nphone,ios,false\n"
-    export = phone.read_sensor_logger(_zip({"Accelerometer.csv": ACCEL_CSV, "Gyroscope.csv": GYRO_CSV,
-                                            "Metadata.csv": metadata}))
+    export = phone.read_sensor_logger(
+        _zip({"Accelerometer.csv": ACCEL_CSV, "Gyroscope.csv": GYRO_CSV, "Metadata.csv": metadata})
+    )
     np.testing.assert_allclose(export["lin_acc"].values[0], [-0.1, -0.2, -0.3])
     np.testing.assert_allclose(export["gyr"].values[0], [0.01, 0.02, 0.03])  # rates agree on both platforms
     assert export.meta["converted_to_android_convention"]
@@ -174,8 +184,10 @@ def test_sensor_logger_corrupt_archive_and_bad_rows():
 
 # ---------------------------------------------------------------- phyphox
 
-PHYPHOX_ACC = '"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)"\n' \
-              "0.000E0,1.0E-1,2.0E-1,9.8E0\n1.0E-2,1.1E-1,2.1E-1,9.7E0\n"
+PHYPHOX_ACC = (
+    '"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)"\n'
+    "0.000E0,1.0E-1,2.0E-1,9.8E0\n1.0E-2,1.1E-1,2.1E-1,9.7E0\n"
+)
 
 
 def test_phyphox_comma_csv():
@@ -188,8 +200,9 @@ def test_phyphox_comma_csv():
 def test_phyphox_tab_and_decimal_comma_variants():
     tab = '"Time (s)"\t"Gyroscope x (rad/s)"\t"Gyroscope y (rad/s)"\t"Gyroscope z (rad/s)"\n0\t0.5\t-0.5\t1\n'
     assert phone.parse_phyphox_csv(tab)["gyr"].values.tolist() == [[0.5, -0.5, 1.0]]
-    semicolon = ('"Time (s)";"Magnetic Field x (µT)";"Magnetic Field y (µT)";"Magnetic Field z (µT)"\n'
-                 "0,5;12,5;-3,25;40\n")
+    semicolon = (
+        '"Time (s)";"Magnetic Field x (µT)";"Magnetic Field y (µT)";"Magnetic Field z (µT)"\n0,5;12,5;-3,25;40\n'
+    )
     export = phone.parse_phyphox_csv(semicolon)
     assert export["mag"].units == "uT"
     np.testing.assert_allclose(export["mag"].time_s, [0.5])
@@ -197,9 +210,11 @@ def test_phyphox_tab_and_decimal_comma_variants():
 
 
 def test_phyphox_several_sensors_with_their_own_time_columns():
-    text = ('"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)",'
-            '"Time (s)","Gyroscope x (rad/s)","Gyroscope y (rad/s)","Gyroscope z (rad/s)","Absolute (rad/s)"\n'
-            "0,0,0,9.8,0,0.1,0,0,0.1\n0.01,0,0,9.8,,,,,\n")
+    text = (
+        '"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)",'
+        '"Time (s)","Gyroscope x (rad/s)","Gyroscope y (rad/s)","Gyroscope z (rad/s)","Absolute (rad/s)"\n'
+        "0,0,0,9.8,0,0.1,0,0,0.1\n0.01,0,0,9.8,,,,,\n"
+    )
     export = phone.parse_phyphox_csv(text)
     assert len(export["acc"]) == 2 and len(export["gyr"]) == 1
     assert export["gyr"].extra["Absolute (rad/s)"].tolist() == [0.1]
@@ -233,8 +248,10 @@ def test_hyperimu_stream_split_on_hash():
 
 
 def test_hyperimu_file_log():
-    text = ("@ HyperIMU\n@Sensors: Accelerometer - Gyroscope\n@ SamplingTime: 20ms\n"
-            "0.1,9.8,0.2,0.01,0.02,0.03\n0.2,9.7,0.3,0.04,0.05,0.06\n")
+    text = (
+        "@ HyperIMU\n@Sensors: Accelerometer - Gyroscope\n@ SamplingTime: 20ms\n"
+        "0.1,9.8,0.2,0.01,0.02,0.03\n0.2,9.7,0.3,0.04,0.05,0.06\n"
+    )
     export = phone.parse_hyperimu_text(text, "HIMU-test.csv")
     np.testing.assert_allclose(export["acc"].time_s, [0.0, 0.02])
     np.testing.assert_allclose(export["gyr"].values[1], [0.04, 0.05, 0.06])

@@ -103,11 +103,17 @@ buttons = st.integers(0, 0x1FFFFF).map(lambda b: b & psmove.BUTTON_WORD_MASK)
 @st.composite
 def zcm1_inputs(draw):
     return psmove.PSMoveInput(
-        model="ZCM1", buttons=draw(buttons), sequence=draw(st.integers(0, 15)),
-        trigger_frames=(draw(byte), draw(byte)), timestamp=draw(st.integers(0, 0xFFFF)), battery=draw(byte),
-        accel_frames=(draw(vec3), draw(vec3)), gyro_frames=(draw(vec3), draw(vec3)),
+        model="ZCM1",
+        buttons=draw(buttons),
+        sequence=draw(st.integers(0, 15)),
+        trigger_frames=(draw(byte), draw(byte)),
+        timestamp=draw(st.integers(0, 0xFFFF)),
+        battery=draw(byte),
+        accel_frames=(draw(vec3), draw(vec3)),
+        gyro_frames=(draw(vec3), draw(vec3)),
         temperature_raw=draw(st.integers(0, 0xFFF)),
-        magnetometer=draw(st.tuples(*[st.integers(-2048, 2047)] * 3)), ext_connected=draw(st.booleans()),
+        magnetometer=draw(st.tuples(*[st.integers(-2048, 2047)] * 3)),
+        ext_connected=draw(st.booleans()),
         ext_data=draw(st.binary(min_size=5, max_size=5)),
     )
 
@@ -116,9 +122,15 @@ def zcm1_inputs(draw):
 def zcm2_inputs(draw):
     accel, gyro, trigger = draw(vec3), draw(vec3), draw(byte)
     return psmove.PSMoveInput(
-        model="ZCM2", buttons=draw(buttons), sequence=draw(st.integers(0, 15)), trigger_frames=(trigger, trigger),
-        timestamp=draw(st.integers(0, 0xFFFF)), battery=draw(byte), accel_frames=(accel, accel),
-        gyro_frames=(gyro, gyro), temperature_raw=draw(st.integers(0, 0xFFF)),
+        model="ZCM2",
+        buttons=draw(buttons),
+        sequence=draw(st.integers(0, 15)),
+        trigger_frames=(trigger, trigger),
+        timestamp=draw(st.integers(0, 0xFFFF)),
+        battery=draw(byte),
+        accel_frames=(accel, accel),
+        gyro_frames=(gyro, gyro),
+        temperature_raw=draw(st.integers(0, 0xFFF)),
     )
 
 
@@ -253,7 +265,10 @@ def calibrations(draw):
     model = draw(st.sampled_from(psmove.MODELS))
     poses = tuple(draw(vec3) for _ in range(6))
     return psmove.PSMoveCalibrationData(
-        model=model, accel_poses=poses, gyro_bias=draw(vec3), gyro_plus=draw(vec3),
+        model=model,
+        accel_poses=poses,
+        gyro_bias=draw(vec3),
+        gyro_plus=draw(vec3),
         gyro_minus=draw(vec3) if model == "ZCM2" else None,
     )
 

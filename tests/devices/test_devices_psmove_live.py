@@ -30,8 +30,9 @@ def _poll_reports(reader, reports):
     """Poll until ``reports`` input reports have been decoded (the non-realtime twin answers at once)."""
     samples = []
     while reader.stats.frames + reader.stats.corrupt < reports:
-        reader.max_reports_per_poll = min(reader.max_reports_per_poll,
-                                          reports - reader.stats.frames - reader.stats.corrupt)
+        reader.max_reports_per_poll = min(
+            reader.max_reports_per_poll, reports - reader.stats.frames - reader.stats.corrupt
+        )
         samples += reader.poll(0.05)
     return samples
 
@@ -71,6 +72,7 @@ class Corrupting(Hidden):
 
 
 # ------------------------------------------------------------------------------------------------ configure
+
 
 @pytest.mark.parametrize("model", ["ZCM1", "ZCM2"])
 def test_configure_reads_every_calibration_block(model, recording):
@@ -122,6 +124,7 @@ def test_decoded_calibration_maps_the_units_plus_minus_1g_to_plus_minus_1g(model
 
 # ------------------------------------------------------------------------------------------------ samples
 
+
 def test_channels_match_the_simulated_dataset():
     path = next((REPO / "data/raw/sub-bench/motion").glob("*tracksys-psmove1*_channels.tsv"))
     with open(path, newline="") as handle:
@@ -142,7 +145,8 @@ def test_channels_match_the_simulated_dataset():
             dataset = by_kind[spec.kind]
             assert spec.width == len(dataset) == 3
             assert {(r["units"], r["raw_units"], r["reference_frame"], r["description"]) for r in dataset} == {
-                (spec.units, spec.raw_units, spec.reference_frame, spec.description)}
+                (spec.units, spec.raw_units, spec.reference_frame, spec.description)
+            }
 
 
 def test_zcm1_samples_equal_the_sim_recording_both_half_frames(recording):
@@ -162,7 +166,7 @@ def test_zcm1_samples_equal_the_sim_recording_both_half_frames(recording):
         assert sample.values["mag"] == sample_at(recording, i | 1)["mag"]
         assert sample.counter == sample.values["counter"][0] == (i // 2) % 16
         assert sample.missed == 0
-    for older, newer in zip(samples[::2], samples[1::2]):
+    for older, newer in zip(samples[::2], samples[1::2], strict=False):
         assert newer.host_time_s - older.host_time_s == pytest.approx(1 / reader.rate_hz)
     assert reader.stats.frames == reports and reader.stats.missed == reader.stats.corrupt == 0
     assert [s.values["acc"] for s in samples[::2]] == [r.accel_frames[0] for r in twin.sent]
@@ -194,7 +198,7 @@ def test_dropped_reports_are_counted_exactly(recording):
     assert [s.values["gyr"] for s in samples] == [sample_at(recording, i)["gyr"] for i in indices]
     # the gap shows on the older half-frame of the report after each lost one
     numbers = [first // 2 for first, _ in twin.sent_sample_indices]  # report numbers the twin delivered
-    expected = [0] + [b - a - 1 for a, b in zip(numbers, numbers[1:])]
+    expected = [0] + [b - a - 1 for a, b in zip(numbers, numbers[1:], strict=False)]
     assert [s.missed for s in samples[::2]] == expected and not any(s.missed for s in samples[1::2])
     assert [s.counter for s in samples[::2]] == [n % 16 for n in numbers]
 
@@ -202,9 +206,11 @@ def test_dropped_reports_are_counted_exactly(recording):
 def test_corrupt_reports_are_counted_not_raised(recording):
     twin = PSMoveTwin(recording, model="ZCM1", realtime=False)
     good = psmove.encode_input(PSMoveTwin(recording, realtime=False)._build_report(0)[0])
-    bad = [(3, good[:44]),  # a ZCM2-length report from a ZCM1
-           (5, b"\x02" + good[1:]),  # wrong report id
-           (5, bytes(3))]  # a scrap
+    bad = [
+        (3, good[:44]),  # a ZCM2-length report from a ZCM1
+        (5, b"\x02" + good[1:]),  # wrong report id
+        (5, bytes(3)),
+    ]  # a scrap
     reader = PSMoveReader(Corrupting(twin, bad))
     reader.configure()
     samples = _poll_reports(reader, 13)
@@ -254,8 +260,10 @@ def test_realtime_twin_for_about_a_second(recording):
     # newer (so after a late read it can precede the previous report's newer one: the recorder orders them)
     newer = [s.host_time_s for s in samples[1::2]]
     assert newer == sorted(newer)
-    assert all(o.host_time_s == pytest.approx(n.host_time_s - 1 / reader.rate_hz)
-               for o, n in zip(samples[::2], samples[1::2]))
+    assert all(
+        o.host_time_s == pytest.approx(n.host_time_s - 1 / reader.rate_hz)
+        for o, n in zip(samples[::2], samples[1::2], strict=False)
+    )
 
 
 def test_disconnect_returns_what_was_read_then_raises(recording):
@@ -270,6 +278,7 @@ def test_disconnect_returns_what_was_read_then_raises(recording):
 
 
 # ------------------------------------------------------------------------------------------------ Bluetooth
+
 
 def test_bluetooth_without_calibration_says_to_read_it_over_usb(recording):
     reader = PSMoveReader(PSMoveTwin(recording, model="ZCM1", realtime=False, bus="bluetooth"))
@@ -308,8 +317,7 @@ def test_saved_blob_and_psmoveapi_cache_file(recording):
     twin = PSMoveTwin(recording, model="ZCM1", realtime=False, bus="bluetooth")
     cache = twin.calibration_blob + (1).to_bytes(4, "little")  # psmoveapi: blob then int flags (1 = HaveUSB)
     for saved in (twin.calibration_blob, cache):
-        reader = PSMoveReader(PSMoveTwin(recording, model="ZCM1", realtime=False, bus="bluetooth"),
-                              calibration=saved)
+        reader = PSMoveReader(PSMoveTwin(recording, model="ZCM1", realtime=False, bus="bluetooth"), calibration=saved)
         reader.configure()
         assert reader.info["calibration_blob"] == twin.calibration_blob.hex()
     with pytest.raises(DeviceProtocolError, match="saved calibration"):
@@ -323,8 +331,9 @@ def test_model_told_from_blocks_or_first_report_when_the_transport_does_not_say(
         reader = PSMoveReader(hidden)
         reader.configure()
         assert reader.model == model  # from the calibration block ids (0x01/0x82 or 0x81)
-        no_calibration = PSMoveReader(Hidden(PSMoveTwin(recording, model=model, realtime=False, bus="bluetooth")),
-                                      require_calibration=False)
+        no_calibration = PSMoveReader(
+            Hidden(PSMoveTwin(recording, model=model, realtime=False, bus="bluetooth")), require_calibration=False
+        )
         no_calibration.configure()
         assert no_calibration.model == model  # from the first report's length (49 or 44)
         first = _poll_reports(no_calibration, 1)
@@ -332,6 +341,7 @@ def test_model_told_from_blocks_or_first_report_when_the_transport_does_not_say(
 
 
 # ------------------------------------------------------------------------------------------------ replay
+
 
 @pytest.mark.parametrize("model", ["ZCM1", "ZCM2"])
 def test_replayed_capture_gives_identical_samples(model, recording, tmp_path):

@@ -39,8 +39,12 @@ def _write_capture(path, records, *, device="mtx", packet=False):
 
 
 @settings(max_examples=50, deadline=None)
-@given(st.lists(st.tuples(st.floats(0, 1e4, allow_nan=False), st.sampled_from(list(tr.RecordKind)),
-                          st.binary(max_size=300)), max_size=20))
+@given(
+    st.lists(
+        st.tuples(st.floats(0, 1e4, allow_nan=False), st.sampled_from(list(tr.RecordKind)), st.binary(max_size=300)),
+        max_size=20,
+    )
+)
 def test_capture_round_trip_is_exact(tmp_path_factory, records):
     path = _write_capture(tmp_path_factory.mktemp("cap") / "x.lkcap", records)
     capture = tr.read_capture(path)
@@ -73,8 +77,11 @@ def test_malformed_captures_name_the_file_and_offset(tmp_path):
 
 
 def test_replay_keeps_the_original_timing(tmp_path):
-    path = _write_capture(tmp_path / "x.lkcap", [(0.5, tr.RecordKind.READ, b"a"), (0.6, tr.RecordKind.READ, b"b"),
-                                                 (1.6, tr.RecordKind.READ, b"c")], packet=True)
+    path = _write_capture(
+        tmp_path / "x.lkcap",
+        [(0.5, tr.RecordKind.READ, b"a"), (0.6, tr.RecordKind.READ, b"b"), (1.6, tr.RecordKind.READ, b"c")],
+        packet=True,
+    )
     clock = FakeClock()
     replay = tr.ReplayTransport(path, clock=clock, sleep=clock.sleep)
     assert replay.packet is True
@@ -91,10 +98,18 @@ def test_replay_keeps_the_original_timing(tmp_path):
 
 def test_replay_answers_feature_requests_in_captured_order(tmp_path):
     request = struct.pack("<BH", 0x10, 49)
-    path = _write_capture(tmp_path / "x.lkcap", [
-        (0.0, tr.RecordKind.FEATURE_REQUEST, request), (0.0, tr.RecordKind.FEATURE_REPLY, b"\x10\x00" + b"A" * 47),
-        (0.0, tr.RecordKind.FEATURE_REQUEST, request), (0.0, tr.RecordKind.FEATURE_REPLY, b"\x10\x01" + b"B" * 47),
-        (0.1, tr.RecordKind.READ, b"\x01" * 49)], device="psmove", packet=True)
+    path = _write_capture(
+        tmp_path / "x.lkcap",
+        [
+            (0.0, tr.RecordKind.FEATURE_REQUEST, request),
+            (0.0, tr.RecordKind.FEATURE_REPLY, b"\x10\x00" + b"A" * 47),
+            (0.0, tr.RecordKind.FEATURE_REQUEST, request),
+            (0.0, tr.RecordKind.FEATURE_REPLY, b"\x10\x01" + b"B" * 47),
+            (0.1, tr.RecordKind.READ, b"\x01" * 49),
+        ],
+        device="psmove",
+        packet=True,
+    )
     replay = tr.ReplayTransport(path, speed=None)
     assert replay.get_feature_report(0x10, 49)[:2] == b"\x10\x00"
     assert replay.get_feature_report(0x10, 49)[:2] == b"\x10\x01"
@@ -138,14 +153,16 @@ def test_tapped_transport_keeps_both_directions(tmp_path):
         (tr.RecordKind.WRITE, b"\x06\x00\xff\x00\x00\x00\x00\x00\x00"),
         (tr.RecordKind.FEATURE_REQUEST, struct.pack("<BH", 0x10, 4)),
         (tr.RecordKind.FEATURE_REPLY, b"\x10\x00\x00\x00"),
-        (tr.RecordKind.READ, b"r1"), (tr.RecordKind.READ, b"r2"),  # a timeout is not a record
+        (tr.RecordKind.READ, b"r1"),
+        (tr.RecordKind.READ, b"r2"),  # a timeout is not a record
         (tr.RecordKind.DISCONNECT, b"echo: gone"),
     ]
 
 
 def _fake_hid(monkeypatch, entries):
-    module = types.SimpleNamespace(enumerate=lambda vid, pid: [e for e in entries if e["vendor_id"] == vid],
-                                   device=None)
+    module = types.SimpleNamespace(
+        enumerate=lambda vid, pid: [e for e in entries if e["vendor_id"] == vid], device=None
+    )
     monkeypatch.setitem(sys.modules, "hid", module)
 
 
@@ -161,8 +178,14 @@ def test_no_device_found_says_what_was_looked_for_and_gives_the_udev_rule(monkey
 
 def test_hid_devices_are_picked_by_index_or_serial(monkeypatch):
     def entry(pid, serial):
-        return {"path": f"/dev/hidraw{serial[-1]}".encode(), "vendor_id": 0x057E, "product_id": pid,
-                "serial_number": serial, "product_string": "Nintendo RVL-CNT-01", "interface_number": 0}
+        return {
+            "path": f"/dev/hidraw{serial[-1]}".encode(),
+            "vendor_id": 0x057E,
+            "product_id": pid,
+            "serial_number": serial,
+            "product_string": "Nintendo RVL-CNT-01",
+            "interface_number": 0,
+        }
 
     _fake_hid(monkeypatch, [entry(0x0306, "aa:00"), entry(0x0330, "aa:01"), entry(0x1234, "aa:02")])
     assert tr.find_hid("wiimote", 0x057E, (0x0306, 0x0330), index=1).serial_number == "aa:01"

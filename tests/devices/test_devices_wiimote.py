@@ -102,7 +102,7 @@ def test_motionplus_activation_sequence():
     reports = wiimote.motionplus_activation_reports()
     expected = [("A600F0", 0x55), ("A600FB", 0x00), ("A600FE", 0x04)]
     assert len(reports) == 3
-    for report, (address, value) in zip(reports, expected):
+    for report, (address, value) in zip(reports, expected, strict=True):
         assert len(report) == 22
         assert report[:6] == bytes([0x16, 0x04]) + bytes.fromhex(address) + b"\x01"
         assert report[6] == value and report[7:] == bytes(15)
@@ -127,9 +127,19 @@ def test_identify_extension():
 def test_accel_calibration_decoding_and_conversion():
     zero = (0x201, 0x1FE, 0x203)
     one = (0x266, 0x263, 0x26A)
-    data = bytearray([zero[0] >> 2, zero[1] >> 2, zero[2] >> 2, (zero[0] & 3) << 4 | (zero[1] & 3) << 2 | zero[2] & 3,
-                      one[0] >> 2, one[1] >> 2, one[2] >> 2, (one[0] & 3) << 4 | (one[1] & 3) << 2 | one[2] & 3,
-                      0x80 | 0x21])
+    data = bytearray(
+        [
+            zero[0] >> 2,
+            zero[1] >> 2,
+            zero[2] >> 2,
+            (zero[0] & 3) << 4 | (zero[1] & 3) << 2 | zero[2] & 3,
+            one[0] >> 2,
+            one[1] >> 2,
+            one[2] >> 2,
+            (one[0] & 3) << 4 | (one[1] & 3) << 2 | one[2] & 3,
+            0x80 | 0x21,
+        ]
+    )
     data.append((0x55 + sum(data)) & 0xFF)
     calibration = wiimote.decode_accel_calibration(bytes(data))
     assert calibration.zero == zero and calibration.one == one
@@ -140,12 +150,16 @@ def test_accel_calibration_decoding_and_conversion():
         wiimote.decode_accel_calibration(bytes(data))
 
 
-@given(st.tuples(*[st.integers(0, 0x3FF)] * 3), st.tuples(*[st.integers(0, 0x3FF)] * 3), st.booleans(),
-       st.integers(0, 0x7F))
+@given(
+    st.tuples(*[st.integers(0, 0x3FF)] * 3),
+    st.tuples(*[st.integers(0, 0x3FF)] * 3),
+    st.booleans(),
+    st.integers(0, 0x7F),
+)
 def test_accel_calibration_round_trip(zero, one, motor, volume):
     calibration = wiimote.AccelCalibration(zero, one, motor, volume)
     encoded = wiimote.encode_accel_calibration(calibration)
-    if any(z == o for z, o in zip(zero, one)):
+    if any(z == o for z, o in zip(zero, one, strict=True)):
         with pytest.raises(DecodeError):
             wiimote.decode_accel_calibration(encoded)
     else:
@@ -220,15 +234,34 @@ data_reports = st.one_of(
     st.builds(wiimote.WiimoteData, st.just(0x30), buttons),
     st.builds(wiimote.WiimoteData, st.just(0x31), buttons, accel),
     st.builds(wiimote.WiimoteData, st.just(0x35), buttons, accel, st.just(b""), st.binary(min_size=16, max_size=16)),
-    st.builds(wiimote.WiimoteData, st.just(0x37), buttons, accel, st.binary(min_size=10, max_size=10),
-              st.binary(min_size=6, max_size=6)),
+    st.builds(
+        wiimote.WiimoteData,
+        st.just(0x37),
+        buttons,
+        accel,
+        st.binary(min_size=10, max_size=10),
+        st.binary(min_size=6, max_size=6),
+    ),
 )
 inputs = st.one_of(
     data_reports,
-    st.builds(wiimote.WiimoteStatus, buttons, st.booleans(), st.booleans(), st.booleans(), st.booleans(),
-              st.integers(0, 15), st.integers(0, 255)),
-    st.builds(wiimote.WiimoteReadReply, buttons, st.integers(0, 15), st.integers(0, 0xFFFF),
-              st.binary(min_size=1, max_size=16)),
+    st.builds(
+        wiimote.WiimoteStatus,
+        buttons,
+        st.booleans(),
+        st.booleans(),
+        st.booleans(),
+        st.booleans(),
+        st.integers(0, 15),
+        st.integers(0, 255),
+    ),
+    st.builds(
+        wiimote.WiimoteReadReply,
+        buttons,
+        st.integers(0, 15),
+        st.integers(0, 0xFFFF),
+        st.binary(min_size=1, max_size=16),
+    ),
     st.builds(wiimote.WiimoteAck, buttons, st.integers(0, 255), st.integers(0, 255)),
 )
 

@@ -38,6 +38,7 @@ def configured(**twin_options):
 # Dialogue
 # ------------------------------------------------------------------------------------------------------------
 
+
 def test_configure_sends_the_documented_reports_in_order():
     twin = WiimoteTwin(realtime=False)
     reader = WiimoteReader(twin)
@@ -128,6 +129,7 @@ def test_already_active_motionplus_and_the_built_in_tr():
 # Round trip
 # ------------------------------------------------------------------------------------------------------------
 
+
 def test_channels_match_the_simulated_dataset():
     twin, reader = configured()
     sim = twin_recording("wiimote").channels
@@ -160,10 +162,14 @@ def _random_recording(n=200, seed=3):
     acc = np.column_stack([rng.integers(0, 1024, n), rng.integers(0, 512, n) * 2, rng.integers(0, 512, n) * 2])
     gyr = rng.integers(0, 16384, (n, 3))
     flag = rng.integers(0, 2, (n, 3))
-    return Recording.from_arrays("wiimote1", 100.0, np.arange(n) / 100.0,
-                                 {("wiimote1", "acc"): acc, ("wiimote1", "gyr"): gyr, ("wiimote1", "flag"): flag},
-                                 units={"acc": "n/a", "gyr": "n/a", "flag": "n/a"},
-                                 raw_units={"acc": "count", "gyr": "count", "flag": "boolean"})
+    return Recording.from_arrays(
+        "wiimote1",
+        100.0,
+        np.arange(n) / 100.0,
+        {("wiimote1", "acc"): acc, ("wiimote1", "gyr"): gyr, ("wiimote1", "flag"): flag},
+        units={"acc": "n/a", "gyr": "n/a", "flag": "n/a"},
+        raw_units={"acc": "count", "gyr": "count", "flag": "boolean"},
+    )
 
 
 def test_axis_mapping_on_the_wire_follows_the_sim_convention():
@@ -216,6 +222,7 @@ def test_accelerometer_only_reader():
 # Status reports, stray frames, disconnects
 # ------------------------------------------------------------------------------------------------------------
 
+
 def test_unsolicited_status_mid_stream_makes_the_reader_resend_the_mode():
     twin, reader = configured(status_every_s=0.25)
     modes_before = sum(isinstance(c, wiimote.SetReportingMode) for c in twin.received)
@@ -241,7 +248,7 @@ def test_realtime_twin_with_status_reports_loses_only_what_it_paused():
     reader.configure()
     samples = collect(reader, 40, timeout_s=0.02, max_polls=2000)
     # What arrived is what was sent, in order; the only gaps in the sample index are the paused samples.
-    assert [s.values for s in samples] == [s.values for s in twin.sent[:len(samples)]]
+    assert [s.values for s in samples] == [s.values for s in twin.sent[: len(samples)]]
     assert len(samples) >= 40
     assert twin.sent[-1].index + 1 == len(twin.sent) + twin.skipped
     assert [s.values for s in twin.sent] == [sample_at(twin.recording, s.index) for s in twin.sent]
@@ -253,10 +260,12 @@ def test_pass_through_invalid_and_garbage_frames_are_corrupt():
     twin, reader = configured()
     collect(reader, 5)
     before = (reader.stats.ignored, reader.stats.corrupt, reader.stats.samples)
-    passthrough = wiimote.encode_input(wiimote.WiimoteData(0x35, 0, (512, 512, 512),
-                                                           extension=bytes([1, 2, 3, 4, 5, 0xFC]) + bytes(10)))
-    invalid = wiimote.encode_input(wiimote.WiimoteData(0x35, 0, (512, 512, 512),
-                                                       extension=bytes([1, 2, 3, 4, 5, 0x03]) + bytes(10)))
+    passthrough = wiimote.encode_input(
+        wiimote.WiimoteData(0x35, 0, (512, 512, 512), extension=bytes([1, 2, 3, 4, 5, 0xFC]) + bytes(10))
+    )
+    invalid = wiimote.encode_input(
+        wiimote.WiimoteData(0x35, 0, (512, 512, 512), extension=bytes([1, 2, 3, 4, 5, 0x03]) + bytes(10))
+    )
     for report in (passthrough, invalid, b"\x99\x00\x00", b"\x35\x00"):
         twin.inject(report)
     samples = reader.poll(0.05)
@@ -265,8 +274,9 @@ def test_pass_through_invalid_and_garbage_frames_are_corrupt():
     assert reader.stats.corrupt - before[1] == 4  # pass-through frame, invalid MP frame, unknown id, short report
     # Data carries on right after them, nothing skipped.
     first_index = reader.stats.samples - len(samples)
-    assert samples and [s.values for s in samples] == [sample_at(twin.recording, first_index + i)
-                                                       for i in range(len(samples))]
+    assert samples and [s.values for s in samples] == [
+        sample_at(twin.recording, first_index + i) for i in range(len(samples))
+    ]
     assert first_index == before[2]
 
 
@@ -322,6 +332,7 @@ def test_stop_asks_for_buttons_only_and_the_data_stops():
 # Dialogue failures
 # ------------------------------------------------------------------------------------------------------------
 
+
 def test_bad_eeprom_checksum_is_a_protocol_error():
     twin = WiimoteTwin(realtime=False)
     twin.eeprom[0x16 + 9] ^= 0xFF
@@ -368,6 +379,7 @@ def test_write_error_and_timeout_name_the_step():
 # ------------------------------------------------------------------------------------------------------------
 # Capture and replay
 # ------------------------------------------------------------------------------------------------------------
+
 
 def test_capture_then_replay_gives_identical_samples(tmp_path):
     path = tmp_path / "wiimote.lkcap"

@@ -140,8 +140,17 @@ u32 = st.integers(0, 0xFFFFFFFF)
 devices = st.builds(xsens.DeviceConfiguration, u32, u16, u16, u32)
 
 
-@given(u32, u16, u16, u16, u16, u32, st.binary(min_size=8, max_size=8), st.binary(min_size=8, max_size=8),
-       st.lists(devices, max_size=5))
+@given(
+    u32,
+    u16,
+    u16,
+    u16,
+    u16,
+    u32,
+    st.binary(min_size=8, max_size=8),
+    st.binary(min_size=8, max_size=8),
+    st.lists(devices, max_size=5),
+)
 @settings(max_examples=60)
 def test_configuration_round_trip(did, period, skip, sync_mode, sync_skip, sync_offset, date, time, blocks):
     configuration = xsens.Configuration(did, period, skip, sync_mode, sync_skip, sync_offset, date, time, tuple(blocks))
@@ -243,7 +252,7 @@ def _real(fmt):
 @st.composite
 def layouts_and_samples(draw, sample_counter=None):
     mode = draw(st.sampled_from(MODES))
-    settings = draw(st.integers(0, 1)) | draw(st.sampled_from([0, 4, 8])) | draw(st.integers(0, 0xF) ) << 4
+    settings = draw(st.integers(0, 1)) | draw(st.sampled_from([0, 4, 8])) | draw(st.integers(0, 0xF)) << 4
     settings |= draw(st.integers(0, 3)) << 8
     layout = xsens.mtdata_layout(mode, settings, sample_counter=sample_counter)
     values = {}
@@ -344,7 +353,7 @@ def _with_garbage(golden, rng, fake_headers):
 @pytest.mark.parametrize("seed", range(8))
 @pytest.mark.parametrize("fake_headers", [False, True])
 def test_parser_resynchronises_after_garbage_between_frames(seed, fake_headers):
-    for name, stream, golden in _captures():
+    for name, _stream, golden in _captures():
         noisy, inserted = _with_garbage(golden, random.Random(f"{seed}-{name}-{fake_headers}"), fake_headers)
         frames, parser = xsens.split_frames(noisy)
         assert [f.raw for f in frames] == golden, f"{name}, seed {seed}"
@@ -360,8 +369,8 @@ def test_parser_keeps_every_intact_frame_of_a_corrupted_stream(seed):
         for position in hit:
             corrupted[position] ^= rng.randrange(1, 256)
         starts = np.cumsum([0] + [len(f) for f in golden])
-        spans = list(zip(starts[:-1], starts[1:]))
-        intact = [f for f, (a, b) in zip(golden, spans) if not hit.intersection(range(a, b))]
+        spans = list(zip(starts[:-1], starts[1:], strict=True))
+        intact = [f for f, (a, b) in zip(golden, spans, strict=True) if not hit.intersection(range(a, b))]
         # An 8-bit checksum cannot see every multi-byte corruption; such a frame is legitimately kept.
         still_valid = {bytes(corrupted[a:b]) for a, b in spans if sum(corrupted[a + 1 : b]) % 256 == 0}
         frames, parser = xsens.split_frames(bytes(corrupted))
@@ -373,7 +382,7 @@ def test_parser_keeps_every_intact_frame_of_a_corrupted_stream(seed):
 
 
 def test_mtdata2_items_of_the_real_captures():
-    for name, stream, golden in _captures():
+    for name, _stream, golden in _captures():
         counters = []
         for raw in golden:
             frame = xsens.decode_frame(raw)
@@ -383,7 +392,7 @@ def test_mtdata2_items_of_the_real_captures():
             (counter,) = [item for item in items if item.data_id == xsens.MTDATA2_PACKET_COUNTER]
             counters.append(struct.unpack(">H", counter.data)[0])
         # One packet per message: the device's packet counter goes up by one from frame to frame.
-        assert all(xsens.missed_samples(a, b) == 0 for a, b in zip(counters, counters[1:])), name
+        assert all(xsens.missed_samples(a, b) == 0 for a, b in zip(counters, counters[1:], strict=False)), name
 
 
 def test_mtdata2_truncated_item():

@@ -23,8 +23,14 @@ import pytest
 
 from limbkit.devices import xsens
 from limbkit.devices.errors import DeviceDisconnected, DeviceProtocolError
-from limbkit.devices.transport import (CaptureWriter, RecordKind, ReplayTransport, SerialTransport,
-                                       TappedTransport, read_capture)
+from limbkit.devices.transport import (
+    CaptureWriter,
+    RecordKind,
+    ReplayTransport,
+    SerialTransport,
+    TappedTransport,
+    read_capture,
+)
 from limbkit.devices.twins.source import sample_at, twin_recording
 from limbkit.devices.twins.xsens import MTxTwin, XbusMasterTwin
 from limbkit.devices.xsens_reader import BAUDRATE_CANDIDATES, MTxReader, XbusMasterReader, find_baudrate
@@ -62,8 +68,13 @@ def _wait_for(condition, limit_s: float = 60.0) -> None:
 
 def _wire_values(message: xsens.MTDataSample) -> dict:
     """The values a reader must return for an MTData message of the default mode (0x0006 / 0x00000001)."""
-    return {"acc": message.acc_mps2, "gyr": message.gyr_rad_s, "mag": message.mag, "ori": message.quaternion,
-            "counter": (message.sample_counter,)}
+    return {
+        "acc": message.acc_mps2,
+        "gyr": message.gyr_rad_s,
+        "mag": message.mag,
+        "ori": message.quaternion,
+        "counter": (message.sample_counter,),
+    }
 
 
 @pytest.fixture
@@ -79,6 +90,7 @@ def _reader(port: str, **options) -> MTxReader:
 # ----------------------------------------------------------------------------------------------------------
 # round trip and dialogue
 # ----------------------------------------------------------------------------------------------------------
+
 
 def test_round_trip_equals_what_the_twin_sent(twin):
     reader = _reader(twin.port)
@@ -98,7 +110,7 @@ def test_round_trip_equals_what_the_twin_sent(twin):
     assert twin.error is None
     # every sample equals the message on the wire, in order, from counter 0
     assert [s.counter for s in samples] == list(range(len(samples)))
-    for sample, (counter, message) in zip(samples, twin.sent):
+    for sample, (counter, message) in zip(samples, twin.sent, strict=False):
         assert sample.counter == counter
         assert sample.values == _wire_values(message)
         assert sample.missed == 0
@@ -125,8 +137,17 @@ def test_dialogue_order_and_wakeup_answered(twin):
     # the twin announced itself with WakeUp; the reader answered WakeUpAck
     assert M.WAKE_UP_ACK in requests
     dialogue = [mid for mid in requests if mid not in (M.GO_TO_CONFIG, M.WAKE_UP_ACK)]
-    assert dialogue[:9] == [M.REQ_DID, M.REQ_PRODUCT_CODE, M.REQ_FW_REV, M.SET_OUTPUT_MODE, M.SET_OUTPUT_SETTINGS,
-                            M.SET_PERIOD, M.SET_OUTPUT_SKIP_FACTOR, M.REQ_CONFIGURATION, M.GO_TO_MEASUREMENT]
+    assert dialogue[:9] == [
+        M.REQ_DID,
+        M.REQ_PRODUCT_CODE,
+        M.REQ_FW_REV,
+        M.SET_OUTPUT_MODE,
+        M.SET_OUTPUT_SETTINGS,
+        M.SET_PERIOD,
+        M.SET_OUTPUT_SKIP_FACTOR,
+        M.REQ_CONFIGURATION,
+        M.GO_TO_MEASUREMENT,
+    ]
     assert requests[0] == M.GO_TO_CONFIG
 
 
@@ -136,8 +157,11 @@ def test_channels_match_the_simulated_mtx_dataset(twin):
         channels = reader.channels()
     finally:
         reader.transport.close()
-    table = pd.read_csv(sorted((ROOT / "data/raw/sub-bench/motion").glob("*tracksys-mtx1*_channels.tsv"))[0],
-                        sep="\t", keep_default_na=False)
+    table = pd.read_csv(
+        sorted((ROOT / "data/raw/sub-bench/motion").glob("*tracksys-mtx1*_channels.tsv"))[0],
+        sep="\t",
+        keep_default_na=False,
+    )
     for spec in channels[:-1]:
         rows = table[table["name"].str.contains(f"_{spec.kind}_")]
         assert len(rows) == spec.width
@@ -168,13 +192,16 @@ def test_configure_stops_a_streaming_device():
         assert reader.stats.ignored == 0 and reader.stats.corrupt == 0
 
 
-@pytest.mark.parametrize("mode, settings, kinds", [
-    (0x0002, 0x00000041, ["acc", "gyr", "counter"]),  # calibrated, magnetometer omitted
-    (0x0007, 0x00000101, ["acc", "gyr", "mag", "ori", "temp", "counter"]),  # + temperature, fixed 12.20
-    (0x0004, 0x00000200, ["ori"]),  # orientation only, 16.32, no counter
-    (0x0006, 0x00000301, ["acc", "gyr", "mag", "ori", "counter"]),  # float64
-    (0x4000, 0x00000001, ["acc", "gyr", "mag", "temp", "counter"]),  # raw ADC counts
-])
+@pytest.mark.parametrize(
+    "mode, settings, kinds",
+    [
+        (0x0002, 0x00000041, ["acc", "gyr", "counter"]),  # calibrated, magnetometer omitted
+        (0x0007, 0x00000101, ["acc", "gyr", "mag", "ori", "temp", "counter"]),  # + temperature, fixed 12.20
+        (0x0004, 0x00000200, ["ori"]),  # orientation only, 16.32, no counter
+        (0x0006, 0x00000301, ["acc", "gyr", "mag", "ori", "counter"]),  # float64
+        (0x4000, 0x00000001, ["acc", "gyr", "mag", "temp", "counter"]),  # raw ADC counts
+    ],
+)
 def test_other_output_modes_round_trip(mode, settings, kinds):
     with MTxTwin(realtime=False) as device:
         reader = _reader(device.port, output_mode=mode, output_settings=settings)
@@ -186,9 +213,15 @@ def test_other_output_modes_round_trip(mode, settings, kinds):
         layout = xsens.mtdata_layout(mode, settings)
         assert reader.info["data_length"] == layout.length
         assert [c.kind for c in reader.channels()] == kinds
-        names = {"acc": ("acc_mps2", "raw_acc"), "gyr": ("gyr_rad_s", "raw_gyr"), "mag": ("mag", "raw_mag"),
-                 "ori": ("quaternion",), "temp": ("temperature_c", "raw_temperature"), "counter": ("sample_counter",)}
-        for sample, (counter, message) in zip(samples, device.sent):
+        names = {
+            "acc": ("acc_mps2", "raw_acc"),
+            "gyr": ("gyr_rad_s", "raw_gyr"),
+            "mag": ("mag", "raw_mag"),
+            "ori": ("quaternion",),
+            "temp": ("temperature_c", "raw_temperature"),
+            "counter": ("sample_counter",),
+        }
+        for sample, (counter, message) in zip(samples, device.sent, strict=False):
             assert set(sample.values) == set(kinds)
             assert sample.counter == (counter if layout.sample_counter else None)
             for kind, value in sample.values.items():
@@ -218,6 +251,7 @@ def test_unsupported_output_options_are_refused(twin):
 # ----------------------------------------------------------------------------------------------------------
 # corruption, wrap, disconnect
 # ----------------------------------------------------------------------------------------------------------
+
 
 def test_one_percent_corruption_keeps_every_intact_frame():
     with MTxTwin(realtime=False, corrupt_fraction=0.01, corruption_seed=3) as device:
@@ -287,7 +321,7 @@ def test_disconnect_raises_device_disconnected():
             reader.transport.close()
         assert device.disconnected and len(samples) >= 100
         assert [s.counter for s in samples] == list(range(len(samples)))
-        assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent))
+        assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent, strict=False))
 
 
 def test_realtime_twin_is_paced_by_its_clock():
@@ -318,13 +352,14 @@ def test_realtime_twin_is_paced_by_its_clock():
         assert device.dropped > 0
         assert len(device.sent) + device.dropped == 5 * 30 + 100 + 5  # every 10 ms of device time used a counter
         assert [s.counter for s in samples] == [c for c, _ in device.sent]  # every message sent arrived, in order
-        assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent))
+        assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent, strict=True))
         assert sum(s.missed for s in samples) == reader.stats.missed == device.dropped
 
 
 # ----------------------------------------------------------------------------------------------------------
 # error paths
 # ----------------------------------------------------------------------------------------------------------
+
 
 def test_nothing_behind_the_port_fails_in_go_to_config():
     master, slave = os.openpty()
@@ -339,7 +374,7 @@ def test_nothing_behind_the_port_fails_in_go_to_config():
         # what the reader sent is GoToConfig, repeated (PROTOCOLS 3.5: FA FF 30 00 D1)
         os.set_blocking(master, False)
         sent = os.read(master, 4096)
-        assert sent and sent == b"\xFA\xFF\x30\x00\xD1" * (len(sent) // 5)
+        assert sent and sent == b"\xfa\xff\x30\x00\xd1" * (len(sent) // 5)
     finally:
         os.close(master)
         os.close(slave)
@@ -370,8 +405,11 @@ def test_error_message_is_decoded_and_names_the_step():
         device._valid_mode = lambda mode: False  # this unit refuses every output mode with Error 0x21
         reader = _reader(device.port)
         try:
-            with pytest.raises(DeviceProtocolError, match=r"SetOutputMode.*Error \(0x42\) code 0x21 \(invalid "
-                                                          r"parameter\)"):
+            with pytest.raises(
+                DeviceProtocolError,
+                match=r"SetOutputMode.*Error \(0x42\) code 0x21 \(invalid "
+                r"parameter\)",
+            ):
                 reader.configure()
         finally:
             reader.transport.close()
@@ -406,6 +444,7 @@ def test_twin_answers_mark_iv_output_configuration_with_error_4(twin):
 # baud rate
 # ----------------------------------------------------------------------------------------------------------
 
+
 def test_find_baudrate_returns_the_first_candidate_that_answers():
     with MTxTwin(realtime=False) as device:  # a pty has no line rate: the first candidate answers
         assert find_baudrate(device.port) == BAUDRATE_CANDIDATES[0] == 115200
@@ -424,12 +463,13 @@ def test_configure_detects_the_baud_rate():
         finally:
             reader.close()
         assert reader.info["baudrate"] == 230400
-        assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent))
+        assert all(s.values == _wire_values(m) for s, (_, m) in zip(samples, device.sent, strict=False))
 
 
 # ----------------------------------------------------------------------------------------------------------
 # capture and replay
 # ----------------------------------------------------------------------------------------------------------
+
 
 def test_capture_replays_to_the_same_samples(tmp_path):
     path = tmp_path / "mtx.lkcap"
@@ -445,11 +485,17 @@ def test_capture_replays_to_the_same_samples(tmp_path):
     capture = read_capture(path)
     writes = [r.payload for r in capture.records if r.kind == RecordKind.WRITE]
     # the host's requests are the byte sequences of PROTOCOLS.md 3.5
-    for expected in ("FA FF 30 00 D1", "FA FF 00 00 01", "FA FF D0 02 00 06 29", "FA FF D2 04 00 00 00 01 2A",
-                     "FA FF 04 02 04 80 77", "FA FF 0C 00 F5", "FA FF 10 00 F1"):
+    for expected in (
+        "FA FF 30 00 D1",
+        "FA FF 00 00 01",
+        "FA FF D0 02 00 06 29",
+        "FA FF D2 04 00 00 00 01 2A",
+        "FA FF 04 02 04 80 77",
+        "FA FF 0C 00 F5",
+        "FA FF 10 00 F1",
+    ):
         assert bytes.fromhex(expected) in writes
-    assert any(r.kind == RecordKind.BAUDRATE and struct.unpack("<I", r.payload)[0] == 115200
-               for r in capture.records)
+    assert any(r.kind == RecordKind.BAUDRATE and struct.unpack("<I", r.payload)[0] == 115200 for r in capture.records)
 
     def replay(configure: bool) -> tuple[list, MTxReader]:
         replayed = MTxReader(ReplayTransport(capture, speed=None))
@@ -464,7 +510,7 @@ def test_capture_replays_to_the_same_samples(tmp_path):
     for configure in (True, False):
         samples, replayed = replay(configure)
         assert len(samples) >= len(live)  # the capture also holds what arrived while stop() waited
-        assert [(s.counter, s.values) for s in samples[:len(live)]] == [(s.counter, s.values) for s in live]
+        assert [(s.counter, s.values) for s in samples[: len(live)]] == [(s.counter, s.values) for s in live]
         assert replayed.stats.corrupt == 0 and replayed.stats.missed == 0
     assert replay(True)[1].info["device_id"] == "00300123"
     # without the dialogue, its replies count as ignored frames: at least WakeUp and the ten acks / replies
@@ -496,8 +542,13 @@ class _ChunkTransport:
 
 def _mtdata_frame(counter, quaternion=(1.0, 0.0, 0.0, 0.0)):
     layout = xsens.mtdata_layout(0x0006, 0x00000001)
-    sample = xsens.MTDataSample(acc_mps2=(0.0, 0.0, 9.8125), gyr_rad_s=(0.0, 0.0, 0.0), mag=(0.5, 0.0, -0.75),
-                                quaternion=quaternion, sample_counter=counter)
+    sample = xsens.MTDataSample(
+        acc_mps2=(0.0, 0.0, 9.8125),
+        gyr_rad_s=(0.0, 0.0, 0.0),
+        mag=(0.5, 0.0, -0.75),
+        quaternion=quaternion,
+        sample_counter=counter,
+    )
     return xsens.encode_frame(xsens.MID.MTDATA, xsens.encode_mtdata(sample, layout))
 
 
@@ -508,8 +559,11 @@ def test_a_frame_whose_corrupted_counter_passed_the_checksum_is_dropped_and_real
     # 110 follows a real loss of 101..109; the non-unit quaternion is corrupt values with a valid checksum;
     # 200 follows a real loss and is the last frame before the device goes away.
     counters = [100, 40000, 110, 111, 7, 112, 113, 200]
-    chunks = [_mtdata_frame(c) for c in counters[:4]] + [_mtdata_frame(114, (0.5, 0.5, 0.5, 0.0))] + \
-        [_mtdata_frame(c) for c in counters[4:]]
+    chunks = (
+        [_mtdata_frame(c) for c in counters[:4]]
+        + [_mtdata_frame(114, (0.5, 0.5, 0.5, 0.0))]
+        + [_mtdata_frame(c) for c in counters[4:]]
+    )
     reader = MTxReader(_ChunkTransport(chunks))
     samples = []
     with pytest.raises(DeviceDisconnected):
@@ -531,8 +585,9 @@ _FIELDS = {"acc": "acc_mps2", "gyr": "gyr_rad_s", "mag": "mag", "ori": "quaterni
 
 def _master_wire_values(counter: int, blocks: list) -> dict:
     """The values an XbusMasterReader must return for one master MTData of the default mode."""
-    values = {f"mtx{i}_{kind}": getattr(block, _FIELDS[kind]) for i, block in enumerate(blocks, start=1)
-              for kind in _KINDS}
+    values = {
+        f"mtx{i}_{kind}": getattr(block, _FIELDS[kind]) for i, block in enumerate(blocks, start=1) for kind in _KINDS
+    }
     values["counter"] = (counter,)
     return values
 
@@ -565,8 +620,9 @@ def test_xbus_master_round_trip_four_mts(master_recordings):
         sent = list(device.sent)
     M = xsens.MID
     # per-MT settings go to bus ids 1..4, the period to the master (BID 0xFF)
-    assert [(bid, mid) for bid, mid in addressed if mid in (M.SET_OUTPUT_MODE, M.SET_OUTPUT_SETTINGS)] == \
-        [(b, m) for b in (1, 2, 3, 4) for m in (M.SET_OUTPUT_MODE, M.SET_OUTPUT_SETTINGS)]
+    assert [(bid, mid) for bid, mid in addressed if mid in (M.SET_OUTPUT_MODE, M.SET_OUTPUT_SETTINGS)] == [
+        (b, m) for b in (1, 2, 3, 4) for m in (M.SET_OUTPUT_MODE, M.SET_OUTPUT_SETTINGS)
+    ]
     assert (0xFF, M.SET_PERIOD) in addressed and addressed[-1] == (0xFF, M.GO_TO_CONFIG)
     assert reader.rate_hz == 100.0 and reader.model_name == "Xbus Master with 4 MTx"
     assert reader.device == "xbus" and reader.counter_modulus == 65536 and reader.manufacturer == "Xsens"
@@ -583,12 +639,13 @@ def test_xbus_master_round_trip_four_mts(master_recordings):
     assert "[unverified]" in info["mt_addressing"]
     configuration = bytes.fromhex(info["configuration"])
     assert len(configuration) == 98 + 20 * 4 and configuration[96:98] == b"\x00\x04"  # PROTOCOLS 3.2
-    assert configuration[98 + 20 * 2:98 + 20 * 2 + 8] == bytes.fromhex("00300203 0034 0006")  # MT 3: DID, len, mode
+    assert configuration[98 + 20 * 2 : 98 + 20 * 2 + 8] == bytes.fromhex("00300203 0034 0006")  # MT 3: DID, len, mode
 
     # channels: mtx1..mtx4 each acc, gyr, mag, ori, then the master's counter (tracked point None)
     channels = reader.channels()
-    assert [(c.tracked_point, c.kind) for c in channels] == \
-        [(f"mtx{i}", k) for i in (1, 2, 3, 4) for k in _KINDS] + [(None, "counter")]
+    assert [(c.tracked_point, c.kind) for c in channels] == [(f"mtx{i}", k) for i in (1, 2, 3, 4) for k in _KINDS] + [
+        (None, "counter")
+    ]
     assert [c.key for c in channels][:2] == ["mtx1_acc", "mtx1_gyr"] and channels[-1].key == "counter"
     single = {c.kind: c for c in MTxReader(_ChunkTransport([])).channels()}
     for spec in channels[:-1]:
@@ -599,7 +656,7 @@ def test_xbus_master_round_trip_four_mts(master_recordings):
 
     # every sample equals what the twin sent, for all four MTs, in order from counter 0
     assert [s.counter for s in samples] == list(range(len(samples)))
-    for sample, (sent_counter, blocks) in zip(samples, sent):
+    for sample, (sent_counter, blocks) in zip(samples, sent, strict=False):
         assert sample.counter == sent_counter and sample.missed == 0
         assert sample.values == _master_wire_values(sent_counter, blocks)
         assert list(sample.values) == [c.key for c in channels]
@@ -620,15 +677,21 @@ def test_xbus_master_reader_decodes_hand_built_master_mtdata():
     def message(counter, mt1, mt2):
         payload = struct.pack(">H", counter) + struct.pack(">13f", *mt1) + struct.pack(">13f", *mt2)
         body = bytes([0xFF, 0x32, len(payload)]) + payload
-        return b"\xFA" + body + bytes([-sum(body) & 0xFF])
+        return b"\xfa" + body + bytes([-sum(body) & 0xFF])
 
     mt1 = (0.5, 0.25, 9.75, 0.125, -0.5, 1.0, 0.5, 0.0, -0.75, 1.0, 0.0, 0.0, 0.0)
     mt2 = (-1.5, 2.0, 9.5, 0.0, 0.0, -0.25, 0.25, 0.5, -0.5, 0.0, 1.0, 0.0, 0.0)
     bad_quaternion = mt2[:9] + (0.5, 0.5, 0.5, 0.0)  # norm 0.87 in MT 2: corrupt although the checksum holds
-    chunks = [message(7, mt1, mt2), message(8, mt1, bad_quaternion), message(9, mt2, mt1),
-              message(50000, mt1, mt2),  # a counter corrupted so that the checksum still holds
-              message(10, mt1, mt2), message(12, mt1, mt2), message(13, mt1, mt2),
-              xsens.encode_frame(xsens.MID.MTDATA, bytes(60))]  # wrong length for two MTs
+    chunks = [
+        message(7, mt1, mt2),
+        message(8, mt1, bad_quaternion),
+        message(9, mt2, mt1),
+        message(50000, mt1, mt2),  # a counter corrupted so that the checksum still holds
+        message(10, mt1, mt2),
+        message(12, mt1, mt2),
+        message(13, mt1, mt2),
+        xsens.encode_frame(xsens.MID.MTDATA, bytes(60)),
+    ]  # wrong length for two MTs
     reader = XbusMasterReader(_ChunkTransport(chunks), mts=2)
     samples = []
     with pytest.raises(DeviceDisconnected):
@@ -668,7 +731,9 @@ def test_xbus_master_data_length_mismatch_names_the_mt():
     with XbusMasterTwin(4, realtime=False, config_data_lengths={3: 54}) as device:
         reader = XbusMasterReader(SerialTransport(device.port))
         try:
-            with pytest.raises(DeviceProtocolError, match=r"ReqConfiguration.*bus id 3 .*00300203.*54 MTData bytes.*give 52"):
+            with pytest.raises(
+                DeviceProtocolError, match=r"ReqConfiguration.*bus id 3 .*00300203.*54 MTData bytes.*give 52"
+            ):
                 reader.configure()
         finally:
             reader.transport.close()
@@ -729,7 +794,9 @@ def test_xbus_master_realtime_twin_streams_in_order(master_recordings):
             reader.close()
         assert device.dropped == 0
         assert [s.counter for s in samples] == list(range(len(samples)))
-        assert all(s.values == _master_wire_values(c, blocks) for s, (c, blocks) in zip(samples, device.sent))
+        assert all(
+            s.values == _master_wire_values(c, blocks) for s, (c, blocks) in zip(samples, device.sent, strict=False)
+        )
 
 
 def test_xbus_master_poll_never_raises_on_garbage():
@@ -737,10 +804,12 @@ def test_xbus_master_poll_never_raises_on_garbage():
     from hypothesis import strategies as st
 
     layout = xsens.mtdata_layout(0x0006, 0x00000001, sample_counter=False)
-    block = xsens.MTDataSample(acc_mps2=(0.0, 0.0, 9.75), gyr_rad_s=(0.0, 0.0, 0.0), mag=(0.5, 0.0, -0.75),
-                               quaternion=(1.0, 0.0, 0.0, 0.0))
-    valid = xsens.encode_frame(xsens.MID.MTDATA,
-                               xsens.encode_master_mtdata(xsens.MasterMTData(3, (block,) * 3), [layout] * 3))
+    block = xsens.MTDataSample(
+        acc_mps2=(0.0, 0.0, 9.75), gyr_rad_s=(0.0, 0.0, 0.0), mag=(0.5, 0.0, -0.75), quaternion=(1.0, 0.0, 0.0, 0.0)
+    )
+    valid = xsens.encode_frame(
+        xsens.MID.MTDATA, xsens.encode_master_mtdata(xsens.MasterMTData(3, (block,) * 3), [layout] * 3)
+    )
 
     @settings(max_examples=60, deadline=None)
     @given(st.lists(st.one_of(st.binary(max_size=300), st.just(valid)), max_size=8))
@@ -783,5 +852,5 @@ def test_xbus_master_capture_replays_to_the_same_samples(tmp_path):
         with pytest.raises(DeviceDisconnected, match="end of capture"):
             while True:
                 samples += replayed.poll(0.1)
-        assert [(s.counter, s.values) for s in samples[:len(live)]] == [(s.counter, s.values) for s in live]
+        assert [(s.counter, s.values) for s in samples[: len(live)]] == [(s.counter, s.values) for s in live]
         assert replayed.stats.corrupt == 0 and replayed.stats.missed == 0

@@ -8,6 +8,7 @@ returns the same frames however its input is cut; a text export with corrupted n
 the numbers it contains.
 """
 
+import contextlib
 import math
 import re
 import time
@@ -28,17 +29,16 @@ TIME_LIMIT_S = 1.0
 
 def _only_decode_errors(decode, data):
     started = time.perf_counter()
-    try:
+    with contextlib.suppress(DecodeError):
         decode(data)
-    except DecodeError:
-        pass
     assert time.perf_counter() - started < TIME_LIMIT_S, f"{decode} took too long on {bytes(data)[:64].hex()}"
 
 
 # ------------------------------------------------------------------------------------------------ binary decoders
 
-MTDATA_LAYOUTS = [xsens.mtdata_layout(m, s) for m, s in ((6, 1), (0x4000, 1), (0x0004, 0x0209), (0x0807, 0x0105),
-                                                         (0x0006, 0x0301))]
+MTDATA_LAYOUTS = [
+    xsens.mtdata_layout(m, s) for m, s in ((6, 1), (0x4000, 1), (0x0004, 0x0209), (0x0807, 0x0105), (0x0006, 0x0301))
+]
 MASTER_LAYOUTS = [xsens.mtdata_layout(6, 0, sample_counter=False)] * 3
 
 
@@ -84,9 +84,14 @@ BINARY = {
     "wiimote.decode_output": wiimote.decode_output,
 }
 
-SIZES = {"psmove.decode_input": [49, 44], "psmove.decode_calibration_blob": [143, 96],
-         "wiimote.decode_motionplus_calibration": [32], "wiimote.decode_accel_calibration": [10],
-         "xsens.decode_master_mtdata": [2 + 3 * 52], "xsens.decode_configuration": [118, 138]}
+SIZES = {
+    "psmove.decode_input": [49, 44],
+    "psmove.decode_calibration_blob": [143, 96],
+    "wiimote.decode_motionplus_calibration": [32],
+    "wiimote.decode_accel_calibration": [10],
+    "xsens.decode_master_mtdata": [2 + 3 * 52],
+    "xsens.decode_configuration": [118, 138],
+}
 
 
 @pytest.mark.parametrize("name", sorted(BINARY))
@@ -105,8 +110,12 @@ def test_binary_decoder_raises_only_its_decode_error(name, data):
 
 def _frame_stream():
     payload = st.binary(max_size=300)
-    frame = st.builds(lambda mid, data, bid: xsens.encode_frame(mid, data, bid=bid), st.integers(0, 255), payload,
-                      st.sampled_from([0xFF, 1, 2]))
+    frame = st.builds(
+        lambda mid, data, bid: xsens.encode_frame(mid, data, bid=bid),
+        st.integers(0, 255),
+        payload,
+        st.sampled_from([0xFF, 1, 2]),
+    )
     garbage = st.binary(max_size=40)
     return st.lists(st.one_of(frame, garbage, st.just(b"\xfa")), max_size=12).map(b"".join)
 
@@ -121,8 +130,7 @@ def _split(stream, cuts, bids):
 
 
 @SLOW
-@given(stream=_frame_stream(), cuts=st.lists(st.integers(0, 4000), max_size=30),
-       bids=st.sampled_from([None, (0xFF,)]))
+@given(stream=_frame_stream(), cuts=st.lists(st.integers(0, 4000), max_size=30), bids=st.sampled_from([None, (0xFF,)]))
 def test_stream_parser_frames_do_not_depend_on_how_the_stream_is_cut(stream, cuts, bids):
     started = time.perf_counter()
     whole, parser = _split(stream, [], bids)
@@ -143,18 +151,41 @@ def test_stream_parser_fed_byte_by_byte_equals_whole(stream):
 
 # ------------------------------------------------------------------------------------------------ text importers
 
-BAD_NUMBERS = ["inf", "-inf", "nan", "NaN", "1e400", "-1e999", "1_000", "\uff11", "\u0663", "0x10", "1e", ".", "--1",
-               "Infinity", "\u00b2", "1\u20072"]
+BAD_NUMBERS = [
+    "inf",
+    "-inf",
+    "nan",
+    "NaN",
+    "1e400",
+    "-1e999",
+    "1_000",
+    "\uff11",
+    "\u0663",
+    "0x10",
+    "1e",
+    ".",
+    "--1",
+    "Infinity",
+    "\u00b2",
+    "1\u20072",
+]
 """Field contents no export writes: Python's float() takes several of them."""
 
-MTM = ("// Start Time: 0\n// Sample rate: 50.0Hz\n"
-       "Counter\tAcc_X\tAcc_Y\tAcc_Z\tGyr_X\tGyr_Y\tGyr_Z\tMag_X\tMag_Y\tMag_Z\tQuat_w\tQuat_x\tQuat_y\tQuat_z\t\n"
-       + "".join(f" {2552 + k}\t4.374240\t8.578849\t-1.814515\t0.059158\t-0.030138\t0.050860\t-0.484053\t"
-                 f"-1.107940\t0.265724\t0.567189\t0.769786\t0.003829\t0.292765\t\n" for k in range(4)))
-PHYPHOX = ('"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)"\n'
-           + "".join(f"{k * 0.01:.3E},1.0E-1,2.0E-1,9.8E0\n" for k in range(4)))
-HYPERIMU = ("@Sensors: Accelerometer - Gyroscope\n@ SamplingTime: 20ms\n"
-            + "".join("0.1,9.8,0.2,0.01,0.02,0.03\n" for _ in range(4)))
+MTM = (
+    "// Start Time: 0\n// Sample rate: 50.0Hz\n"
+    "Counter\tAcc_X\tAcc_Y\tAcc_Z\tGyr_X\tGyr_Y\tGyr_Z\tMag_X\tMag_Y\tMag_Z\tQuat_w\tQuat_x\tQuat_y\tQuat_z\t\n"
+    + "".join(
+        f" {2552 + k}\t4.374240\t8.578849\t-1.814515\t0.059158\t-0.030138\t0.050860\t-0.484053\t"
+        f"-1.107940\t0.265724\t0.567189\t0.769786\t0.003829\t0.292765\t\n"
+        for k in range(4)
+    )
+)
+PHYPHOX = '"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)"\n' + "".join(
+    f"{k * 0.01:.3E},1.0E-1,2.0E-1,9.8E0\n" for k in range(4)
+)
+HYPERIMU = "@Sensors: Accelerometer - Gyroscope\n@ SamplingTime: 20ms\n" + "".join(
+    "0.1,9.8,0.2,0.01,0.02,0.03\n" for _ in range(4)
+)
 TYREX = "".join(f"0.{487953008 + k} 0.42486572 0.31829834 9.779709\n" for k in range(4))
 LOGGER = "time,seconds_elapsed,z,y,x\n" + "".join(f"17000000000{k}0000000,0.0{k},0.3,0.2,0.1\n" for k in range(4))
 
@@ -163,8 +194,10 @@ IMPORTERS = {
     "phyphox": (PHYPHOX, lambda text: phone.parse_phyphox_csv(text, "export.txt")),
     "hyperimu": (HYPERIMU, lambda text: phone.parse_hyperimu_text(text, "export.txt")),
     "tyrex": (TYREX, lambda text: phone.parse_tyrex_text(text, "accelerometer.txt", "export.txt")),
-    "logger": (LOGGER, lambda text: phone.parse_sensor_logger_csv(text, "Accelerometer", "export.txt",
-                                                                   platform="android")),
+    "logger": (
+        LOGGER,
+        lambda text: phone.parse_sensor_logger_csv(text, "Accelerometer", "export.txt", platform="android"),
+    ),
 }
 NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 

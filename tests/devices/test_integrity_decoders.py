@@ -50,11 +50,14 @@ def _floor_of_cancelling_errors(p: float, frame_length: int, frames: int) -> flo
 
 # ------------------------------------------------------------------------------------------------ Xsens streams
 
-@pytest.mark.parametrize("case, frames", [("mtx-calibrated-quaternion", 20_000), ("mtx-raw", 20_000),
-                                          ("xbus-master-3-mtx", 10_000)])
+
+@pytest.mark.parametrize(
+    "case, frames", [("mtx-calibrated-quaternion", 20_000), ("mtx-raw", 20_000), ("xbus-master-3-mtx", 10_000)]
+)
 @pytest.mark.parametrize("p", [0.01, 0.05])
 def test_corrupted_bytes_are_recorded_as_samples_only_in_range_and_within_the_checksum_cancelling_floor(
-        case, frames, p):
+    case, frames, p
+):
     """No recorded sample has a wrong counter or an implausible value, and the wrong ones (beyond the noise) are
     no more than the expected number of frames whose errors cancel in the checksum, with its Poisson spread."""
     bench = _benchmark()
@@ -107,8 +110,9 @@ class _Reads:
         pass
 
 
-def _mtx_frame(counter, acc=(0.1, 0.2, 9.8), gyr=(0.01, 0.02, 0.03), mag=(0.3, 0.1, -0.8),
-               quaternion=(1.0, 0.0, 0.0, 0.0)) -> bytes:
+def _mtx_frame(
+    counter, acc=(0.1, 0.2, 9.8), gyr=(0.01, 0.02, 0.03), mag=(0.3, 0.1, -0.8), quaternion=(1.0, 0.0, 0.0, 0.0)
+) -> bytes:
     layout = xsens.mtdata_layout(0x0006, 0x00000001)
     sample = xsens.MTDataSample(acc_mps2=acc, gyr_rad_s=gyr, mag=mag, quaternion=quaternion, sample_counter=counter)
     return xsens.encode_frame(xsens.MID.MTDATA, xsens.encode_mtdata(sample, layout))
@@ -126,9 +130,13 @@ def _poll_all(reader) -> list[Sample]:
 def test_frame_passing_the_checksum_with_impossible_values_is_dropped_and_counted():
     """Frames with a valid checksum whose values no MTx sends (rate of turn 9e37, NaN, acceleration beyond the
     widest range, a quaternion of norm 1.0005) become no sample; each is counted in ``stats.corrupt``."""
-    bad = [_mtx_frame(1, gyr=(9e37, 0.0, 0.0)), _mtx_frame(2, acc=(float("nan"), 0.0, 9.8)),
-           _mtx_frame(3, acc=(300.0, 0.0, 9.8)), _mtx_frame(4, quaternion=(1.00025, 0.0, 0.0, 0.0)),
-           _mtx_frame(5, mag=(5.0, 0.0, 0.0))]
+    bad = [
+        _mtx_frame(1, gyr=(9e37, 0.0, 0.0)),
+        _mtx_frame(2, acc=(float("nan"), 0.0, 9.8)),
+        _mtx_frame(3, acc=(300.0, 0.0, 9.8)),
+        _mtx_frame(4, quaternion=(1.00025, 0.0, 0.0, 0.0)),
+        _mtx_frame(5, mag=(5.0, 0.0, 0.0)),
+    ]
     stream = _mtx_frame(0) + b"".join(bad) + _mtx_frame(6) + _mtx_frame(7)
     reader = MTxReader(_Reads([stream, b""]))
     samples = _poll_all(reader)
@@ -157,8 +165,13 @@ def test_orientation_jump_from_both_neighbours_is_dropped():
     orientation reset) is kept."""
     still = _axis_angle(0.1)
     spike = _axis_angle(0.1 + math.pi / 2)
-    stream = (_mtx_frame(0, quaternion=still) + _mtx_frame(1, quaternion=spike) + _mtx_frame(2, quaternion=still)
-              + _mtx_frame(3, quaternion=spike) + _mtx_frame(4, quaternion=spike))
+    stream = (
+        _mtx_frame(0, quaternion=still)
+        + _mtx_frame(1, quaternion=spike)
+        + _mtx_frame(2, quaternion=still)
+        + _mtx_frame(3, quaternion=spike)
+        + _mtx_frame(4, quaternion=spike)
+    )
     reader = MTxReader(_Reads([stream, b""]))
     samples = _poll_all(reader)
     assert [s.counter for s in samples] == [0, 2, 3, 4]
@@ -188,8 +201,11 @@ def test_real_mtx_recordings_pass_the_range_checks():
     for name in MTMANAGER_EXPORTS:
         export = xsens.read_mtmanager_txt(folder / name)
         for k in range(len(export["acc"].values)):
-            sample = xsens.MTDataSample(acc_mps2=tuple(export["acc"].values[k]),
-                                        gyr_rad_s=tuple(export["gyr"].values[k]), mag=tuple(export["mag"].values[k]))
+            sample = xsens.MTDataSample(
+                acc_mps2=tuple(export["acc"].values[k]),
+                gyr_rad_s=tuple(export["gyr"].values[k]),
+                mag=tuple(export["mag"].values[k]),
+            )
             assert plausible_mtdata(sample), (name, k)
 
 
@@ -201,15 +217,22 @@ def test_twin_stream_without_corruption_records_every_sample_bit_equal():
     bench = _benchmark()
     for case in ("mtx-calibrated-quaternion", "xbus-master-3-mtx"):
         tally = bench.run_xsens(bench.XSENS_CASES[case], 3000, 0.0, seed=1)
-        assert (tally.samples_accepted, tally.samples_lost, tally.wrong_any_bit, tally.reader_corrupt) == \
-            (3000, 0, 0, 0)
+        assert (tally.samples_accepted, tally.samples_lost, tally.wrong_any_bit, tally.reader_corrupt) == (
+            3000,
+            0,
+            0,
+            0,
+        )
 
 
 # ------------------------------------------------------------------------------------------------ Xbus splitter
 
+
 def _frames(n, start=0):
-    return [xsens.encode_frame(0x32, struct.pack(">H", k) + bytes((k * 7 + i) % 200 + 1 for i in range(52)))
-            for k in range(start, start + n)]
+    return [
+        xsens.encode_frame(0x32, struct.pack(">H", k) + bytes((k * 7 + i) % 200 + 1 for i in range(52)))
+        for k in range(start, start + n)
+    ]
 
 
 def _false_frame_tying_with_the_real_one():
@@ -218,7 +241,7 @@ def _false_frame_tying_with_the_real_one():
     frames = _frames(8)
     inside = 20
     corrupted = bytearray(frames[1])
-    corrupted[inside:inside + 4] = bytes([0xFA, 0xFF, 0x32, 54])
+    corrupted[inside : inside + 4] = bytes([0xFA, 0xFF, 0x32, 54])
     false = bytes(corrupted[inside:]) + frames[2][:inside]
     corrupted[inside + 10] = (corrupted[inside + 10] - sum(false[1:])) & 0xFF
     false = bytes(corrupted[inside:]) + frames[2][:inside]
@@ -245,7 +268,7 @@ def _fed(parser, stream, sizes):
     for size in sizes:
         if position >= len(stream):
             break
-        out += parser.feed(stream[position:position + size])
+        out += parser.feed(stream[position : position + size])
         position += size
     return out + parser.close()
 
@@ -282,6 +305,7 @@ def test_idle_line_releases_a_reply_held_for_look_ahead():
 
 # ------------------------------------------------------------------------------------------------ PS Move
 
+
 def _psmove_reports(model, n, seed=0):
     from limbkit.devices.twins.psmove import PSMoveTwin
 
@@ -310,7 +334,7 @@ def test_psmove_report_with_corrupted_bytes_is_refused_or_decodes_to_what_was_se
     rng = random.Random(model)
     recorded = []
     corrupted_at = set()
-    for index, (report, sent) in enumerate(reports):
+    for index, (report, _sent) in enumerate(reports):
         data = bytearray(report)
         if index % 3 == 1:
             for position in rng.sample(CHECKED_PSMOVE_BYTES[model], rng.randint(1, 3)):
@@ -318,9 +342,16 @@ def test_psmove_report_with_corrupted_bytes_is_refused_or_decodes_to_what_was_se
             corrupted_at.add(index)
         recorded += [(index, s) for s in reader._decode(bytes(data), float(index))]
     recorded += [(None, s) for s in reader._flush_held()]
-    sent_values = [{"acc": s.accel_frames[k], "gyr": s.gyro_frames[k], "counter": (s.sequence,),
-                    **({"mag": s.magnetometer} if model == psmove.ZCM1 else {})}
-                   for _, s in reports for k in ((0, 1) if model == psmove.ZCM1 else (0,))]
+    sent_values = [
+        {
+            "acc": s.accel_frames[k],
+            "gyr": s.gyro_frames[k],
+            "counter": (s.sequence,),
+            **({"mag": s.magnetometer} if model == psmove.ZCM1 else {}),
+        }
+        for _, s in reports
+        for k in ((0, 1) if model == psmove.ZCM1 else (0,))
+    ]
     got = [s.values for _, s in recorded]
     # every recorded sample is one that was sent, in order, and none twice
     positions = [sent_values.index(v) for v in got]
@@ -345,8 +376,15 @@ def test_psmove_sequence_skip_is_held_until_its_successor_confirms_it():
     bogus = bytearray(reports[5][0])
     bogus[4] = (bogus[4] & 0xF0) | 9
     out = []
-    for report in (reports[0][0], reports[1][0], reports[3][0], reports[4][0], bytes(bogus), reports[6][0],
-                   reports[7][0]):
+    for report in (
+        reports[0][0],
+        reports[1][0],
+        reports[3][0],
+        reports[4][0],
+        bytes(bogus),
+        reports[6][0],
+        reports[7][0],
+    ):
         out += [s.counter for s in reader._decode(report, 0.0)]
     assert out == [0, 1, 3, 4, 6, 7]
     assert reader.stats.corrupt == 1 and reader.stats.missed == 2
@@ -359,6 +397,7 @@ def test_psmove_report_held_for_its_sequence_is_kept_at_the_end_of_the_stream():
 
 
 # ------------------------------------------------------------------------------------------------ Wii Remote
+
 
 def _wiimote():
     from limbkit.devices.twins.wiimote import WiimoteTwin

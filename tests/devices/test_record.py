@@ -21,8 +21,8 @@ import pytest
 
 from limbkit.devices.errors import DeviceDisconnected
 from limbkit.devices.reader import ChannelSpec, Reader, Sample
-from limbkit.devices.transport import Transport, read_capture
 from limbkit.devices.recorder import OpenDevice, RecordError, record, repair
+from limbkit.devices.transport import Transport, read_capture
 from limbkit.recording import read_recording, validate_dataset
 
 
@@ -59,8 +59,10 @@ class RampReader(Reader):
         self.info = {"serial_number": "ramp-0"}
 
     def channels(self):
-        return [ChannelSpec("acc", 3, "m/s^2", "n/a", "local", "specific force", False),
-                ChannelSpec("counter", 1, "n/a", "count", "local", "report counter, modulo 16", True)]
+        return [
+            ChannelSpec("acc", 3, "m/s^2", "n/a", "local", "specific force", False),
+            ChannelSpec("counter", 1, "n/a", "count", "local", "report counter, modulo 16", True),
+        ]
 
     def time_of(self, k):
         """Sample ``k``'s time stamp (host monotonic seconds): the ramp's own schedule."""
@@ -94,8 +96,13 @@ class RampReader(Reader):
 
 
 def _device(reader):
-    return OpenDevice(reader, "ramp", simulated=True, transport_description="script",
-                      provenance={"generator": "tests/devices/test_record.py ramp", "seed": 0})
+    return OpenDevice(
+        reader,
+        "ramp",
+        simulated=True,
+        transport_description="script",
+        provenance={"generator": "tests/devices/test_record.py ramp", "seed": 0},
+    )
 
 
 def _produced(reader):
@@ -118,10 +125,11 @@ def test_recording_has_every_sample_in_the_window_and_reads_back(tmp_path):
     # before the start (counted as such): the window is the device's schedule, however busy the host was
     t_end = result.start_monotonic + result.duration_s
     due = [k for k in _produced(reader) if reader.time_of(k) < t_end]
-    assert _ramp(recording) == due[run.samples_before_start:]
+    assert _ramp(recording) == due[run.samples_before_start :]
     assert recording.meta["limbkit"]["acquisition"]["samples_before_start"] == run.samples_before_start
-    np.testing.assert_allclose(recording.time, [reader.time_of(k) - result.start_monotonic for k in _ramp(recording)],
-                               rtol=0, atol=2e-6)
+    np.testing.assert_allclose(
+        recording.time, [reader.time_of(k) - result.start_monotonic for k in _ramp(recording)], rtol=0, atol=2e-6
+    )
     acc = recording.vectors("ramp1", "acc")
     # consecutive samples of the ramp: nothing dropped, nothing repeated, values exactly as sent
     assert np.all(np.diff(acc[:, 0]) == 1.0)
@@ -164,8 +172,9 @@ def test_counter_gap_is_counted_and_marked_as_an_event(tmp_path):
     acc = recording.vectors("ramp1", "acc")[:, 0]
     assert np.count_nonzero(np.diff(acc) == 8.0) == 1  # the one jump in the ramp is the gap
     assert recording.meta["limbkit"]["acquisition"]["missed_samples"] == 7
-    assert "missed" in json.loads(result.runs[0].writer.motion_path.with_name(
-        result.runs[0].writer.stem + "_events.json").read_text())
+    assert "missed" in json.loads(
+        result.runs[0].writer.motion_path.with_name(result.runs[0].writer.stem + "_events.json").read_text()
+    )
 
 
 def test_a_device_that_disconnects_is_reported_while_the_other_keeps_recording(tmp_path):
@@ -175,8 +184,11 @@ def test_a_device_that_disconnects_is_reported_while_the_other_keeps_recording(t
     def on_update(runs):
         if flaky.disconnect_after is None:  # the recording has started: the flaky one goes away a little later
             flaky.disconnect_after = flaky.upcoming()
-        elif runs[1].disconnected and steady.sent and steady.time_of(_produced(steady)[-1]) > \
-                flaky.time_of(flaky.k - 1) + 0.1:
+        elif (
+            runs[1].disconnected
+            and steady.sent
+            and steady.time_of(_produced(steady)[-1]) > flaky.time_of(flaky.k - 1) + 0.1
+        ):
             stop.set()  # the steady one recorded on for a while after the other was gone
 
     result = record([_device(steady), _device(flaky)], 120.0, tmp_path, stop=stop, on_update=on_update)
@@ -189,9 +201,9 @@ def test_a_device_that_disconnects_is_reported_while_the_other_keeps_recording(t
     flaky_rec = read_recording(flaky_run.writer.motion_path)
     # each holds, in order, the samples its reader produced after those delivered before the start: the flaky
     # one all of them, up to the last before it went away; the steady one went on after that
-    assert _ramp(flaky_rec) == _produced(flaky)[flaky_run.samples_before_start:]
+    assert _ramp(flaky_rec) == _produced(flaky)[flaky_run.samples_before_start :]
     start = steady_run.samples_before_start
-    assert _ramp(steady_rec) == _produced(steady)[start:start + steady_rec.n_samples]
+    assert _ramp(steady_rec) == _produced(steady)[start : start + steady_rec.n_samples]
     assert steady_rec.time[-1] > flaky_rec.time[-1] + 0.1
     event = flaky_rec.events[flaky_rec.events["trial_type"] == "device_disconnected"]
     assert len(event) == 1
@@ -235,7 +247,7 @@ def test_files_are_readable_during_the_recording(tmp_path):
     for partial in seen:
         # readable while recording: the samples up to the last flush, the recording not marked complete
         assert partial.meta["limbkit"]["acquisition"]["complete"] is False
-        assert np.array_equal(partial.samples.to_numpy(), final.samples.to_numpy()[:partial.n_samples])
+        assert np.array_equal(partial.samples.to_numpy(), final.samples.to_numpy()[: partial.n_samples])
     assert final.meta["limbkit"]["acquisition"]["complete"] is True
 
 
@@ -306,9 +318,23 @@ def test_ctrl_c_ends_the_recording_early_and_cleanly(tmp_path):
     import subprocess
     import sys
 
-    process = subprocess.Popen([sys.executable, "-m", "limbkit.cli", "record", "--device", "sim-psmove",
-                                "--duration", "600", "--out", str(tmp_path)], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "limbkit.cli",
+            "record",
+            "--device",
+            "sim-psmove",
+            "--duration",
+            "600",
+            "--out",
+            str(tmp_path),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     motion = tmp_path / "sub-01" / "motion" / "sub-01_task-recording_tracksys-psmove1_run-1_motion.tsv"
     deadline = time.monotonic() + 300  # only against a hang
     while not (motion.exists() and motion.read_bytes().count(b"\n") > 30) and time.monotonic() < deadline:

@@ -24,8 +24,12 @@ from limbkit.recording import Recording, read_recording
 
 def _record_session(reader, tracksys, n_samples, folder):
     reader.configure()
-    meta = {"TaskName": "sixpos", "SamplingFrequency": float(reader.rate_hz),
-            "ManufacturersModelName": reader.model_name, "limbkit": {"synthetic": True, "device": reader.device}}
+    meta = {
+        "TaskName": "sixpos",
+        "SamplingFrequency": float(reader.rate_hz),
+        "ManufacturersModelName": reader.model_name,
+        "limbkit": {"synthetic": True, "device": reader.device},
+    }
     writer = IncrementalRecording(folder, f"sub-01_task-sixpos_tracksys-{tracksys}", reader, tracksys, meta)
     k = 0
     while k < n_samples:
@@ -41,14 +45,18 @@ def _record_session(reader, tracksys, n_samples, folder):
 
 
 def _without_events(recording):
-    return Recording(recording.samples, recording.channels, recording.meta, recording.events.iloc[0:0],
-                     recording.tracksys)
+    return Recording(
+        recording.samples, recording.channels, recording.meta, recording.events.iloc[0:0], recording.tracksys
+    )
 
 
-@pytest.mark.parametrize("device, make", [
-    ("psmove", lambda: PSMoveReader(PSMoveTwin(model="ZCM2", realtime=False))),
-    ("wiimote", lambda: WiimoteReader(WiimoteTwin(realtime=False))),
-])
+@pytest.mark.parametrize(
+    "device, make",
+    [
+        ("psmove", lambda: PSMoveReader(PSMoveTwin(model="ZCM2", realtime=False))),
+        ("wiimote", lambda: WiimoteReader(WiimoteTwin(realtime=False))),
+    ],
+)
 def test_recorded_six_position_session_calibrates_like_the_simulated_file(tmp_path, device, make):
     simulated = twin_recording(device)
     recorded = _record_session(make(), f"{device}1", simulated.n_samples, tmp_path)
@@ -56,9 +64,15 @@ def test_recorded_six_position_session_calibrates_like_the_simulated_file(tmp_pa
     assert np.array_equal(recorded.time, simulated.time)
     from_file = calibrate_unit(_without_events(recorded), device_id="unit", date="2026-12-13")
     columns = [c for c in simulated.samples.columns if "_mag_" not in c]
-    reference = _without_events(Recording(simulated.samples[columns], simulated.channels[
-        simulated.channels["name"].isin(columns)].reset_index(drop=True), simulated.meta, simulated.events,
-        simulated.tracksys))
+    reference = _without_events(
+        Recording(
+            simulated.samples[columns],
+            simulated.channels[simulated.channels["name"].isin(columns)].reset_index(drop=True),
+            simulated.meta,
+            simulated.events,
+            simulated.tracksys,
+        )
+    )
     from_sim = calibrate_unit(reference, device_id="unit", date="2026-12-13")
     assert from_file.segments == from_sim.segments and len(from_file.segments) == 6
     for kind in ("acc", "gyr"):

@@ -26,12 +26,12 @@ import pytest
 
 from limbkit.calibration import CalibrationError
 from limbkit.calibration import dataset as ds
-from limbkit.pipeline import calibrate as driver
 from limbkit.calibration.segments import detect_static_segments
 from limbkit.devices.guide import ProtocolGuide
 from limbkit.devices.reader import Reader, Sample
 from limbkit.devices.recorder import OpenDevice, RecordError, record
 from limbkit.frames import GRAVITY_MPS2
+from limbkit.pipeline import calibrate as driver
 from limbkit.recording import read_recording, restamp_recording
 
 SPEED = 25.0
@@ -100,8 +100,14 @@ def twin_device(kind: str) -> OpenDevice:
 
         twin = WiimoteTwin(realtime=False)
         reader = WiimoteReader(twin)
-    return OpenDevice(ScheduledReader(reader), kind, True, f"{kind} twin, scheduled (test)", twin=twin,
-                      provenance={"generator": "limbkit.sim", "twin": f"sim-{kind}"})
+    return OpenDevice(
+        ScheduledReader(reader),
+        kind,
+        True,
+        f"{kind} twin, scheduled (test)",
+        twin=twin,
+        provenance={"generator": "limbkit.sim", "twin": f"sim-{kind}"},
+    )
 
 
 @pytest.fixture(scope="module")
@@ -111,8 +117,14 @@ def session(tmp_path_factory):
     guide = ProtocolGuide("six-position", display=False)
     # The recording ends when both devices have completed the protocol (a count of samples); the duration, in
     # the test clock, only guards against a hang: a busy host delivers the scheduled samples late, not fewer.
-    result = record([twin_device("psmove"), twin_device("wiimote")], GUARD_S, root, protocol=guide, clock=fast_clock,
-                    placements=["psmove1=forearm", "wiimote1=upperarm,x=distal,z=lateral"])
+    result = record(
+        [twin_device("psmove"), twin_device("wiimote")],
+        GUARD_S,
+        root,
+        protocol=guide,
+        clock=fast_clock,
+        placements=["psmove1=forearm", "wiimote1=upperarm,x=distal,z=lateral"],
+    )
     return root, result, guide
 
 
@@ -334,18 +346,24 @@ def test_a_factory_blob_that_does_not_decode_is_refused(session, tmp_path):
 
 
 def test_an_unknown_protocol_is_refused_with_the_known_ones(tmp_path):
-    with pytest.raises(RecordError, match=r"--protocol 'seven-position' does not exist; known protocols: "
-                                          r"six-position, turn360"):
+    with pytest.raises(
+        RecordError,
+        match=r"--protocol 'seven-position' does not exist; known protocols: "
+        r"six-position, turn360",
+    ):
         record(["sim-psmove"], 1.0, tmp_path, protocol="seven-position")
     assert not (tmp_path / "sub-01").exists()
 
 
-@pytest.mark.parametrize("placement, message", [
-    ("psmove1", r"must be TRACKSYS=SEGMENT"),
-    ("psmove1=elbow", r"unknown segment 'elbow'"),
-    ("psmove1=forearm,x=up", r"unknown direction 'up'"),
-    ("mtx1=forearm", r"unknown tracksys 'mtx1'; this recording's devices are psmove1"),
-])
+@pytest.mark.parametrize(
+    "placement, message",
+    [
+        ("psmove1", r"must be TRACKSYS=SEGMENT"),
+        ("psmove1=elbow", r"unknown segment 'elbow'"),
+        ("psmove1=forearm,x=up", r"unknown direction 'up'"),
+        ("mtx1=forearm", r"unknown tracksys 'mtx1'; this recording's devices are psmove1"),
+    ],
+)
 def test_a_placement_that_does_not_parse_is_refused_before_anything_is_written(tmp_path, placement, message):
     with pytest.raises(RecordError, match=message):
         record(["sim-psmove"], 1.0, tmp_path / "out", placements=[placement])
@@ -390,12 +408,20 @@ def turn_table_session(turns=((np.pi, 3.0), (2 * np.pi, 4.0)), rest_s=4.0, seed=
     gyr = np.degrees(true) * GYRO_GAIN + GYRO_OFFSET_DEG_S + rng.normal(0, 0.05, (n, 3))
     acc = np.round(np.array([0.0, 0.0, 1000.0]) + rng.normal(0, 2.0, (n, 3)))
     names = [f"dev1_{k}_{a}" for k in ("acc", "gyr") for a in "xyz"]
-    samples = pd.DataFrame(np.column_stack([acc, gyr]), columns=names,
-                           index=pd.Index(np.arange(n) / TURN_FS, name="time"))
-    channels = pd.DataFrame({
-        "name": names, "component": list("xyz") * 2, "type": ["ACCEL"] * 3 + ["GYRO"] * 3,
-        "tracked_point": ["dev1"] * 6, "units": ["n/a"] * 3 + ["deg/s"] * 3, "reference_frame": ["local"] * 6,
-        "raw_units": ["count"] * 3 + ["n/a"] * 3})
+    samples = pd.DataFrame(
+        np.column_stack([acc, gyr]), columns=names, index=pd.Index(np.arange(n) / TURN_FS, name="time")
+    )
+    channels = pd.DataFrame(
+        {
+            "name": names,
+            "component": list("xyz") * 2,
+            "type": ["ACCEL"] * 3 + ["GYRO"] * 3,
+            "tracked_point": ["dev1"] * 6,
+            "units": ["n/a"] * 3 + ["deg/s"] * 3,
+            "reference_frame": ["local"] * 6,
+            "raw_units": ["count"] * 3 + ["n/a"] * 3,
+        }
+    )
     meta = {"SamplingFrequency": TURN_FS, "TaskName": "turn360", "limbkit": {"device": "test", "synthetic": True}}
     return Recording(samples, channels, meta, pd.DataFrame(columns=["onset", "duration", "trial_type"]), "dev1")
 
@@ -406,7 +432,7 @@ def _guide_events(recording, guide):
     times = recording.time.tolist()
     events = []
     for start in range(0, len(rows), 37):  # batches of samples, as a reader delivers them
-        events += guide.feed("dev1", list(zip(times[start:start + 37], rows[start:start + 37])))
+        events += guide.feed("dev1", list(zip(times[start : start + 37], rows[start : start + 37], strict=True)))
     events += guide.finish("dev1")
     return pd.DataFrame(events)
 
@@ -454,9 +480,37 @@ def test_a_turn_about_a_tilted_axis_or_without_rests_is_refused():
 def test_the_command_line_names_a_bad_protocol_and_a_bad_placement(tmp_path, capsys):
     from limbkit import cli
 
-    assert cli.main(["record", "--device", "sim-psmove", "--duration", "1", "--out", str(tmp_path / "a"),
-                     "--protocol", "eight-position"]) == 1
+    assert (
+        cli.main(
+            [
+                "record",
+                "--device",
+                "sim-psmove",
+                "--duration",
+                "1",
+                "--out",
+                str(tmp_path / "a"),
+                "--protocol",
+                "eight-position",
+            ]
+        )
+        == 1
+    )
     assert "--protocol 'eight-position' does not exist" in capsys.readouterr().err
-    assert cli.main(["record", "--device", "sim-psmove", "--duration", "1", "--out", str(tmp_path / "b"),
-                     "--placement", "psmove2=forearm"]) == 1
+    assert (
+        cli.main(
+            [
+                "record",
+                "--device",
+                "sim-psmove",
+                "--duration",
+                "1",
+                "--out",
+                str(tmp_path / "b"),
+                "--placement",
+                "psmove2=forearm",
+            ]
+        )
+        == 1
+    )
     assert "unknown tracksys 'psmove2'" in capsys.readouterr().err

@@ -45,7 +45,7 @@ def _mtx_sent(twin):
 def _recorded_by_counter(recording, tracksys):
     counters = recording.samples[f"{tracksys}_counter"].to_numpy()
     values = recording.samples.drop(columns=[f"{tracksys}_counter"]).to_numpy()
-    return dict(zip(counters.tolist(), map(tuple, values.tolist())))
+    return dict(zip(counters.tolist(), map(tuple, values.tolist()), strict=True))
 
 
 def _account_for_every_frame_sent(run, recording, tracksys, sent):
@@ -92,8 +92,11 @@ def _sent_rows(run):
     """What a PS Move or Wii Remote twin put on the wire, one row per sample in the recording's column order."""
     twin = run.device.twin
     if run.device.kind == "psmove":
-        return [(*report.accel_frames[k], *report.gyro_frames[k], *report.magnetometer, report.sequence)
-                for report in twin.sent for k in range(len(report.accel_frames))]
+        return [
+            (*report.accel_frames[k], *report.gyro_frames[k], *report.magnetometer, report.sequence)
+            for report in twin.sent
+            for k in range(len(report.accel_frames))
+        ]
     return [(*sample.values["acc"], *sample.values["gyr"], *sample.values["flag"]) for sample in twin.sent]
 
 
@@ -107,7 +110,7 @@ def _account_for_every_sample_sent(run, recording):
     rows = [tuple(row) for row in recording.samples.to_numpy().tolist()]
     start = recording.meta["limbkit"]["acquisition"]["samples_before_start"]
     sent = _sent_rows(run)
-    assert rows == sent[start:start + len(rows)]
+    assert rows == sent[start : start + len(rows)]
     assert recording.meta["limbkit"]["acquisition"]["missed_samples"] == run.stats.missed == 0
 
 
@@ -131,8 +134,9 @@ def test_mtx_at_100_hz_records_every_frame_the_twin_sent_with_its_values(tmp_pat
     by_counter = dict(sent)
     for counter in (counters[0], counters[len(counters) // 2], counters[-1]):
         expected = sample_at(twin.recording, counter)
-        assert by_counter[counter] == tuple(float(np.float32(v)) for k in ("acc", "gyr", "mag", "ori")
-                                            for v in expected[k])
+        assert by_counter[counter] == tuple(
+            float(np.float32(v)) for k in ("acc", "gyr", "mag", "ori") for v in expected[k]
+        )
     # host receive times, from the common start, inside the recording
     assert np.all(np.diff(recording.time) >= 0)
     assert recording.time[0] >= 0.0 and recording.time[-1] < duration_s
@@ -144,7 +148,7 @@ def test_mtx_at_100_hz_records_every_frame_the_twin_sent_with_its_values(tmp_pat
     frames, _ = xsens.split_frames(capture.received())
     layout = xsens.mtdata_layout(0x0006, 0x00000001)
     received = [xsens.decode_mtdata(f.data, layout) for f in frames if f.mid == xsens.MID.MTDATA]
-    assert [(m.sample_counter, _mtx_values(m)) for m in received] == sent[:len(received)]
+    assert [(m.sample_counter, _mtx_values(m)) for m in received] == sent[: len(received)]
     assert received[-1].sample_counter >= counters[-1]
 
 
@@ -178,9 +182,25 @@ def _wait_for_samples(path: Path, n: int, timeout_s: float) -> None:
 @pytest.mark.slow
 def test_kill_9_during_a_recording_leaves_a_readable_recording_that_repair_closes(tmp_path):
     out = tmp_path / "rec"
-    process = subprocess.Popen([sys.executable, "-m", "limbkit.cli", "record", "--device", "sim-mtx", "--device",
-                                "sim-psmove", "--duration", "600", "--out", str(out), "--quiet"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "limbkit.cli",
+            "record",
+            "--device",
+            "sim-mtx",
+            "--device",
+            "sim-psmove",
+            "--duration",
+            "600",
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     try:
         # killed once both files hold samples, however long the host takes to get there
         for tracksys in ("mtx1", "psmove1"):
@@ -236,8 +256,9 @@ def test_three_devices_at_once_give_the_simulated_datasets_channels_and_the_sims
         assert recording.meta["limbkit"]["synthetic"] is True
         kind = run.tracksys[:-1]
         simulated = next(RAW.glob(f"*task-sixpos_tracksys-{kind}1_channels.tsv"))
-        assert _channels_without_counter(run.writer.motion_path.with_name(
-            run.writer.stem + "_channels.tsv")).equals(_channels_without_counter(simulated)), run.tracksys
+        assert _channels_without_counter(run.writer.motion_path.with_name(run.writer.stem + "_channels.tsv")).equals(
+            _channels_without_counter(simulated)
+        ), run.tracksys
     # the raw-count devices: each recorded sample equals a sample of the simulated session the twin plays
     for run in result.runs[1:]:
         recording = read_recording(run.writer.motion_path)
@@ -245,9 +266,16 @@ def test_three_devices_at_once_give_the_simulated_datasets_channels_and_the_sims
         source = twin_recording(kind)
         columns = [c for c in recording.samples.columns if not c.endswith("_counter") and "_mag_" not in c]
         rows = recording.samples[columns].to_numpy()
-        offset = next(i for i in range(source.n_samples) if np.array_equal(
-            np.concatenate([np.asarray(sample_at(source, i)[k]) for k in ("acc", "gyr", "flag")
-                            if k in sample_at(source, i)]), rows[0]))
+        offset = next(
+            i
+            for i in range(source.n_samples)
+            if np.array_equal(
+                np.concatenate(
+                    [np.asarray(sample_at(source, i)[k]) for k in ("acc", "gyr", "flag") if k in sample_at(source, i)]
+                ),
+                rows[0],
+            )
+        )
         for j in (1, len(rows) // 2, len(rows) - 1):
             expected = sample_at(source, offset + j)
             expected_row = np.concatenate([np.asarray(expected[k]) for k in ("acc", "gyr", "flag") if k in expected])
@@ -279,9 +307,11 @@ def test_a_recorded_capture_replays_into_the_same_samples(tmp_path):
     # and the replay, which played to the end, holds all the rest (including what came after the first
     # recording's end)
     assert [tuple(r) for r in original.samples.to_numpy().tolist()] == rows[
-        first.samples_before_start:first.samples_before_start + original.n_samples]
+        first.samples_before_start : first.samples_before_start + original.n_samples
+    ]
     assert [tuple(r) for r in replayed.samples[list(original.samples.columns)].to_numpy().tolist()] == rows[
-        again.samples_before_start:]
+        again.samples_before_start :
+    ]
     info = json.loads(again.writer.motion_path.with_name(again.writer.stem + "_motion.json").read_text())
     assert info["limbkit"]["device"] == "psmove"
     # a replay of a twin's capture is still simulated data, with the simulation that made it
@@ -329,7 +359,7 @@ def test_an_mtx_whose_serial_line_goes_dead_is_marked_while_the_ps_move_records_
     # frame sent is recorded, received before the start, or after the last recorded (on its way when the line
     # went dead); gaps in between are reported
     twin = mtx.device.twin
-    assert 0 < len(twin.sent) and len(twin.sent) + twin.dropped <= 150
+    assert len(twin.sent) > 0 and len(twin.sent) + twin.dropped <= 150
     _account_for_every_frame_sent(mtx, mtx_rec, "mtx1", _mtx_sent(twin))
     gap = mtx_rec.events[mtx_rec.events["trial_type"] == "device_disconnected"]
     assert len(gap) == 1
@@ -347,8 +377,12 @@ def test_four_mtx_behind_an_xbus_master_make_one_recording_with_four_tracked_poi
     assert recording.tracked_points() == ["mtx1", "mtx2", "mtx3", "mtx4", "xbus1"]
     twin = run.device.twin
     # every master message the twin sent is recorded, or fell before the start or after the end
-    _account_for_every_frame_sent(run, recording, "xbus1", [
-        (counter, tuple(v for m in mts for v in _mtx_values(m))) for counter, mts in twin.sent])
+    _account_for_every_frame_sent(
+        run,
+        recording,
+        "xbus1",
+        [(counter, tuple(v for m in mts for v in _mtx_values(m))) for counter, mts in twin.sent],
+    )
     sent = {counter: mts for counter, mts in twin.sent}
     received = recording.samples
     for i in range(1, 5):  # every MT's every value is the float32 the twin sent

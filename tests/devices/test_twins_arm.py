@@ -87,14 +87,18 @@ def _angle_deg(a, b) -> float:
 # options
 # ------------------------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("kind, options, message", [
-    ("psmove", {"task": "juggling"}, "not an arm task"),
-    ("mtx", {"task": "elbowExtension", "segment": "hand"}, "upperarm, forearm"),
-    ("psmove", {"segment": "forearm"}, "task="),
-    ("wiimote", {"task": "elbowExtension"}, "sim-mtx and sim-psmove only"),
-    ("xbus", {"task": "elbowExtension"}, "sim-mtx and sim-psmove only"),
-    ("mtx", {"task": "elbowExtension", "run": "2"}, "no run"),
-])
+
+@pytest.mark.parametrize(
+    "kind, options, message",
+    [
+        ("psmove", {"task": "juggling"}, "not an arm task"),
+        ("mtx", {"task": "elbowExtension", "segment": "hand"}, "upperarm, forearm"),
+        ("psmove", {"segment": "forearm"}, "task="),
+        ("wiimote", {"task": "elbowExtension"}, "sim-mtx and sim-psmove only"),
+        ("xbus", {"task": "elbowExtension"}, "sim-mtx and sim-psmove only"),
+        ("mtx", {"task": "elbowExtension", "run": "2"}, "no run"),
+    ],
+)
 def test_arm_task_options_that_cannot_be_played_are_refused_with_what_can(kind, options, message):
     with pytest.raises(ValueError, match=message):
         open_twin(kind, **options)
@@ -111,6 +115,7 @@ def test_the_nominal_placement_of_a_twin_is_along_the_segment():
 # ------------------------------------------------------------------------------------------------------------
 # physics
 # ------------------------------------------------------------------------------------------------------------
+
 
 def test_an_mtx_on_the_forearm_at_rest_in_the_reference_pose_reads_g_along_the_segment():
     clock = Clock(0.5)  # streaming starts 0.5 s into the task's first rest
@@ -159,15 +164,17 @@ def test_the_mtx_orientation_output_agrees_with_the_arm_truth_within_its_stated_
     # every sample within 3 sigma of the stated static accuracy (roll/pitch about G x, y; heading about G z)
     assert np.all(np.abs(rotvec_deg) < 3.0 * np.asarray(MTX_STATIC_ACCURACY_DEG) + 0.2)
     # a rigidly strapped MTx stays fixed on the forearm: R_segment,S = (R_GT R_T,forearm)^-1 R_GS is constant
-    q_g_forearm = frames.quat_multiply(np.broadcast_to(truth.q_global_trunk, truth.q_t_forearm.shape),
-                                       truth.q_t_forearm)
+    q_g_forearm = frames.quat_multiply(
+        np.broadcast_to(truth.q_global_trunk, truth.q_t_forearm.shape), truth.q_t_forearm
+    )
     q_seg_s = frames.quat_multiply(frames.quat_conjugate(q_g_forearm), truth.q_gs)
     assert np.all(frames.angle_between_quats(q_seg_s, q_seg_s[0]) < 1e-6)  # arccos: rounding near 1
     nominal = parse_placement(nominal_placement("mtx", "elbowExtension", "forearm"), "mtx").q_segment_sensor
     assert np.degrees(frames.angle_between_quats(q_seg_s[0], nominal)) < 8.0
     # the trunk faces its stated heading, and the segment lengths are a human arm's
-    assert np.isclose(np.degrees(2.0 * np.arctan2(truth.q_global_trunk[3], truth.q_global_trunk[0])),
-                      truth.trunk_heading_deg)
+    assert np.isclose(
+        np.degrees(2.0 * np.arctan2(truth.q_global_trunk[3], truth.q_global_trunk[0])), truth.trunk_heading_deg
+    )
     assert 0.25 < truth.upper_arm_m < 0.40 and 0.20 < truth.forearm_m < 0.32
 
 
@@ -175,10 +182,14 @@ def test_the_mtx_orientation_output_agrees_with_the_arm_truth_within_its_stated_
 # the same physical unit
 # ------------------------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("device, sessions", [
-    ("psmove", (("elbowExtension", "forearm"), ("abductionHealthy", "upperarm"))),
-    ("mtx", (("elbowExtension", "upperarm"), ("ninePeg", "forearm"))),
-])
+
+@pytest.mark.parametrize(
+    "device, sessions",
+    [
+        ("psmove", (("elbowExtension", "forearm"), ("abductionHealthy", "upperarm"))),
+        ("mtx", (("elbowExtension", "upperarm"), ("ninePeg", "forearm"))),
+    ],
+)
 def test_a_twin_unit_has_the_same_drawn_errors_in_the_six_position_session_and_every_arm_task(device, sessions):
     seed = 3
     unit = twin_recording(device, seed=seed).meta["limbkit"]["true_parameters"]["unit"]
@@ -205,6 +216,7 @@ def test_a_ps_move_twin_sends_the_same_factory_calibration_whatever_it_plays():
 # ------------------------------------------------------------------------------------------------------------
 # the shared clock
 # ------------------------------------------------------------------------------------------------------------
+
 
 def _onset(times: np.ndarray, rate_rad_s: np.ndarray, threshold_rad_s: float = 0.3, hold_s: float = 0.1) -> float:
     """First time from which the angular speed (bias at rest removed) stays above ``threshold_rad_s`` for
@@ -241,8 +253,8 @@ def test_two_twins_streaming_together_move_at_the_same_host_time_whenever_each_s
     clock.now = 100.7  # the MTx's dialogue ends 0.7 s later
     with MTxTwin(task="abductionHealthy", segment="upperarm", realtime=False, epoch=epoch, clock=clock) as mtx_twin:
         mtx_samples = _mtx_samples(mtx_twin, 800)
-    psmove_times = np.asarray(psmove_twin.sent_times_s[:len(psmove_samples)])
-    mtx_times = np.asarray(mtx_twin.sent_times_s[:len(mtx_samples)])
+    psmove_times = np.asarray(psmove_twin.sent_times_s[: len(psmove_samples)])
+    mtx_times = np.asarray(mtx_twin.sent_times_s[: len(mtx_samples)])
     assert psmove_times[0] < mtx_times[0]  # they did start at different times
     psmove_rate = conversion.gyro_rad_s(np.array([s.values["gyr"] for s in psmove_samples]))
     mtx_rate = np.array([s.values["gyr"] for s in mtx_samples])
@@ -264,8 +276,12 @@ def test_twins_recorded_together_share_the_clock_and_the_truth_lines_up_with_the
     from limbkit.devices.recorder import record
     from limbkit.recording import read_recording
 
-    result = record(["sim-psmove:task=abductionHealthy,segment=forearm",
-                     "sim-mtx:task=abductionHealthy,segment=upperarm"], 8.0, tmp_path, task="abductionHealthy")
+    result = record(
+        ["sim-psmove:task=abductionHealthy,segment=forearm", "sim-mtx:task=abductionHealthy,segment=upperarm"],
+        8.0,
+        tmp_path,
+        task="abductionHealthy",
+    )
     assert result.ok()
     psmove_run, mtx_run = result.runs
     psmove = read_recording(psmove_run.writer.motion_path)
@@ -280,7 +296,7 @@ def test_twins_recorded_together_share_the_clock_and_the_truth_lines_up_with_the
     assert abs(psmove_onset - mtx_onset) <= 1.0 / 60.0 + 0.01
     # the truth at the written time column: the MTx's orientation output is the truth's within its accuracy
     truth = run_truth(mtx_run, mtx.time, result.start_monotonic)
-    moving = (mtx.time > mtx_onset - 0.5)
+    moving = mtx.time > mtx_onset - 0.5
     error = np.degrees(frames.angle_between_quats(mtx.vectors("mtx1", "ori"), truth.q_gs))
     assert np.sqrt(np.mean(error[moving] ** 2)) < 3.0 * np.linalg.norm(MTX_STATIC_ACCURACY_DEG)
     assert np.ptp(truth.shoulder_elevation_deg[moving]) > 10.0
@@ -288,11 +304,23 @@ def test_twins_recorded_together_share_the_clock_and_the_truth_lines_up_with_the
     for path in Path(tmp_path).rglob("*"):
         if path.is_file():
             text = path.read_bytes().decode("utf-8", errors="replace")
-            for word in ("true_parameters", "q_segment", "mount", "wobble", "epoch", "forearm", "upperarm",
-                         "attachment", "clock_start"):
+            for word in (
+                "true_parameters",
+                "q_segment",
+                "mount",
+                "wobble",
+                "epoch",
+                "forearm",
+                "upperarm",
+                "attachment",
+                "clock_start",
+            ):
                 assert word not in text, (path.name, word)
-    meta = json.loads(psmove_run.writer.motion_path.with_name(
-        psmove_run.writer.motion_path.name.replace("_motion.tsv", "_motion.json")).read_text())
+    meta = json.loads(
+        psmove_run.writer.motion_path.with_name(
+            psmove_run.writer.motion_path.name.replace("_motion.tsv", "_motion.json")
+        ).read_text()
+    )
     assert meta["limbkit"]["synthetic"] is True and meta["limbkit"]["twin"] == "sim-psmove"
 
 

@@ -22,8 +22,12 @@ from limbkit.recording import read_recording
 REPO = Path(__file__).resolve().parents[2]
 RAW = REPO / "data" / "raw"
 CALIBRATED = REPO / "data" / "calibrated"
-PLACEMENTS = {"psmove1": "upperarm", "psmove2": "forearm", "mtx1": "upperarm",
-              "mtx2": "forearm,x=proximal,z=anterior"}  # how the twin strapped them (the protocol, not its truth)
+PLACEMENTS = {
+    "psmove1": "upperarm",
+    "psmove2": "forearm",
+    "mtx1": "upperarm",
+    "mtx2": "forearm,x=proximal,z=anterior",
+}  # how the twin strapped them (the protocol, not its truth)
 
 
 def _copy_sessions(source: Path, target: Path, patterns: list[str], *, tracksys: tuple[str, ...] | None = None) -> Path:
@@ -49,8 +53,9 @@ def _copy_sessions(source: Path, target: Path, patterns: list[str], *, tracksys:
 
 @pytest.fixture(scope="module")
 def calibrated_dataset(tmp_path_factory):
-    return _copy_sessions(CALIBRATED, tmp_path_factory.mktemp("pipeline") / "in",
-                          ["*task-abductionHealthy_*run-1_*", "*task-ninePeg_*"])
+    return _copy_sessions(
+        CALIBRATED, tmp_path_factory.mktemp("pipeline") / "in", ["*task-abductionHealthy_*run-1_*", "*task-ninePeg_*"]
+    )
 
 
 @pytest.fixture(scope="module")
@@ -80,8 +85,9 @@ def _true_angles(truth, time_true_s):
 def _rms_against_truth(out: Path, source: Path, stem: str, chain: str) -> tuple[float, float]:
     folder = out / "sub-bench" / "motion"
     angles = read_recording(folder / f"{stem.replace('_tracksys-X', f'_tracksys-{chain}')}_motion.tsv")
-    truth = read_recording(source / "sub-bench" / "motion" / f"{stem.replace('_tracksys-X', '_tracksys-truth')}"
-                                                             f"_motion.tsv")
+    truth = read_recording(
+        source / "sub-bench" / "motion" / f"{stem.replace('_tracksys-X', '_tracksys-truth')}_motion.tsv"
+    )
     upper = angles.meta["limbkit"]["sensors"]["upperarm"]["tracksys"]
     offset = truth.meta["limbkit"]["mounts"][upper]["clock_start_offset_s"]  # device clock -> true clock
     true_elevation, true_flexion = _true_angles(truth, angles.time + offset)
@@ -95,13 +101,17 @@ def _rms_against_truth(out: Path, source: Path, stem: str, chain: str) -> tuple[
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("stem", ["sub-bench_task-abductionHealthy_tracksys-X_run-1", "sub-bench_task-ninePeg_tracksys-X"])
+@pytest.mark.parametrize(
+    "stem", ["sub-bench_task-abductionHealthy_tracksys-X_run-1", "sub-bench_task-ninePeg_tracksys-X"]
+)
 def test_joint_angles_agree_with_the_twin_truth(processed, calibrated_dataset, stem):
     out, report = processed
     assert report.ok, report.format()
     rms = {chain: _rms_against_truth(out, calibrated_dataset, stem, chain) for chain in ("mtxjoints", "psmovejoints")}
-    print(f"{stem}: RMS shoulder elevation / elbow flexion (deg): "
-          + ", ".join(f"{c} {e:.2f} / {f:.2f}" for c, (e, f) in rms.items()))
+    print(
+        f"{stem}: RMS shoulder elevation / elbow flexion (deg): "
+        + ", ".join(f"{c} {e:.2f} / {f:.2f}" for c, (e, f) in rms.items())
+    )
     assert max(rms["mtxjoints"]) <= 3.0
     assert max(rms["psmovejoints"]) <= 3.0
 
@@ -111,13 +121,15 @@ def test_repetitions_of_the_abduction(processed, calibrated_dataset):
     """Two abduction cycles to about 140 deg (the twin's protocol, in its sidecar's TaskDescription; each cycle's
     peak drawn from the seed): each repetition's peak within 3 deg of the truth's peak in that repetition."""
     out, _ = processed
-    angles = read_recording(out / "sub-bench" / "motion" /
-                            "sub-bench_task-abductionHealthy_tracksys-mtxjoints_run-1_motion.tsv")
+    angles = read_recording(
+        out / "sub-bench" / "motion" / "sub-bench_task-abductionHealthy_tracksys-mtxjoints_run-1_motion.tsv"
+    )
     events = angles.events
     reps = events[events.trial_type == "repetition"]
     assert len(reps) == 2
-    truth = read_recording(calibrated_dataset / "sub-bench" / "motion" /
-                           "sub-bench_task-abductionHealthy_tracksys-truth_run-1_motion.tsv")
+    truth = read_recording(
+        calibrated_dataset / "sub-bench" / "motion" / "sub-bench_task-abductionHealthy_tracksys-truth_run-1_motion.tsv"
+    )
     upper = angles.meta["limbkit"]["sensors"]["upperarm"]["tracksys"]
     offset = truth.meta["limbkit"]["mounts"][upper]["clock_start_offset_s"]  # device clock -> true clock
     true_elevation, _ = _true_angles(truth, angles.time + offset)
@@ -153,8 +165,11 @@ def test_outputs_are_complete_and_labelled(processed):
     assert own["calibration_ids"]["psmove1"].startswith("simulatedpsmove1")
     assert own["alignment"]["method"].startswith("static reference pose")
     html = (out / "reports" / "sub-bench_task-ninePeg.html").read_text()
-    assert "SIMULATED" in html and "data:image/png;base64," in html and "http" not in html.replace(
-        "https://", "").split("<body>")[0]
+    assert (
+        "SIMULATED" in html
+        and "data:image/png;base64," in html
+        and "http" not in html.replace("https://", "").split("<body>")[0]
+    )
     for check in ("gaps", "saturation", "magnetic disturbance", "calibration age"):
         assert check in html
     assert "sub-bench_task-ninePeg.html" in (out / "reports" / "index.html").read_text()
@@ -177,14 +192,17 @@ def test_local_pool_and_dask_cluster_write_the_same_files(calibrated_dataset, pr
     distributed = pytest.importorskip("distributed")
     pool_out = processed[0]
     dask_out = tmp_path / "dask"
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        with distributed.Client(cluster) as client:
-            report = process(calibrated_dataset, dask_out, placements=PLACEMENTS, scheduler=client, progress=False)
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        report = process(calibrated_dataset, dask_out, placements=PLACEMENTS, scheduler=client, progress=False)
     assert report.executor.startswith("Dask") and len(report.processed) == 2
     files = sorted(p.relative_to(pool_out).as_posix() for p in pool_out.rglob("*") if p.is_file())
     assert files == sorted(p.relative_to(dask_out).as_posix() for p in dask_out.rglob("*") if p.is_file())
-    different = [f for f in files if f != ".limbkit-process.json"
-                 and (pool_out / f).read_bytes() != (dask_out / f).read_bytes()]
+    different = [
+        f for f in files if f != ".limbkit-process.json" and (pool_out / f).read_bytes() != (dask_out / f).read_bytes()
+    ]
     assert different == []
     for name in files:
         if name.endswith("_motion.tsv"):
@@ -197,24 +215,30 @@ def test_local_pool_and_dask_cluster_write_the_same_files(calibrated_dataset, pr
 # Raw input: calibrated on the way
 # ----------------------------------------------------------------------------------------------------------------
 
+
 @pytest.mark.slow
 def test_raw_dataset_is_calibrated_then_processed(tmp_path):
-    source = _copy_sessions(RAW, tmp_path / "raw", ["*task-sixpos_*", "*task-magcal_*", "*task-turntable*",
-                                                    "*task-abductionHealthy_*run-1_*"],
-                            tracksys=("psmove1", "psmove2", "mtx1", "mtx2"))
+    source = _copy_sessions(
+        RAW,
+        tmp_path / "raw",
+        ["*task-sixpos_*", "*task-magcal_*", "*task-turntable*", "*task-abductionHealthy_*run-1_*"],
+        tracksys=("psmove1", "psmove2", "mtx1", "mtx2"),
+    )
     out = tmp_path / "out"
     report = process(source, out, placements=PLACEMENTS, jobs=2, progress=False)
     assert report.ok, report.format()
     assert report.calibrated is not None and (out / "derivatives" / "calibrated" / "calibration").is_dir()
     assert report.processed == ["sub-bench_task-abductionHealthy_run-1"]
     assert all("calibration protocol" in reason for reason in report.skipped.values())
-    angles = read_recording(out / "sub-bench" / "motion" /
-                            "sub-bench_task-abductionHealthy_tracksys-psmovejoints_run-1_motion.tsv")
+    angles = read_recording(
+        out / "sub-bench" / "motion" / "sub-bench_task-abductionHealthy_tracksys-psmovejoints_run-1_motion.tsv"
+    )
     assert angles.meta["limbkit"]["calibration_ids"]["psmove1"]
     peak = np.nanmax(angles.samples["shoulder_jntang_elevation"].to_numpy())
     # The twin's protocol: abduction to about 140 deg; the truth's highest cycle peak.
-    truth = read_recording(RAW / "sub-bench" / "motion" /
-                           "sub-bench_task-abductionHealthy_tracksys-truth_run-1_motion.tsv")
+    truth = read_recording(
+        RAW / "sub-bench" / "motion" / "sub-bench_task-abductionHealthy_tracksys-truth_run-1_motion.tsv"
+    )
     true_peak = np.nanmax(_true_angles(truth, truth.time)[0])
     assert abs(peak - true_peak) < 3.0
 
@@ -222,6 +246,7 @@ def test_raw_dataset_is_calibrated_then_processed(tmp_path):
 # ----------------------------------------------------------------------------------------------------------------
 # Bad input: errors name the file and what is wrong
 # ----------------------------------------------------------------------------------------------------------------
+
 
 def _minimal(tmp_path) -> Path:
     root = tmp_path / "ds"
@@ -275,8 +300,7 @@ def test_missing_channels_table_is_named(tmp_path):
 
 def test_broken_session_is_reported_with_its_file(tmp_path):
     """A damaged motion file fails its session (named, with the line), the other sessions are still written."""
-    root = _copy_sessions(CALIBRATED, tmp_path / "in", ["*task-abductionHealthy_*run-1_*"],
-                          tracksys=("mtx1", "mtx2"))
+    root = _copy_sessions(CALIBRATED, tmp_path / "in", ["*task-abductionHealthy_*run-1_*"], tracksys=("mtx1", "mtx2"))
     broken = root / "sub-bench" / "motion" / "sub-bench_task-abductionHealthy_tracksys-mtx2_run-1_motion.tsv"
     lines = broken.read_text().splitlines()
     lines[5] = lines[5].replace("\t", "\tabc\t", 1).rsplit("\t", 1)[0]
@@ -288,15 +312,17 @@ def test_broken_session_is_reported_with_its_file(tmp_path):
 
 
 def test_session_without_placements_says_why(tmp_path):
-    root = _copy_sessions(CALIBRATED, tmp_path / "in", ["*task-abductionHealthy_*run-1_*"],
-                          tracksys=("mtx1", "mtx2", "truth"))
+    root = _copy_sessions(
+        CALIBRATED, tmp_path / "in", ["*task-abductionHealthy_*run-1_*"], tracksys=("mtx1", "mtx2", "truth")
+    )
     report = process(root, tmp_path / "out", jobs=1, progress=False)
     assert report.ok
     left = report.left_out["sub-bench_task-abductionHealthy_run-1"]
     assert any(item.startswith("mtx1: no placement") for item in left)
     assert not list((tmp_path / "out").rglob("*joints*"))
-    assert (tmp_path / "out" / "sub-bench" / "motion" /
-            "sub-bench_task-abductionHealthy_tracksys-mtx1_run-1_motion.tsv").is_file()  # orientation still written
+    assert (
+        tmp_path / "out" / "sub-bench" / "motion" / "sub-bench_task-abductionHealthy_tracksys-mtx1_run-1_motion.tsv"
+    ).is_file()  # orientation still written
 
 
 def test_cli_errors_are_one_line(tmp_path, capsys):
@@ -320,6 +346,7 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
 # Quality flags and the truth's absence
 # ----------------------------------------------------------------------------------------------------------------
 
+
 def test_quality_flags_see_what_was_put_in():
     import pandas as pd
 
@@ -331,8 +358,13 @@ def test_quality_flags_see_what_was_put_in():
     time_s[500:] += 0.5  # a 0.5 s hole
     acc = np.tile([0.0, 0.0, 9.80665], (1000, 1))
     field = np.tile([0.4, 0.0, -0.9], (1000, 1))
-    recording = Recording.from_arrays("imu1", fs, time_s, {("imu1", "acc"): acc, ("imu1", "gyr"): np.zeros((1000, 3))},
-                                      {"acc": "m/s^2", "gyr": "rad/s"})
+    recording = Recording.from_arrays(
+        "imu1",
+        fs,
+        time_s,
+        {("imu1", "acc"): acc, ("imu1", "gyr"): np.zeros((1000, 3))},
+        {"acc": "m/s^2", "gyr": "rad/s"},
+    )
     recording.samples.iloc[10, 0] = np.nan
     recording.events = pd.DataFrame({"onset": [3.0], "duration": [0.1], "trial_type": ["samples_missed"]})
     gaps = quality.gaps(recording)
@@ -342,21 +374,28 @@ def test_quality_flags_see_what_was_put_in():
     assert clean.status == "ok"
     disturbed = field.copy()
     disturbed[300:400] *= 1.3  # a steel table: the norm grows by 30 % for 1 s
-    assert quality.magnetic_disturbance(acc, disturbed, mag_norm_tol=0.05,
-                                        mag_dip_tol_rad=np.radians(3)).status == "warning"
+    assert (
+        quality.magnetic_disturbance(acc, disturbed, mag_norm_tol=0.05, mag_dip_tol_rad=np.radians(3)).status
+        == "warning"
+    )
     assert quality.calibration_age("2015-07-01", "2015-09-01T10:00:00", source="x").status == "warning"
     assert quality.calibration_age("2015-07-01", "2015-07-02", source="x").values["age_days"] == 1
     assert quality.calibration_age(None, "2015-07-02", source="x").status == "n/a"
-    counts = Recording.from_arrays("imu1", fs, np.arange(5) / fs,
-                                   {("imu1", "acc"): np.array([[0, 1, 2], [32767, 1, 2], [32767, 1, 2], [5, 1, 2],
-                                                               [6, 1, 2]], dtype=np.int64)},
-                                   {"acc": "n/a"}, raw_units={"acc": "count"})
+    counts = Recording.from_arrays(
+        "imu1",
+        fs,
+        np.arange(5) / fs,
+        {("imu1", "acc"): np.array([[0, 1, 2], [32767, 1, 2], [32767, 1, 2], [5, 1, 2], [6, 1, 2]], dtype=np.int64)},
+        {"acc": "n/a"},
+        raw_units={"acc": "count"},
+    )
     assert quality.saturation(counts, counts).values["saturated_samples"] == {"imu1_acc_x": 2}
 
 
 def test_truth_is_never_used(tmp_path):
-    with_truth = _copy_sessions(CALIBRATED, tmp_path / "a", ["*task-abductionHealthy_*run-1_*"],
-                                tracksys=("mtx1", "mtx2", "truth"))
+    with_truth = _copy_sessions(
+        CALIBRATED, tmp_path / "a", ["*task-abductionHealthy_*run-1_*"], tracksys=("mtx1", "mtx2", "truth")
+    )
     without = _copy_sessions(CALIBRATED, tmp_path / "b", ["*task-abductionHealthy_*run-1_*"], tracksys=("mtx1", "mtx2"))
     for root in (with_truth, without):
         process(root, root.parent / f"{root.name}-out", placements=PLACEMENTS, jobs=1, progress=False)

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from hypothesis import given, settings, HealthCheck
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -45,10 +45,22 @@ N = 40
 
 # Float64 values whose text form is easy to get wrong: shortest-repr edge cases, signed zero, subnormals,
 # the largest double, infinities.
-AWKWARD_FLOATS = np.array([
-    0.1, 1 / 3, -0.0, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308, np.inf, -np.inf,
-    np.pi * 1e-20, 123456789.12345679, -2.5e16, 1e22,
-])
+AWKWARD_FLOATS = np.array(
+    [
+        0.1,
+        1 / 3,
+        -0.0,
+        5e-324,
+        2.2250738585072014e-308,
+        1.7976931348623157e308,
+        np.inf,
+        -np.inf,
+        np.pi * 1e-20,
+        123456789.12345679,
+        -2.5e16,
+        1e22,
+    ]
+)
 
 
 def _unit_quaternions(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -65,18 +77,32 @@ def _raw_recording(rng: np.random.Generator) -> Recording:
         ("forearm", "mag"): rng.integers(-2048, 2048, size=(N, 3)),
         ("forearm", "counter"): np.arange(N) % 16,
     }
-    events = pd.DataFrame({
-        "onset": [0.0, 0.15],
-        "duration": [0.15, 0.25],
-        "trial_type": ["pose_x_up", "pose_x_down"],
-    })
+    events = pd.DataFrame(
+        {
+            "onset": [0.0, 0.15],
+            "duration": [0.15, 0.25],
+            "trial_type": ["pose_x_up", "pose_x_down"],
+        }
+    )
     return Recording.from_arrays(
-        "psmove1", FS_HZ, time_s, arrays,
+        "psmove1",
+        FS_HZ,
+        time_s,
+        arrays,
         units={"acc": "n/a", "gyr": "n/a", "mag": "n/a", "counter": "n/a"},
         raw_units={"acc": "count", "gyr": "count", "mag": "count"},
-        meta={"Manufacturer": "Sony", "ManufacturersModelName": "CECH-ZCM1",
-              "limbkit": {"synthetic": True, "generator": "limbkit.sim", "generator_version": "0.1.0",
-                          "seed": 7, "device": "psmove", "true_parameters": {"acc_scale": [1.0, 0.99, 1.01]}}},
+        meta={
+            "Manufacturer": "Sony",
+            "ManufacturersModelName": "CECH-ZCM1",
+            "limbkit": {
+                "synthetic": True,
+                "generator": "limbkit.sim",
+                "generator_version": "0.1.0",
+                "seed": 7,
+                "device": "psmove",
+                "true_parameters": {"acc_scale": [1.0, 0.99, 1.01]},
+            },
+        },
         events=events,
     )
 
@@ -89,22 +115,32 @@ def _truth_recording(rng: np.random.Generator) -> Recording:
     acc[5, 1] = np.nan
     gyr = rng.normal(size=(N, 3))
     gyr[0, :] = np.nan
-    events = pd.DataFrame({
-        "onset": [0.05, 0.2, 0.3],
-        "duration": [0.1, np.nan, 0.0],
-        "trial_type": ["turntable_45rpm", "rest", None],
-        "speed_rpm": [45.0, np.nan, 33.3],
-        "repetition": [1, 2, 3],
-        "note": ["spin up", None, "spin down"],
-    })
+    events = pd.DataFrame(
+        {
+            "onset": [0.05, 0.2, 0.3],
+            "duration": [0.1, np.nan, 0.0],
+            "trial_type": ["turntable_45rpm", "rest", None],
+            "speed_rpm": [45.0, np.nan, 33.3],
+            "repetition": [1, 2, 3],
+            "note": ["spin up", None, "spin down"],
+        }
+    )
     recording = Recording.from_arrays(
-        "truth", FS_HZ, time_s,
-        {("forearm", "ori"): _unit_quaternions(rng, N), ("forearm", "acc"): acc, ("forearm", "gyr"): gyr,
-         ("forearm", "temp"): np.full(N, 25.5)},
+        "truth",
+        FS_HZ,
+        time_s,
+        {
+            ("forearm", "ori"): _unit_quaternions(rng, N),
+            ("forearm", "acc"): acc,
+            ("forearm", "gyr"): gyr,
+            ("forearm", "temp"): np.full(N, 25.5),
+        },
         units={"acc": "m/s^2", "gyr": "rad/s", "temp": "oC"},
         reference_frame={"ori": "global"},
-        meta={"TaskDescription": "simulated turntable",
-              "limbkit": {"synthetic": True, "generator": "limbkit.sim", "seed": 7}},
+        meta={
+            "TaskDescription": "simulated turntable",
+            "limbkit": {"synthetic": True, "generator": "limbkit.sim", "seed": 7},
+        },
         events=events,
     )
     recording.events_sidecar = {"speed_rpm": {"Description": "turntable speed", "Units": "rpm"}}
@@ -138,9 +174,12 @@ def _assert_same_samples(original: Recording, read: Recording) -> None:
 @pytest.fixture
 def written(tmp_path):
     rng = np.random.default_rng(20200101)
-    session = Session(subject="bench", task="calib", recordings={"psmove1": _raw_recording(rng),
-                                                                 "truth": _truth_recording(rng)},
-                      acq_time="2020-03-01T09:30:00")
+    session = Session(
+        subject="bench",
+        task="calib",
+        recordings={"psmove1": _raw_recording(rng), "truth": _truth_recording(rng)},
+        acq_time="2020-03-01T09:30:00",
+    )
     paths = write_session(session, tmp_path)
     return tmp_path, session, paths
 
@@ -148,6 +187,7 @@ def written(tmp_path):
 # ---------------------------------------------------------------------------------------------------------------
 # Round trips
 # ---------------------------------------------------------------------------------------------------------------
+
 
 def test_session_round_trip_is_lossless(written):
     root, session, _ = written
@@ -214,7 +254,7 @@ def test_file_format_facts_on_the_raw_text(written):
     assert all(len(line.split("\t")) == len(channel_lines) - 1 for line in motion_lines)
     header = channel_lines[0].split("\t")
     assert header[:5] == ["name", "component", "type", "tracked_point", "units"]
-    assert dict(zip(header, channel_lines[1].split("\t")))["type"] == "LATENCY"
+    assert dict(zip(header, channel_lines[1].split("\t"), strict=True))["type"] == "LATENCY"
     assert channel_lines[1].split("\t")[:5] == ["time", "n/a", "LATENCY", "n/a", "s"]
     # NaN is written n/a (sample 0 has NaN gyro), never "nan".
     gyr_x_column = 1 + list(truth.samples.columns).index("forearm_gyr_x")
@@ -259,8 +299,9 @@ def test_scans_lists_every_recording_and_merges_later_writes(written):
 
 def test_empty_events_still_write_a_header(tmp_path):
     rng = np.random.default_rng(1)
-    recording = Recording.from_arrays("mtx1", 50.0, np.arange(10) / 50.0, {("hand", "gyr"): rng.normal(size=(10, 3))},
-                                      units={"gyr": "rad/s"})
+    recording = Recording.from_arrays(
+        "mtx1", 50.0, np.arange(10) / 50.0, {("hand", "gyr"): rng.normal(size=(10, 3))}, units={"gyr": "rad/s"}
+    )
     write_session(Session("01", "rest", recordings={"mtx1": recording}), tmp_path)
     events_file = tmp_path / "sub-01/motion/sub-01_task-rest_tracksys-mtx1_events.tsv"
     assert events_file.read_text() == "onset\tduration\ttrial_type\n"
@@ -271,8 +312,9 @@ def test_empty_events_still_write_a_header(tmp_path):
 def test_sessions_runs_and_listing(tmp_path):
     rng = np.random.default_rng(2)
     for subject, ses, task, run in [("01", "a", "elbow", 1), ("01", "a", "elbow", 2), ("02", None, "elbow", None)]:
-        recording = Recording.from_arrays("phone1", 100.0, np.arange(5) / 100.0,
-                                          {("forearm", "acc"): rng.normal(size=(5, 3))}, units={"acc": "m/s^2"})
+        recording = Recording.from_arrays(
+            "phone1", 100.0, np.arange(5) / 100.0, {("forearm", "acc"): rng.normal(size=(5, 3))}, units={"acc": "m/s^2"}
+        )
         write_session(Session(subject, task, session=ses, run=run, recordings={"phone1": recording}), tmp_path)
     assert list_sessions(tmp_path) == [("01", "a", "elbow", 1), ("01", "a", "elbow", 2), ("02", None, "elbow", None)]
     assert (tmp_path / "sub-01/ses-a/motion/sub-01_ses-a_task-elbow_tracksys-phone1_run-2_motion.tsv").is_file()
@@ -298,8 +340,12 @@ def test_round_trip_property_random_arrays(n, data):
     start = data.draw(st.floats(-1e9, 1e9))
     time_s = start + np.cumsum(steps)  # non-decreasing by construction (repeats allowed)
     recording = Recording.from_arrays(
-        "dev1", 60.0, time_s, {("hand", "acc"): floats, ("hand", "gyr"): ints},
-        units={"acc": "m/s^2", "gyr": "n/a"}, raw_units={"gyr": "count"},
+        "dev1",
+        60.0,
+        time_s,
+        {("hand", "acc"): floats, ("hand", "gyr"): ints},
+        units={"acc": "m/s^2", "gyr": "n/a"},
+        raw_units={"gyr": "count"},
     )
     with tempfile.TemporaryDirectory() as folder:
         write_session(Session("01", "prop", recordings={"dev1": recording}), Path(folder))
@@ -310,15 +356,17 @@ def test_round_trip_property_random_arrays(n, data):
 
 
 def test_single_sample_recording_round_trips_and_empty_one_is_refused(tmp_path):
-    one = Recording.from_arrays("dev1", 60.0, np.array([0.5]), {("hand", "acc"): np.array([[1.0, 2.0, 3.0]])},
-                                units={"acc": "m/s^2"})
+    one = Recording.from_arrays(
+        "dev1", 60.0, np.array([0.5]), {("hand", "acc"): np.array([[1.0, 2.0, 3.0]])}, units={"acc": "m/s^2"}
+    )
     write_session(Session("01", "one", recordings={"dev1": one}), tmp_path)
     read = read_session(tmp_path, "01", "one").recordings["dev1"]
     _assert_same_samples(one, read)
     # SamplingFrequencyEffective cannot be measured from one time stamp, and BIDS wants a number or nothing.
     assert "SamplingFrequencyEffective" not in read.meta
-    empty = Recording.from_arrays("dev1", 60.0, np.array([]), {("hand", "acc"): np.zeros((0, 3))},
-                                  units={"acc": "m/s^2"})
+    empty = Recording.from_arrays(
+        "dev1", 60.0, np.array([]), {("hand", "acc"): np.zeros((0, 3))}, units={"acc": "m/s^2"}
+    )
     with pytest.raises(RecordingFormatError, match=r"tracksys-dev1_motion\.tsv: the recording has no samples"):
         write_session(Session("01", "empty", recordings={"dev1": empty}), tmp_path)
 
@@ -327,25 +375,49 @@ def test_single_sample_recording_round_trips_and_empty_one_is_refused(tmp_path):
 # from_arrays and the accessors
 # ---------------------------------------------------------------------------------------------------------------
 
+
 def test_from_arrays_names_types_components_and_units():
     rng = np.random.default_rng(3)
     quats = _unit_quaternions(rng, 6)
     acc = rng.normal(size=(6, 3))
     counts = rng.integers(0, 1024, size=(6, 3))
     recording = Recording.from_arrays(
-        "wiimote1", 100.0, np.arange(6) / 100.0,
+        "wiimote1",
+        100.0,
+        np.arange(6) / 100.0,
         {("upperarm", "ori"): quats, ("upperarm", "acc"): acc, ("hand", "gyr"): counts, ("hand", "temp"): np.ones(6)},
-        units={"acc": "m/s^2", "gyr": "n/a", "temp": "oC"}, raw_units={"gyr": "count"},
-        reference_frame={"ori": "global"}, task_name="goniometer",
+        units={"acc": "m/s^2", "gyr": "n/a", "temp": "oC"},
+        raw_units={"gyr": "count"},
+        reference_frame={"ori": "global"},
+        task_name="goniometer",
     )
     channels = recording.channels
     assert channels["name"].tolist() == [
-        "upperarm_ori_w", "upperarm_ori_x", "upperarm_ori_y", "upperarm_ori_z",
-        "upperarm_acc_x", "upperarm_acc_y", "upperarm_acc_z",
-        "hand_gyr_x", "hand_gyr_y", "hand_gyr_z", "hand_temp",
+        "upperarm_ori_w",
+        "upperarm_ori_x",
+        "upperarm_ori_y",
+        "upperarm_ori_z",
+        "upperarm_acc_x",
+        "upperarm_acc_y",
+        "upperarm_acc_z",
+        "hand_gyr_x",
+        "hand_gyr_y",
+        "hand_gyr_z",
+        "hand_temp",
     ]
-    assert channels["component"].tolist() == ["quat_w", "quat_x", "quat_y", "quat_z", "x", "y", "z",
-                                              "x", "y", "z", "n/a"]
+    assert channels["component"].tolist() == [
+        "quat_w",
+        "quat_x",
+        "quat_y",
+        "quat_z",
+        "x",
+        "y",
+        "z",
+        "x",
+        "y",
+        "z",
+        "n/a",
+    ]
     assert channels["type"].tolist() == ["ORNT"] * 4 + ["ACCEL"] * 3 + ["GYRO"] * 3 + ["MISC"]
     assert channels["tracked_point"].tolist() == ["upperarm"] * 7 + ["hand"] * 4
     assert channels["units"].tolist() == ["n/a"] * 4 + ["m/s^2"] * 3 + ["n/a"] * 3 + ["oC"]
@@ -405,8 +477,15 @@ def test_bids_stem_and_filename_parsing():
     with pytest.raises(ValueError, match="letters and digits"):
         bids_stem("01", "six_position", "mtx1")
     entities = parse_bids_filename("sub-01_ses-lab_task-calib_tracksys-mtx2_run-3_motion.tsv")
-    assert entities == {"sub": "01", "ses": "lab", "task": "calib", "tracksys": "mtx2", "run": "3",
-                        "suffix": "motion", "extension": ".tsv"}
+    assert entities == {
+        "sub": "01",
+        "ses": "lab",
+        "task": "calib",
+        "tracksys": "mtx2",
+        "run": "3",
+        "suffix": "motion",
+        "extension": ".tsv",
+    }
 
 
 def test_importing_limbkit_does_not_import_pandas_or_scipy():
@@ -419,14 +498,18 @@ def test_importing_limbkit_does_not_import_pandas_or_scipy():
 # Bad input: each error names the file and the place
 # ---------------------------------------------------------------------------------------------------------------
 
+
 @pytest.fixture
 def one_recording(tmp_path):
     """A small SI recording on disk; returns (motion.tsv path, channels.tsv path, motion.json path)."""
     rng = np.random.default_rng(4)
-    recording = Recording.from_arrays("mtx1", 100.0, np.arange(5) / 100.0,
-                                      {("hand", "acc"): rng.normal(size=(5, 3)),
-                                       ("hand", "gyr"): rng.normal(size=(5, 3))},
-                                      units={"acc": "m/s^2", "gyr": "rad/s"})
+    recording = Recording.from_arrays(
+        "mtx1",
+        100.0,
+        np.arange(5) / 100.0,
+        {("hand", "acc"): rng.normal(size=(5, 3)), ("hand", "gyr"): rng.normal(size=(5, 3))},
+        units={"acc": "m/s^2", "gyr": "rad/s"},
+    )
     write_session(Session("01", "calib", recordings={"mtx1": recording}), tmp_path)
     folder = tmp_path / "sub-01" / "motion"
     stem = "sub-01_task-calib_tracksys-mtx1"
@@ -463,17 +546,20 @@ def test_row_with_wrong_column_count_names_the_line(one_recording):
 def test_non_numeric_cell_names_line_column_and_channel(one_recording):
     motion, _, _ = one_recording
     _edit_line(motion, 2, lambda line: "\t".join(c if i != 2 else "abc" for i, c in enumerate(line.split("\t"))))
-    with pytest.raises(RecordingFormatError,
-                       match=r"_motion\.tsv, line 2, column 3 \('hand_acc_y'\): 'abc' is not a number"):
+    with pytest.raises(
+        RecordingFormatError, match=r"_motion\.tsv, line 2, column 3 \('hand_acc_y'\): 'abc' is not a number"
+    ):
         read_recording(motion)
 
 
 def test_unknown_channel_type_names_line_and_field(one_recording):
     motion, channels, _ = one_recording
     _edit_line(channels, 4, lambda line: line.replace("ACCEL", "ACCELEROMETER"))
-    with pytest.raises(RecordingFormatError,
-                       match=r"_channels\.tsv, line 4, column 'type': unknown channel type 'ACCELEROMETER' "
-                             r"for channel 'hand_acc_y'"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=r"_channels\.tsv, line 4, column 'type': unknown channel type 'ACCELEROMETER' "
+        r"for channel 'hand_acc_y'",
+    ):
         read_recording(motion)
 
 
@@ -496,44 +582,57 @@ def test_invalid_json_names_line_and_column(one_recording):
 def test_duplicate_channel_names_are_named(one_recording):
     motion, channels, _ = one_recording
     _edit_line(channels, 6, lambda line: line.replace("hand_gyr_x", "hand_acc_x"))
-    with pytest.raises(RecordingFormatError,
-                       match=r"_channels\.tsv, line 6: duplicate channel name 'hand_acc_x' \(first on line 3\)"):
+    with pytest.raises(
+        RecordingFormatError, match=r"_channels\.tsv, line 6: duplicate channel name 'hand_acc_x' \(first on line 3\)"
+    ):
         read_recording(motion)
 
 
 def test_time_going_backwards_names_the_line(one_recording):
     motion, _, _ = one_recording
     _edit_line(motion, 4, lambda line: "0.001\t" + line.split("\t", 1)[1])
-    with pytest.raises(RecordingFormatError,
-                       match=r"_motion\.tsv, line 4: time goes backwards \(0\.001 s after 0\.02 s\)"):
+    with pytest.raises(
+        RecordingFormatError, match=r"_motion\.tsv, line 4: time goes backwards \(0\.001 s after 0\.02 s\)"
+    ):
         read_recording(motion)
 
 
 def test_writing_channels_that_do_not_match_samples_is_refused(tmp_path):
     rng = np.random.default_rng(5)
-    recording = Recording.from_arrays("mtx1", 100.0, np.arange(5) / 100.0, {("hand", "acc"): rng.normal(size=(5, 3))},
-                                      units={"acc": "m/s^2"})
+    recording = Recording.from_arrays(
+        "mtx1", 100.0, np.arange(5) / 100.0, {("hand", "acc"): rng.normal(size=(5, 3))}, units={"acc": "m/s^2"}
+    )
     swapped = recording.samples[["hand_acc_y", "hand_acc_x", "hand_acc_z"]]
     bad = Recording(swapped, recording.channels, recording.meta, recording.events, "mtx1")
-    with pytest.raises(RecordingFormatError,
-                       match=r"tracksys-mtx1_motion\.tsv: channels row 0 is 'hand_acc_x' but samples column 0 "
-                             r"is 'hand_acc_y'"):
+    with pytest.raises(
+        RecordingFormatError,
+        match=r"tracksys-mtx1_motion\.tsv: channels row 0 is 'hand_acc_x' but samples column 0 "
+        r"is 'hand_acc_y'",
+    ):
         write_session(Session("01", "calib", recordings={"mtx1": bad}), tmp_path)
     short = Recording(recording.samples.iloc[:, :2], recording.channels, recording.meta, recording.events, "mtx1")
-    with pytest.raises(RecordingFormatError,
-                       match=r"_motion\.tsv: channels table has 3 rows but samples has 2 columns"):
+    with pytest.raises(
+        RecordingFormatError, match=r"_motion\.tsv: channels table has 3 rows but samples has 2 columns"
+    ):
         write_session(Session("01", "calib", recordings={"mtx1": short}), tmp_path)
     # Nothing of the refused recordings reached the disk.
     assert not any(tmp_path.rglob("*_motion.tsv"))
 
 
 def test_writing_an_undescribed_extra_column_or_frame_is_refused(tmp_path):
-    recording = Recording.from_arrays("mtx1", 100.0, np.arange(3) / 100.0, {("hand", "acc"): np.zeros((3, 3))},
-                                      units={"acc": "m/s^2"}, reference_frame="enu")
+    recording = Recording.from_arrays(
+        "mtx1",
+        100.0,
+        np.arange(3) / 100.0,
+        {("hand", "acc"): np.zeros((3, 3))},
+        units={"acc": "m/s^2"},
+        reference_frame="enu",
+    )
     with pytest.raises(RecordingFormatError, match=r"_channels\.json: reference_frame level 'enu'"):
         write_session(Session("01", "calib", recordings={"mtx1": recording}), tmp_path)
-    recording.channels_sidecar = {"reference_frame": {"Levels": {"enu": {"Description": "east-north-up",
-                                                                         "SpatialAxes": "RFU"}}}}
+    recording.channels_sidecar = {
+        "reference_frame": {"Levels": {"enu": {"Description": "east-north-up", "SpatialAxes": "RFU"}}}
+    }
     recording.channels["gain"] = "1"
     with pytest.raises(RecordingFormatError, match=r"channels column 'gain' is not a BIDS column"):
         write_session(Session("01", "calib", recordings={"mtx1": recording}), tmp_path)
@@ -545,8 +644,9 @@ def test_writing_an_undescribed_extra_column_or_frame_is_refused(tmp_path):
 
 
 def test_writing_without_sampling_frequency_or_with_nan_time_is_refused(tmp_path):
-    recording = Recording.from_arrays("mtx1", 100.0, np.array([0.0, np.nan, 0.02]), {("hand", "acc"): np.zeros((3, 3))},
-                                      units={"acc": "m/s^2"})
+    recording = Recording.from_arrays(
+        "mtx1", 100.0, np.array([0.0, np.nan, 0.02]), {("hand", "acc"): np.zeros((3, 3))}, units={"acc": "m/s^2"}
+    )
     with pytest.raises(RecordingFormatError, match=r"_motion\.tsv: time of sample 1 is nan"):
         write_session(Session("01", "calib", recordings={"mtx1": recording}), tmp_path)
     recording.samples.index = pd.Index([0.0, 0.01, 0.02], name="time")
@@ -559,19 +659,24 @@ def test_writing_without_sampling_frequency_or_with_nan_time_is_refused(tmp_path
 # Dataset files and limbkit's own checks
 # ---------------------------------------------------------------------------------------------------------------
 
+
 def test_dataset_description_participants_readme(tmp_path):
     path = write_dataset_description(tmp_path, "limbkit digital twin (simulated)", authors=["A. Author", "B. Author"])
     description = json.loads(path.read_text())
     assert description["Name"] == "limbkit digital twin (simulated)"
     assert description["DatasetType"] == "raw" and description["License"] == "CC0"
     assert description["BIDSVersion"].count(".") == 2
-    derivative = json.loads(write_dataset_description(tmp_path / "derivatives" / "calibrated", "calibrated",
-                                                      dataset_type="derivative").read_text())
+    derivative = json.loads(
+        write_dataset_description(
+            tmp_path / "derivatives" / "calibrated", "calibrated", dataset_type="derivative"
+        ).read_text()
+    )
     assert derivative["DatasetType"] == "derivative" and derivative["GeneratedBy"][0]["Name"] == "limbkit"
     with pytest.raises(ValueError, match="dataset_type"):
         write_dataset_description(tmp_path, "x", dataset_type="processed")
-    participants = write_participants(tmp_path, [{"participant_id": "bench", "age": None},
-                                                 {"participant_id": "sub-02", "age": 31}])
+    participants = write_participants(
+        tmp_path, [{"participant_id": "bench", "age": None}, {"participant_id": "sub-02", "age": 31}]
+    )
     assert participants.read_text().splitlines() == ["participant_id\tage", "sub-bench\tn/a", "sub-02\t31"]
     assert json.loads((tmp_path / "participants.json").read_text())["age"]["Units"] == "year"
     assert write_readme(tmp_path, "# Simulated dataset").read_text() == "# Simulated dataset\n"
@@ -593,11 +698,13 @@ def test_limbkit_checks_find_naming_provenance_and_unreadable_files(written):
     restamp_recording(channels.with_name(channels.name.replace("_channels.tsv", "_motion.tsv")))
     restamp_recording(meta_path.with_name(meta_path.name.replace("_motion.json", "_motion.tsv")))
     # A recording without any provenance flag, and one that cannot be read.
-    other = Recording.from_arrays("phone1", 100.0, np.arange(3) / 100.0, {("hand", "acc"): np.zeros((3, 3))},
-                                  units={"acc": "m/s^2"})
+    other = Recording.from_arrays(
+        "phone1", 100.0, np.arange(3) / 100.0, {("hand", "acc"): np.zeros((3, 3))}, units={"acc": "m/s^2"}
+    )
     write_session(Session("bench", "other", recordings={"phone1": other}), root)
-    broken = Recording.from_arrays("phone2", 100.0, np.arange(3) / 100.0, {("hand", "acc"): np.zeros((3, 3))},
-                                   units={"acc": "m/s^2"})
+    broken = Recording.from_arrays(
+        "phone2", 100.0, np.arange(3) / 100.0, {("hand", "acc"): np.zeros((3, 3))}, units={"acc": "m/s^2"}
+    )
     write_session(Session("bench", "broken", recordings={"phone2": broken}), root)
     (root / "sub-bench/motion/sub-bench_task-broken_tracksys-phone2_motion.json").unlink()
 

@@ -25,8 +25,15 @@ def _short_plan():
     return plan
 
 
-SHORT = arm.ArmProtocol("armTest", None, "E5", "simulated arm test", arm.two_segment_devices(),
-                        lambda seed: _short_plan(), "2015-07-01T00:00:00")
+SHORT = arm.ArmProtocol(
+    "armTest",
+    None,
+    "E5",
+    "simulated arm test",
+    arm.two_segment_devices(),
+    lambda seed: _short_plan(),
+    "2015-07-01T00:00:00",
+)
 
 
 @pytest.fixture(scope="module")
@@ -151,15 +158,19 @@ def test_device_samples_are_truth_samples_on_their_own_clock(quiet_session):
         # Noise-free MTx: the on-board orientation is its filter model on its own data (close to the true one:
         # the turn-on biases and misalignments remain), the gyro the true rate + the Earth's rotation.
         q = recording.vectors(tracksys, "ori")
-        expected = mtx_onboard.onboard_orientation(*(recording.vectors(tracksys, k) for k in ("acc", "gyr", "mag")),
-                                                   recording.fs_hz, sensors.onboard_filter_parameters())
+        expected = mtx_onboard.onboard_orientation(
+            *(recording.vectors(tracksys, k) for k in ("acc", "gyr", "mag")),
+            recording.fs_hz,
+            sensors.onboard_filter_parameters(),
+        )
         np.testing.assert_allclose(q, expected, atol=1e-12)
         assert np.degrees(np.max(frames.angle_between_quats(q, exact["q_gs"]))) < 3.0
         earth = frames.rotate_to_sensor(exact["q_gs"], truth.meta["limbkit"]["site"]["earth_rate_nwu_rad_s"])
         gain = np.asarray(recording.meta["limbkit"]["true_parameters"]["gyr"]["gain_matrix"])
         offset_total = np.asarray(recording.meta["limbkit"]["true_parameters"]["gyr"]["offset_total"])
-        assert np.allclose(recording.vectors(tracksys, "gyr"), (exact["gyr_rad_s"] + earth) @ gain.T + offset_total,
-                           atol=1e-9)
+        assert np.allclose(
+            recording.vectors(tracksys, "gyr"), (exact["gyr_rad_s"] + earth) @ gain.T + offset_total, atol=1e-9
+        )
     # At rest a noise-free accelerometer feels 1 g.
     acc = quiet_session.recordings["mtx1"].vectors("mtx1", "acc")[:50]
     gain = np.asarray(quiet_session.recordings["mtx1"].meta["limbkit"]["true_parameters"]["acc"]["gain_matrix"])
@@ -175,21 +186,27 @@ def test_the_move_sags_under_gravity_at_rest_as_the_spring_predicts(session):
         mount = truth.meta["limbkit"]["mounts"][tracksys]
         wobble = mount["wobble"]
         q_housing = frames.quat_multiply(
-            frames.quat_multiply(truth.vectors(mount["segment"], "ori"),
-                                 np.asarray(mount["q_segment_sensor_nominal_wxyz"])),
-            np.asarray(mount["q_attachment_wxyz"]))
+            frames.quat_multiply(
+                truth.vectors(mount["segment"], "ori"), np.asarray(mount["q_segment_sensor_nominal_wxyz"])
+            ),
+            np.asarray(mount["q_attachment_wxyz"]),
+        )
         q_wobble = frames.quat_multiply(frames.quat_conjugate(q_housing), truth.vectors(tracksys, "ori"))
         angles = Rotation.from_quat(q_wobble[:, [1, 2, 3, 0]]).as_euler("XYZ")  # theta applied as Rx Ry Rz
         f_housing = frames.rotate_to_sensor(q_housing[0], [0.0, 0.0, G])
-        stiffness = np.asarray(wobble["inertia_about_contact_kg_m2"]) * (2 * math.pi * wobble["natural_frequency_hz"]) ** 2
+        stiffness = (
+            np.asarray(wobble["inertia_about_contact_kg_m2"]) * (2 * math.pi * wobble["natural_frequency_hz"]) ** 2
+        )
         expected = -model.mass_kg * np.cross(model.com_offset_m, f_housing) / stiffness
         rest = truth.time < 2.5
         assert np.max(np.abs(angles[rest] - expected)) < 1e-9
         assert 1e-4 < np.max(np.abs(expected)) < 0.15
         # Moving, the housing rocks on the tissue, by a few degrees at most.
         assert 0.0 < np.degrees(np.max(np.abs(angles - expected))) < 8.0
-        assert math.isclose(wobble["natural_frequency_hz"],
-                            math.sqrt(wobble["tangential_stiffness_n_per_m"] / model.mass_kg) / (2 * math.pi))
+        assert math.isclose(
+            wobble["natural_frequency_hz"],
+            math.sqrt(wobble["tangential_stiffness_n_per_m"] / model.mass_kg) / (2 * math.pi),
+        )
         assert 330.0 <= wobble["tangential_stiffness_n_per_m"] <= 1900.0
 
 
@@ -228,9 +245,15 @@ def test_arm_session_round_trips_through_bids_files(session, tmp_path):
 def test_arm_tasks_are_appended_and_leave_the_bench_protocols_unchanged(tmp_path):
     tasks = [(p.task, p.run) for p in ex.protocols()]
     arm_tasks = [(p.task, p.run) for p in arm.arm_protocols()]
-    assert tasks[-len(arm_tasks):] == arm_tasks
-    assert arm_tasks == [("abductionHealthy", 1), ("abductionHealthy", 2), ("abductionPatient", None),
-                         ("elbowExtension", None), ("ninePeg", None), ("beanBag", None)]
+    assert tasks[-len(arm_tasks) :] == arm_tasks
+    assert arm_tasks == [
+        ("abductionHealthy", 1),
+        ("abductionHealthy", 2),
+        ("abductionPatient", None),
+        ("elbowExtension", None),
+        ("ninePeg", None),
+        ("beanBag", None),
+    ]
     for p in arm.arm_protocols():
         assert all(p.truth_rate_hz() % r == 0 for r in p.device_rates_hz().values())
     manifest_path = REPO / "data" / "raw.manifest.tsv"

@@ -29,6 +29,7 @@ WISE_MOVEMENTS = {"abduction": ("lbd", "rbd"), "elbow": ("lelb", "relb")}
 # The measurement on WISE
 # ----------------------------------------------------------------------------------------------------------------
 
+
 def _crossing(t, y, level, lo, hi, rising):
     """The first time in samples ``lo..hi`` at which ``y`` crosses ``level`` (linear interpolation), or NaN."""
     for n in range(lo, hi):
@@ -50,12 +51,18 @@ def repetition_phases(time_s, angle_deg, repetitions, count):
     rows = []
     for j in range(count):
         s, e = int(repetitions.start_index[j]), int(repetitions.end_index[j])
-        p = s + int(np.argmax(y[s:e + 1]))
+        p = s + int(np.argmax(y[s : e + 1]))
         peak = y[p]
         rise, fall = peak - y[s], peak - y[e]
-        rows.append([peak,
-                     _crossing(t, y, y[s] + 0.1 * rise, s, p, True), _crossing(t, y, y[s] + 0.9 * rise, s, p, True),
-                     _crossing(t, y, y[e] + 0.9 * fall, p, e, False), _crossing(t, y, y[e] + 0.1 * fall, p, e, False)])
+        rows.append(
+            [
+                peak,
+                _crossing(t, y, y[s] + 0.1 * rise, s, p, True),
+                _crossing(t, y, y[s] + 0.9 * rise, s, p, True),
+                _crossing(t, y, y[e] + 0.9 * fall, p, e, False),
+                _crossing(t, y, y[e] + 0.1 * fall, p, e, False),
+            ]
+        )
     peak, up10, up90, down90, down10 = np.array(rows).T
     bottom = np.append(up10[1:] - down10[:-1], math.nan)
     return {"peak": peak, "up": up90 - up10, "top": down90 - up90, "down": down10 - down90, "bottom": bottom}
@@ -64,6 +71,11 @@ def repetition_phases(time_s, angle_deg, repetitions, count):
 def _covariance(a, b):
     ok = np.isfinite(a) & np.isfinite(b)
     return float(np.cov(a[ok], b[ok])[0, 1]) if ok.sum() >= 3 else math.nan
+
+
+def _median_sd(per_subject, key):
+    """Median over the subjects of the square root of each subject's ``key`` (a variance; negative ones count 0)."""
+    return float(np.median([math.sqrt(max(s[key], 0.0)) for s in per_subject]))
 
 
 def wise_cycle_spreads(root) -> dict:
@@ -111,14 +123,19 @@ def wise_cycle_spreads(root) -> dict:
                 raw = {system: samples[f"{system}_{stem}"].to_numpy() for system in ("kinect", "imu")}
                 found = tasks.wise_repetition_peaks(t, raw["kinect"], raw["imu"], joint=joint)
                 # The samples the segmentation kept (the same rule), unsmoothed.
-                keep = (np.arange(len(t)) >= tasks.wise_start_index(t)) & np.isfinite(raw["kinect"]) & \
-                    np.isfinite(raw["imu"])
+                keep = (
+                    (np.arange(len(t)) >= tasks.wise_start_index(t))
+                    & np.isfinite(raw["kinect"])
+                    & np.isfinite(raw["imu"])
+                )
                 if joint == "elbow_flexion":
-                    keep &= (raw["kinect"] < tasks.WISE_ELBOW_VALID_BELOW_DEG) & \
-                        (raw["imu"] < tasks.WISE_ELBOW_VALID_BELOW_DEG)
+                    keep &= (raw["kinect"] < tasks.WISE_ELBOW_VALID_BELOW_DEG) & (
+                        raw["imu"] < tasks.WISE_ELBOW_VALID_BELOW_DEG
+                    )
                 count = int(rows["repetition"].max())
-                phases = {system: repetition_phases(t[keep], raw[system][keep], found.repetitions, count)
-                          for system in raw}
+                phases = {
+                    system: repetition_phases(t[keep], raw[system][keep], found.repetitions, count) for system in raw
+                }
                 kinect, imu = rows["kinect_peak_deg"].to_numpy(), rows["imu_peak_deg"].to_numpy()
                 values.setdefault("peak_cov", []).append(_covariance(kinect, imu))
                 values.setdefault("peak_var_kinect", []).append(np.var(kinect, ddof=1))
@@ -128,22 +145,23 @@ def wise_cycle_spreads(root) -> dict:
                     a, b = phases["kinect"][phase], phases["imu"][phase]
                     ma, mb = np.nanmean(a), np.nanmean(b)
                     values.setdefault(f"{phase}_cov", []).append(_covariance(a, b) / (ma * mb))
-                    values.setdefault(f"{phase}_var_kinect", []).append(np.nanvar(a, ddof=1) / ma ** 2)
-                    values.setdefault(f"{phase}_var_imu", []).append(np.nanvar(b, ddof=1) / mb ** 2)
+                    values.setdefault(f"{phase}_var_kinect", []).append(np.nanvar(a, ddof=1) / ma**2)
+                    values.setdefault(f"{phase}_var_imu", []).append(np.nanvar(b, ddof=1) / mb**2)
                     values.setdefault(f"{phase}_mean", []).append(ma)
             if values:
                 per_subject.append({k: float(np.mean(v)) for k, v in values.items()})
 
-        def median_sd(key):
-            return float(np.median([math.sqrt(max(s[key], 0.0)) for s in per_subject]))
-
-        result = {"subjects": len(per_subject), "peak_sd_deg": median_sd("peak_cov"),
-                  "peak_sd_deg_kinect": median_sd("peak_var_kinect"), "peak_sd_deg_imu": median_sd("peak_var_imu"),
-                  "peak_median_deg": float(np.median([s["peak_mean"] for s in per_subject]))}
+        result = {
+            "subjects": len(per_subject),
+            "peak_sd_deg": _median_sd(per_subject, "peak_cov"),
+            "peak_sd_deg_kinect": _median_sd(per_subject, "peak_var_kinect"),
+            "peak_sd_deg_imu": _median_sd(per_subject, "peak_var_imu"),
+            "peak_median_deg": float(np.median([s["peak_mean"] for s in per_subject])),
+        }
         for phase in PHASES:
-            result[f"{phase}_cv"] = median_sd(f"{phase}_cov")
-            result[f"{phase}_cv_kinect"] = median_sd(f"{phase}_var_kinect")
-            result[f"{phase}_cv_imu"] = median_sd(f"{phase}_var_imu")
+            result[f"{phase}_cv"] = _median_sd(per_subject, f"{phase}_cov")
+            result[f"{phase}_cv_kinect"] = _median_sd(per_subject, f"{phase}_var_kinect")
+            result[f"{phase}_cv_imu"] = _median_sd(per_subject, f"{phase}_var_imu")
             result[f"{phase}_mean_s"] = float(np.median([s[f"{phase}_mean"] for s in per_subject]))
         out[movement] = result
     return out
@@ -196,6 +214,7 @@ def test_phase_durations_of_a_sampled_minimum_jerk_cycle():
 # The twin's plans
 # ----------------------------------------------------------------------------------------------------------------
 
+
 def _elevation_deg(plan, fs_hz=100.0):
     t = np.arange(0.0, plan.duration_s, 1.0 / fs_hz)
     return t, np.degrees(plan.evaluate(t).q[:, 1])
@@ -244,13 +263,15 @@ def _cycle_peaks(plan, low_deg):
     angle = q[:, 3] if np.ptp(q[:, 1]) < 1e-9 else q[:, 1]
     above = angle > low_deg
     edges = np.flatnonzero(np.diff(above.astype(int)))
-    return np.array([angle[a:b + 1].max() for a, b in zip(edges[::2], edges[1::2])])
+    return np.array([angle[a : b + 1].max() for a, b in zip(edges[::2], edges[1::2], strict=False)])
 
 
 def test_every_cycle_peak_is_drawn_with_the_measured_spread():
     seeds = range(40)
-    cases = (("abductionHealthy", 1, arm.ABDUCTION_HEALTHY_DEG, arm.ABDUCTION_CYCLE_VARIATION),
-             ("elbowExtension", None, arm.ELBOW_FLEXION_DEG, arm.ELBOW_CYCLE_VARIATION))
+    cases = (
+        ("abductionHealthy", 1, arm.ABDUCTION_HEALTHY_DEG, arm.ABDUCTION_CYCLE_VARIATION),
+        ("elbowExtension", None, arm.ELBOW_FLEXION_DEG, arm.ELBOW_CYCLE_VARIATION),
+    )
     for task, run, nominal, variation in cases:
         protocol = arm.arm_protocol(task, run)
         peaks = np.array([_cycle_peaks(protocol.plan(seed), 10.0) for seed in seeds])
@@ -267,14 +288,18 @@ def test_every_cycle_peak_is_drawn_with_the_measured_spread():
 def test_phase_durations_are_drawn_with_the_measured_relative_spread():
     variation = arm.ABDUCTION_CYCLE_VARIATION
     nominal = arm.ABDUCTION_TIMING_S[1]
-    draws = [arm.draw_cycles(variation, arm.ABDUCTION_HEALTHY_DEG, nominal, 2, arm.plan_rng(seed, "x", 1))
-             for seed in range(200)]
+    draws = [
+        arm.draw_cycles(variation, arm.ABDUCTION_HEALTHY_DEG, nominal, 2, arm.plan_rng(seed, "x", 1))
+        for seed in range(200)
+    ]
     for phase in PHASES:
         ratio = np.array([[c[f"{phase}_s"] / nominal[phase] for c in d] for d in draws])
         assert np.std(ratio) == pytest.approx(getattr(variation, f"{phase}_cv"), rel=0.15), phase
         assert np.all(ratio > 0)
-    assert arm.draw_cycles(variation, 140.0, nominal, 2, None) == [
-        {"peak_deg": 140.0, **{f"{p}_s": nominal[p] for p in PHASES}}] * 2
+    assert (
+        arm.draw_cycles(variation, 140.0, nominal, 2, None)
+        == [{"peak_deg": 140.0, **{f"{p}_s": nominal[p] for p in PHASES}}] * 2
+    )
 
 
 def test_seed_0_is_a_sensible_tour_dataset():
@@ -289,16 +314,24 @@ def test_seed_0_is_a_sensible_tour_dataset():
     assert np.all(np.abs(patient - 29.0) < 2.0)
     assert len({*healthy[0], *healthy[1]}) == 4 and len(set(elbow)) == 2 and len(set(patient)) == 2
     # The nominal duration stays (the final rest takes up the difference) unless the cycles run over.
-    for task, run, seconds in (("abductionHealthy", 1, 26.0), ("abductionHealthy", 2, 27.0),
-                               ("elbowExtension", None, 26.0), ("abductionPatient", None, None)):
+    for task, run, seconds in (
+        ("abductionHealthy", 1, 26.0),
+        ("abductionHealthy", 2, 27.0),
+        ("elbowExtension", None, 26.0),
+        ("abductionPatient", None, None),
+    ):
         protocol = arm.arm_protocol(task, run)
         assert protocol.plan(None).duration_s == (seconds or protocol.plan(None).duration_s)
         print(f"{task} run {run}: {protocol.plan(0).duration_s:g} s (nominal {protocol.plan(None).duration_s:g} s)")
 
 
 def test_the_plan_is_the_seeds_and_only_the_seeds():
-    for task, run in (("abductionHealthy", 1), ("abductionHealthy", 2), ("abductionPatient", None),
-                      ("elbowExtension", None)):
+    for task, run in (
+        ("abductionHealthy", 1),
+        ("abductionHealthy", 2),
+        ("abductionPatient", None),
+        ("elbowExtension", None),
+    ):
         protocol = arm.arm_protocol(task, run)
         a, b, c = protocol.plan(3), protocol.plan(3), protocol.plan(4)
         t = np.arange(0.0, min(a.duration_s, c.duration_s), 0.05)

@@ -26,7 +26,7 @@ def _event_mask(recording, label):
     assert len(events), f"no event {label}"
     t = recording.time
     mask = np.zeros(len(t), bool)
-    for onset, duration in zip(events.onset, events.duration):
+    for onset, duration in zip(events.onset, events.duration, strict=True):
         mask |= (t >= onset - 1e-9) & (t <= onset + duration + 1e-9)
     return mask
 
@@ -117,7 +117,7 @@ def test_device_truth_gives_the_centripetal_force_at_the_stated_radius(turntable
     rate = 45 * 2 * np.pi / 60
     at_speed = _event_mask(turntable45.recordings["phone1"], "turntable_45rpm")
     # Each device lies flat with its x axis pointing away from the spindle.
-    np.testing.assert_allclose(device["acc_mps2"][at_speed, 0], -rate**2 * ex.TURNTABLE_RADIUS_M, rtol=1e-9)
+    np.testing.assert_allclose(device["acc_mps2"][at_speed, 0], -(rate**2) * ex.TURNTABLE_RADIUS_M, rtol=1e-9)
     np.testing.assert_allclose(device["acc_mps2"][at_speed, 2], G, rtol=1e-12)
     np.testing.assert_array_equal(device["time_s"], turntable45.recordings["phone1"].time)
 
@@ -143,8 +143,11 @@ def test_device_output_without_noise_is_its_truth_through_its_own_error_model(tu
     from limbkit.sim import mtx_onboard
 
     q = recording.vectors("mtx1", "ori")
-    expected = mtx_onboard.onboard_orientation(*(recording.vectors("mtx1", k) for k in ("acc", "gyr", "mag")),
-                                               recording.fs_hz, sensors.onboard_filter_parameters())
+    expected = mtx_onboard.onboard_orientation(
+        *(recording.vectors("mtx1", k) for k in ("acc", "gyr", "mag")),
+        recording.fs_hz,
+        sensors.onboard_filter_parameters(),
+    )
     np.testing.assert_allclose(q, expected, atol=1e-12)
     assert np.degrees(frames.angle_between_quats(q, truth["q_gs"])).max() < 3.0
 
@@ -189,7 +192,7 @@ def test_written_sessions_are_byte_identical(tmp_path, rollsweep):
     first = write_session(rollsweep, tmp_path / "a")
     second = write_session(ex.simulate_session(ex.protocol("rollsweep"), seed=3), tmp_path / "b")
     assert [p.name for p in first] == [p.name for p in second]
-    for a, b in zip(first, second):
+    for a, b in zip(first, second, strict=True):
         assert a.read_bytes() == b.read_bytes(), a.name
     back = read_recording(next(p for p in first if p.name.endswith("tracksys-psmove1_motion.tsv")))
     assert back.samples.equals(rollsweep.recordings["psmove1"].samples)

@@ -5,14 +5,22 @@ import pytest
 from scipy.integrate import quad
 
 from limbkit import frames
-from limbkit.sim.motion import (MotionPlan, minimum_jerk, minimum_jerk_integral, pose_quaternion,
-                                static_trajectory, tumble_orientations)
+from limbkit.sim.motion import (
+    MotionPlan,
+    minimum_jerk,
+    minimum_jerk_integral,
+    pose_quaternion,
+    static_trajectory,
+    tumble_orientations,
+)
 
 G = 9.80665
 
 
-@pytest.mark.parametrize("up, north", [("+x", "-z"), ("-x", "+z"), ("+y", "+x"), ("-y", "+x"), ("+z", "+x"),
-                                       ("-z", "+x"), ("+x", "+y"), ("+z", "-y")])
+@pytest.mark.parametrize(
+    "up, north",
+    [("+x", "-z"), ("-x", "+z"), ("+y", "+x"), ("-y", "+x"), ("+z", "+x"), ("-z", "+x"), ("+x", "+y"), ("+z", "-y")],
+)
 def test_pose_points_the_named_axes_up_and_north(up, north):
     q = pose_quaternion(up, north)
     axis = {"x": 0, "y": 1, "z": 2}
@@ -69,8 +77,13 @@ def test_rate_is_the_exact_derivative_of_the_orientation():
     dt = 1.0 / 2000.0
     # Central difference of q: omega_B = 2 * vec(conj(q_k) * q_(k+1)) / dt at the midpoint, O(dt^2) accurate.
     dq = frames.quat_multiply(frames.quat_conjugate(traj.q_gb[:-1]), traj.q_gb[1:])
-    omega_fd = 2.0 * np.arcsin(np.linalg.norm(dq[:, 1:], axis=1, keepdims=True)) * dq[:, 1:] / np.maximum(
-        np.linalg.norm(dq[:, 1:], axis=1, keepdims=True), 1e-300) / dt
+    omega_fd = (
+        2.0
+        * np.arcsin(np.linalg.norm(dq[:, 1:], axis=1, keepdims=True))
+        * dq[:, 1:]
+        / np.maximum(np.linalg.norm(dq[:, 1:], axis=1, keepdims=True), 1e-300)
+        / dt
+    )
     omega_mid = 0.5 * (traj.omega_b_rad_s[1:] + traj.omega_b_rad_s[:-1])
     np.testing.assert_allclose(omega_fd, omega_mid, atol=2e-5)
     alpha_fd = np.diff(traj.omega_b_rad_s, axis=0) / dt
@@ -107,7 +120,7 @@ def test_off_axis_point_on_a_turntable_feels_the_centripetal_acceleration():
     point = traj.at_point([radius, 0, 0])
     steady = (traj.time_s > 0.6) & (traj.time_s < 3.4)
     f = point.specific_force()[steady]
-    np.testing.assert_allclose(f[:, 0], -rate**2 * radius, rtol=1e-12)  # towards the spindle
+    np.testing.assert_allclose(f[:, 0], -(rate**2) * radius, rtol=1e-12)  # towards the spindle
     np.testing.assert_allclose(f[:, 1], 0.0, atol=1e-12)  # no tangential acceleration at constant rate
     np.testing.assert_allclose(f[:, 2], G, rtol=1e-14)
     np.testing.assert_allclose(np.linalg.norm(point.pos_g_m, axis=1), radius, rtol=1e-12)

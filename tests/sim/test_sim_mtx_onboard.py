@@ -31,8 +31,10 @@ SEEDS = (0, 1, 2)
 def test_static_error_is_of_the_order_of_the_datasheet():
     errors = mtx_onboard.static_errors(SEEDS)  # six poses x three seeds, 30 s at 50 Hz each
     tilt, heading, total = mtx_onboard.rms_deg(errors)
-    print(f"\nstatic (seeds {SEEDS}, {len(mtx_onboard.STATIC_POSES)} poses x 30 s): roll/pitch RMS {tilt:.2f} deg "
-          f"(datasheet {STATIC_ROLL_PITCH_DEG}), heading RMS {heading:.2f} deg (datasheet {STATIC_HEADING_DEG})")
+    print(
+        f"\nstatic (seeds {SEEDS}, {len(mtx_onboard.STATIC_POSES)} poses x 30 s): roll/pitch RMS {tilt:.2f} deg "
+        f"(datasheet {STATIC_ROLL_PITCH_DEG}), heading RMS {heading:.2f} deg (datasheet {STATIC_HEADING_DEG})"
+    )
     assert 0.2 * STATIC_ROLL_PITCH_DEG <= tilt <= 3.0 * STATIC_ROLL_PITCH_DEG
     assert 0.2 * STATIC_HEADING_DEG <= heading <= 3.0 * STATIC_HEADING_DEG
 
@@ -41,8 +43,10 @@ def test_dynamic_error_is_of_the_order_of_the_datasheet():
     errors = mtx_onboard.dynamic_errors(SEEDS)
     for motion, e in errors.items():
         tilt, heading, total = mtx_onboard.rms_deg(e)
-        print(f"\ndynamic {motion} (seeds {SEEDS}): roll/pitch {tilt:.2f}, heading {heading:.2f}, total RMS "
-              f"{total:.2f} deg (datasheet {DYNAMIC_DEG} RMS)")
+        print(
+            f"\ndynamic {motion} (seeds {SEEDS}): roll/pitch {tilt:.2f}, heading {heading:.2f}, total RMS "
+            f"{total:.2f} deg (datasheet {DYNAMIC_DEG} RMS)"
+        )
         assert 0.1 * DYNAMIC_DEG <= total <= 2.0 * DYNAMIC_DEG
 
 
@@ -61,8 +65,16 @@ def test_perfect_sensors_give_the_true_orientation_in_nwu():
     for up, north in (("+z", "+x"), ("+y", "+x"), ("-x", "+z")):
         truth = _static_truth(20, fs, pose_quaternion(up, north))
         perfect = {"mount_misalignment_wxyz": [1.0, 0.0, 0.0, 0.0]}  # no unit errors, no turn-on bias
-        out = sensors.simulate_device("mtx", truth, fs, perfect, {}, np.random.SeedSequence(0), tracked_point="m",
-                                      options=sensors.SimulationOptions(noise=False, quantize=False))
+        out = sensors.simulate_device(
+            "mtx",
+            truth,
+            fs,
+            perfect,
+            {},
+            np.random.SeedSequence(0),
+            tracked_point="m",
+            options=sensors.SimulationOptions(noise=False, quantize=False),
+        )
         error = mtx_onboard.error_components_deg(out.arrays[("m", "ori")], truth.q_gs)
         assert np.abs(error).max() < 0.01  # what is left: the Earth's rotation, taken for a bias
     # gravity up on the sensor's z and the field's horizontal part along its x: the identity R_GS
@@ -76,8 +88,12 @@ def test_the_filter_estimates_this_power_ups_gyro_bias_at_rest():
     unit = sensors.draw_unit("mtx", sensors.random_stream(4, "unit", "mtx-bias"))
     power_up = sensors.draw_power_up("mtx", sensors.random_stream(4, "power-up", "mtx-bias"))
     out = sensors.simulate_device("mtx", truth, fs, unit, power_up, np.random.SeedSequence(4), tracked_point="m")
-    _, bias = mtx_onboard.onboard_orientation(*(out.arrays[("m", k)] for k in ("acc", "gyr", "mag")), fs,
-                                              sensors.onboard_filter_parameters(), return_bias=True)
+    _, bias = mtx_onboard.onboard_orientation(
+        *(out.arrays[("m", k)] for k in ("acc", "gyr", "mag")),
+        fs,
+        sensors.onboard_filter_parameters(),
+        return_bias=True,
+    )
     true_offset = np.asarray(out.true_parameters["gyr"]["offset_total"]) + truth.earth_rate_s_rad_s[0]
     assert np.abs(true_offset).max() > 0.1 * DEG  # there is a bias to find
     np.testing.assert_allclose(bias[-1000:].mean(axis=0), true_offset, atol=0.02 * DEG)
@@ -86,8 +102,12 @@ def test_the_filter_estimates_this_power_ups_gyro_bias_at_rest():
 def test_turn_on_bias_is_the_turn_on_repeatability_stand_in():
     row = sensors.parameter("mtx", "gyr", "turn_on_bias")
     assert row.draw == "uniform" and row.scope == "power-up" and row.value == pytest.approx(0.5 * DEG)
-    draws = np.array([sensors.draw_power_up("mtx", sensors.random_stream(s, "power-up", "x"))["gyr"]["turn_on_bias"]
-                      for s in range(200)])
+    draws = np.array(
+        [
+            sensors.draw_power_up("mtx", sensors.random_stream(s, "power-up", "x"))["gyr"]["turn_on_bias"]
+            for s in range(200)
+        ]
+    )
     assert np.abs(draws).max() <= 0.5 * DEG
     np.testing.assert_allclose(draws.std(), 0.5 * DEG / np.sqrt(3), rtol=0.15)
 
@@ -103,8 +123,16 @@ def test_the_filter_follows_fast_turns_of_perfect_sensors():
     plan.hold(5.0, "rest")
     truth = sensors.sensor_truth(plan.sample(fs), site_field())
     perfect = {"mount_misalignment_wxyz": [1.0, 0.0, 0.0, 0.0]}
-    out = sensors.simulate_device("mtx", truth, fs, perfect, {}, np.random.SeedSequence(0), tracked_point="m",
-                                  options=sensors.SimulationOptions(noise=False, quantize=False))
+    out = sensors.simulate_device(
+        "mtx",
+        truth,
+        fs,
+        perfect,
+        {},
+        np.random.SeedSequence(0),
+        tracked_point="m",
+        options=sensors.SimulationOptions(noise=False, quantize=False),
+    )
     error = np.degrees(frames.angle_between_quats(out.arrays[("m", "ori")], truth.q_gs))
     assert error.max() < 0.05  # the trapezoidal rate at 100 Hz, and the Earth's rotation
 
@@ -138,7 +166,8 @@ def test_the_initial_rest_gives_this_power_ups_gyro_offset():
     assert offset.n_samples == int(2.0 * experiments.REST_S * recording.fs_hz)
     # the unit's offset and this power-up's turn-on bias, within the rest's white-noise floor and the Earth's
     # rotation (0.004 deg/s), which a rest cannot tell from an offset
-    np.testing.assert_allclose(offset.offset, params["gyr"]["offset_total"],
-                               atol=5 * offset.standard_error.max() + 0.005 * DEG)
+    np.testing.assert_allclose(
+        offset.offset, params["gyr"]["offset_total"], atol=5 * offset.standard_error.max() + 0.005 * DEG
+    )
     with pytest.raises(ValueError, match="not at rest"):
         rest_gyro_offset(gyr, recording.time, rest_s=15.0)  # into the first sweep

@@ -27,13 +27,14 @@ NOISE_DENSITY = {
 }
 MTX_MAG_SIGMA_UT = 0.05  # SENSORS.md §4d: 0.5 mGauss (1 sigma)
 RATES = {"mtx": 100.0, "psmove": 30.0, "wiimote": 50.0, "phone": 100.0}
+_DEFAULT_OPTIONS = sensors.SimulationOptions()
 
 
 def _static_truth(n, fs_hz, q=(1.0, 0.0, 0.0, 0.0)):
     return sensors.sensor_truth(static_trajectory(np.arange(n) / fs_hz, q), FIELD)
 
 
-def _simulate(device, truth, fs_hz, *, seed=0, options=sensors.SimulationOptions()):
+def _simulate(device, truth, fs_hz, *, seed=0, options=_DEFAULT_OPTIONS):
     unit = sensors.draw_unit(device, sensors.random_stream(seed, "unit", device))
     power_up = sensors.draw_power_up(device, sensors.random_stream(seed, "power-up", device))
     noise = np.random.SeedSequence(seed, spawn_key=sensors.stream_key("noise", device))
@@ -44,8 +45,11 @@ def _to_si(device, kind, values, params):
     """Device output -> SI with the nominal scales the sidecar documents (not the unit's true gain)."""
     values = np.asarray(values, dtype=float)
     if device == "psmove":
-        scale = {"acc": params["acc"]["counts_per_mps2"], "gyr": params["gyr"]["counts_per_rad_s"],
-                 "mag": 1.0 / params["mag"]["ut_per_count"]}[kind]
+        scale = {
+            "acc": params["acc"]["counts_per_mps2"],
+            "gyr": params["gyr"]["counts_per_rad_s"],
+            "mag": 1.0 / params["mag"]["ut_per_count"],
+        }[kind]
         signs = np.array(params["mag"]["raw_axis_signs"]) if kind == "mag" else 1.0
         return values / scale * signs
     if device == "wiimote":
@@ -70,10 +74,17 @@ def test_static_noise_std_matches_density_times_sqrt_half_rate(device, kind):
     np.testing.assert_allclose(std, expected, rtol=0.10)
 
 
-QUANTISED = [("mtx", "acc", 100.0 / 65536), ("mtx", "gyr", 2400 * DEG / 65536), ("phone", "acc", 1e-3 * G),
-             ("phone", "gyr", 17.5e-3 * DEG), ("phone", "mag", 0.3), ("psmove", "acc", 6 * G / 32768),
-             ("psmove", "gyr", 2000 * DEG / 32768), ("psmove", "mag", 1200 / 2048),
-             ("wiimote", "gyr", 440 * DEG / 8192)]
+QUANTISED = [
+    ("mtx", "acc", 100.0 / 65536),
+    ("mtx", "gyr", 2400 * DEG / 65536),
+    ("phone", "acc", 1e-3 * G),
+    ("phone", "gyr", 17.5e-3 * DEG),
+    ("phone", "mag", 0.3),
+    ("psmove", "acc", 6 * G / 32768),
+    ("psmove", "gyr", 2000 * DEG / 32768),
+    ("psmove", "mag", 1200 / 2048),
+    ("wiimote", "gyr", 440 * DEG / 8192),
+]
 
 
 @pytest.mark.parametrize("device, kind, step", QUANTISED)
@@ -109,8 +120,9 @@ def test_mtx_orientation_is_its_onboard_filter_on_its_own_data_plus_the_resoluti
     quiet = _simulate("mtx", truth, fs, options=sensors.SimulationOptions(noise=False, quantize=False))
     parameters = sensors.onboard_filter_parameters()
     assert parameters.warmup_s == 0.0
-    expected = mtx_onboard.onboard_orientation(*(quiet.arrays[("imu", k)] for k in ("acc", "gyr", "mag")), fs,
-                                               parameters)
+    expected = mtx_onboard.onboard_orientation(
+        *(quiet.arrays[("imu", k)] for k in ("acc", "gyr", "mag")), fs, parameters
+    )
     np.testing.assert_allclose(quiet.arrays[("imu", "ori")], expected, atol=1e-15)
     described = quiet.true_parameters["ori"]
     assert "EKF" in described["model"] and described["filter_parameters"] == parameters.as_dict()
@@ -122,8 +134,15 @@ def test_wiimote_accelerometer_clips_at_its_three_g_range():
     options = sensors.SimulationOptions(noise=False)
     base = _static_truth(6, fs)
     forces = np.array([[2.0, 0, 0], [2.5, 0, 0], [4.0, 0, 0], [6.0, 0, 0], [-4.0, 0, 0], [-6.0, 0, 0]]) * G
-    truth = sensors.SensorTruth(base.time_s, base.q_gs, base.omega_s_rad_s, base.earth_rate_s_rad_s,
-                                forces, base.field_s_ut, base.field_magnitude_ut)
+    truth = sensors.SensorTruth(
+        base.time_s,
+        base.q_gs,
+        base.omega_s_rad_s,
+        base.earth_rate_s_rad_s,
+        forces,
+        base.field_s_ut,
+        base.field_magnitude_ut,
+    )
     out = _simulate("wiimote", truth, fs, options=options)
     x = out.arrays[("imu", "acc")][:, 0]
     assert x[0] < x[1] < x[2]
@@ -138,8 +157,15 @@ def test_motionplus_switches_to_the_fast_range_beyond_440_deg_s():
     fs = 100.0
     base = _static_truth(4, fs)
     rates = np.array([[100.0, 0, 0], [400.0, 0, 0], [1000.0, 0, 0], [-1500.0, 0, 0]]) * DEG
-    truth = sensors.SensorTruth(base.time_s, base.q_gs, rates, np.zeros((4, 3)), base.specific_force_s_mps2,
-                                base.field_s_ut, base.field_magnitude_ut)
+    truth = sensors.SensorTruth(
+        base.time_s,
+        base.q_gs,
+        rates,
+        np.zeros((4, 3)),
+        base.specific_force_s_mps2,
+        base.field_s_ut,
+        base.field_magnitude_ut,
+    )
     out = _simulate("wiimote", truth, fs, options=sensors.SimulationOptions(noise=False))
     flag = out.arrays[("imu", "flag")][:, 0]
     counts = out.arrays[("imu", "gyr")][:, 0]
@@ -174,7 +200,9 @@ def test_phone_values_are_float32_on_the_lsb_grid():
         # A logging app writes the float32 as its shortest decimal; reading that text gives these float64s.
         as_text = values.astype(np.float32).astype(str)
         np.testing.assert_array_equal(values, as_text.astype(np.float64))
-        assert max(len(t.lstrip("-").replace(".", "").lstrip("0")) for t in as_text.ravel()) <= 9  # float32: <= 9 digits
+        assert (
+            max(len(t.lstrip("-").replace(".", "").lstrip("0")) for t in as_text.ravel()) <= 9
+        )  # float32: <= 9 digits
         np.testing.assert_allclose(values / step, np.round(values / step), atol=1e-4)
 
 

@@ -53,8 +53,9 @@ def decode_configuration(data: bytes) -> Configuration:
     data = bytes(data)
     if len(data) < _CONFIG_MASTER.size:
         raise DecodeError(f"Xbus Configuration: {len(data)} bytes, at least {_CONFIG_MASTER.size} expected")
-    master = _CONFIG_MASTER.unpack_from(data)
-    count = master[-1]
+    device_id, period, skip, syncin_mode, syncin_skip, syncin_offset, date, time, count = _CONFIG_MASTER.unpack_from(
+        data
+    )
     expected = _CONFIG_MASTER.size + _CONFIG_DEVICE.size * count
     if len(data) != expected:
         raise DecodeError(f"Xbus Configuration: {count} devices need {expected} bytes, got {len(data)}")
@@ -62,7 +63,17 @@ def decode_configuration(data: bytes) -> Configuration:
         DeviceConfiguration(*_CONFIG_DEVICE.unpack_from(data, _CONFIG_MASTER.size + _CONFIG_DEVICE.size * i))
         for i in range(count)
     )
-    return Configuration(*master[:-1], devices=devices)
+    return Configuration(
+        master_device_id=device_id,
+        sample_period=period,
+        output_skip_factor=skip,
+        syncin_mode=syncin_mode,
+        syncin_skip_factor=syncin_skip,
+        syncin_offset=syncin_offset,
+        date=date,
+        time=time,
+        devices=devices,
+    )
 
 
 def encode_configuration(configuration: Configuration) -> bytes:

@@ -110,7 +110,7 @@ def parse_mtmanager_text(text: str, source: str = "<mt manager export>", *, fs_h
         counter = None
         time_s = np.arange(len(rows)) / fs_hz
     streams = {}
-    used = {counter_name}
+    used: set[str | None] = {counter_name}
     for kind, (names, units) in _MTM_GROUPS.items():
         if all(name in index for name in names):
             components = ("roll", "pitch", "yaw") if kind == "euler" else tuple(n.split("_")[-1].lower() for n in names)

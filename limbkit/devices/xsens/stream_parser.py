@@ -188,8 +188,9 @@ class XbusStreamParser:
                 )
             first[p] = take
             best[p] = max(skip, take) if take is not None else skip
-        take, skip = first[start], best_from(start + 1)
-        return take >= skip
+        kept = first[start]
+        assert kept is not None  # the frame at start ends at end, inside the window
+        return kept >= best_from(start + 1)
 
     def _familiarity(self, buf: bytearray, start: int, end: int) -> int:
         """2 if frames with this bus id, MID and length were accepted before, 1 for the bus id and MID only."""

@@ -22,10 +22,11 @@ DIALOGUE_READ_S = 0.05
 def serial_inside(transport: Transport) -> SerialTransport | None:
     """The :class:`SerialTransport` a transport is or wraps (TappedTransport keeps it in ``inner``)."""
     seen = 0
-    while transport is not None and seen < 8:
-        if isinstance(transport, SerialTransport):
-            return transport
-        transport = getattr(transport, "inner", None)
+    current: Transport | None = transport
+    while current is not None and seen < 8:
+        if isinstance(current, SerialTransport):
+            return current
+        current = getattr(current, "inner", None)
         seen += 1
     return None
 
@@ -93,7 +94,8 @@ def find_baudrate(port: str, candidates: Iterable[int] = BAUDRATE_CANDIDATES, *,
     tried = []
     for baudrate in candidates:
         tried.append(baudrate)
-        with SerialTransport(port, baudrate) as transport:
+        transport = SerialTransport(port, baudrate)
+        with transport:
             transport.discard_input()
             if probe_go_to_config(transport, timeout_s):
                 return baudrate

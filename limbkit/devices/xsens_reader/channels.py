@@ -94,7 +94,10 @@ def sensor_channels(layout: xsens.MTDataLayout) -> list[ChannelSpec]:
 
 def sensor_values(sample: xsens.MTDataSample, raw: bool, prefix: str = "") -> dict:
     """One MT's values as ``prefix + kind -> tuple`` (the keys of :func:`sensor_channels`; no counter)."""
+    values: dict[str, tuple] = {}
     if raw:
+        # the raw output mode always carries the three raw vectors and the raw temperature
+        assert sample.raw_acc is not None and sample.raw_gyr is not None and sample.raw_mag is not None
         values = {
             "acc": tuple(sample.raw_acc),
             "gyr": tuple(sample.raw_gyr),
@@ -102,7 +105,6 @@ def sensor_values(sample: xsens.MTDataSample, raw: bool, prefix: str = "") -> di
             "temp": (sample.raw_temperature,),
         }
     else:
-        values = {}
         for name, kind in (("acc_mps2", "acc"), ("gyr_rad_s", "gyr"), ("mag", "mag"), ("quaternion", "ori")):
             value = getattr(sample, name)
             if value is not None:

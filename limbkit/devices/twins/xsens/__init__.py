@@ -63,7 +63,6 @@ from limbkit.devices.twins.xsens.master import (
 from limbkit.devices.twins.xsens.mtx import DEFAULT_DEVICE_ID, DEFAULT_FIRMWARE, DEFAULT_PRODUCT_CODE, MTxTwin
 from limbkit.devices.twins.xsens.samples import RAW_STEPS, TEMPERATURE_C, mtdata_sample
 
-
 __all__ = [
     "MTxTwin",
     "XbusMasterTwin",

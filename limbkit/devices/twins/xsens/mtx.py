@@ -283,6 +283,7 @@ class MTxTwin(TaskPlayback):
 
     def _step_once(self) -> bool:
         master = self._master
+        assert master is not None  # the device thread runs between start() and stop()
         while not self._commands.empty():
             self._commands.get_nowait()()
         now = self._clock()
@@ -321,6 +322,7 @@ class MTxTwin(TaskPlayback):
     def _host_rate_matches(self) -> bool:
         if self.baudrate is None:
             return True
+        assert self._master is not None  # asked while answering the host, with the pty open
         try:
             speed = termios.tcgetattr(self._master)[4]
         except termios.error:
@@ -343,20 +345,22 @@ class MTxTwin(TaskPlayback):
         """Task mode: the next message is the first grid step due at or after ``now`` (on entering measurement,
         and again when the epoch has moved).
         """
-        if self.playback is None or self._epoch_seen == self.epoch.start(now):
+        if self.playback is None or self._epoch_seen == self._task_epoch().start(now):
             return
         interval = self._output_interval_s()
         self._grid_next = self._grid_first(now, interval)
-        self._next_due = self.epoch.epoch_s + self._grid_next * interval
-        self._epoch_seen = self.epoch.epoch_s
+        self._next_due = self._started_epoch_s() + self._grid_next * interval
+        self._epoch_seen = self._started_epoch_s()
 
     def _task_values(self) -> dict:
         """Task mode: the values of the next message's grid step (and move on to the next step)."""
         interval = self._output_interval_s()
         step = self._grid_next
         self._grid_next += 1
-        self.sent_times_s.append(self.epoch.epoch_s + step * interval)
-        return self.playback.sample(int(round(step * interval * self.playback.fs_hz)))
+        self.sent_times_s.append(self._started_epoch_s() + step * interval)
+        playback = self.playback
+        assert playback is not None  # task mode
+        return playback.sample(int(round(step * interval * playback.fs_hz)))
 
     def _produce(self, now: float) -> None:
         if self.realtime:
@@ -364,7 +368,7 @@ class MTxTwin(TaskPlayback):
                 self._align_to_epoch(now)
             while self._measuring and now >= self._next_due:
                 if self.playback is not None:
-                    self._next_due = self.epoch.epoch_s + (self._grid_next + 1) * self._output_interval_s()
+                    self._next_due = self._started_epoch_s() + (self._grid_next + 1) * self._output_interval_s()
                 else:
                     self._next_due += self._output_interval_s()
                 if len(self._out) > _REALTIME_BACKLOG_BYTES:
