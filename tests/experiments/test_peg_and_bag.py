@@ -12,7 +12,7 @@ from limbkit.experiments import broad_benchmark, peg_and_bag
 from limbkit.orientation import ESTIMATORS
 from limbkit.recording import list_sessions, read_session
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 RAW = REPO / "data" / "raw"
 CALIBRATION_DIR = REPO / "data" / "calibrated" / "calibration"
 SYSTEMS = {"mtx": ("mtx1", "mtx2"), "psmove": ("psmove1", "psmove2")}

@@ -11,7 +11,7 @@ import pytest
 from limbkit.experiments import static_calibration
 from limbkit.experiments.recordings import read_motion
 
-RAW = Path(__file__).resolve().parents[1] / "data" / "raw"
+RAW = Path(__file__).resolve().parents[2] / "data" / "raw"
 MOTION = RAW / "sub-bench" / "motion"
 
 needs_twin = pytest.mark.skipif(

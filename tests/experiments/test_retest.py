@@ -43,8 +43,8 @@ def test_elbow_series_finds_the_repetitions_of_each_system():
     assert len(reps_kinect.start_index) == len(reps_imu.start_index) >= 4
 
 
-RAW = Path(__file__).resolve().parents[1] / "data" / "raw"
-CALIBRATION = Path(__file__).resolve().parents[1] / "data" / "calibrated" / "calibration"
+RAW = Path(__file__).resolve().parents[2] / "data" / "raw"
+CALIBRATION = Path(__file__).resolve().parents[2] / "data" / "calibrated" / "calibration"
 
 
 @pytest.mark.skipif(not CALIBRATION.is_dir(), reason="the twin's calibration files are not there (make data)")

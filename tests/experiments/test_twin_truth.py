@@ -59,7 +59,7 @@ def test_goniometer_tilt_errors_without_goniometer_sessions_are_empty(tmp_path):
     assert twin_truth.goniometer_tilt_errors(tmp_path, "bench", "psmove1", sensor=None).size == 0
 
 
-RAW_MOTION = Path(__file__).resolve().parents[1] / "data" / "raw" / "sub-bench" / "motion"
+RAW_MOTION = Path(__file__).resolve().parents[2] / "data" / "raw" / "sub-bench" / "motion"
 
 
 @pytest.mark.skipif(
