@@ -48,14 +48,18 @@ def main() -> int:
     args = parser.parse_args()
     base = dict(os.environ)
     rows = {}
-    with tempfile.TemporaryDirectory() as empty:
-        for label, estimator, env in (
-            ("limbkit, empty numba cache", "limbkit", {**base, "NUMBA_CACHE_DIR": empty, "NUMBA_DISABLE_CACHE": "1"}),
-            ("limbkit, cache from make setup", "limbkit", base),
-            ("madgwick (ahrs, no compilation)", "madgwick", base),
-        ):
-            runs = [first_call(estimator, env) for _ in range(args.repeat)]
-            rows[label] = {key: statistics.median(run[key] for run in runs) for key in runs[0]}
+    for label, estimator, empty_cache in (
+        ("limbkit, empty numba cache", "limbkit", True),
+        ("limbkit, cache from make setup", "limbkit", False),
+        ("madgwick (ahrs, no compilation)", "madgwick", False),
+    ):
+        runs = []
+        for _ in range(args.repeat):
+            # A new empty cache folder for every cold run: numba caches there, so a shared one is warm after one run.
+            with tempfile.TemporaryDirectory() as empty:
+                env = {**base, "NUMBA_CACHE_DIR": empty} if empty_cache else base
+                runs.append(first_call(estimator, env))
+        rows[label] = {key: statistics.median(run[key] for run in runs) for key in runs[0]}
     peer = rows["madgwick (ahrs, no compilation)"]["first_call_s"]
     print(f"first call in a fresh process, median of {args.repeat} (10 s of data at 100 Hz):")
     for label, row in rows.items():
