@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from tqdm.auto import tqdm
 
 from limbkit.benchmark.trials import (
     METRICS,
@@ -212,6 +211,10 @@ def grid_search(
     errors = np.empty((len(trials), len(points), 3))
     step = chunk_size if batch else 1
     chunks = [slice(s, min(s + step, len(points))) for s in range(0, len(points), step)]
+    # Imported here: tqdm.auto warns at import in a kernel without ipywidgets, with the interpreter's path, and
+    # the notebooks that only read the stored benchmark must not carry that line.
+    from tqdm.auto import tqdm
+
     manager = quiet_input_warnings()
     try:
         with tqdm(

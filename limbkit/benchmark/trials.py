@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from tqdm.auto import tqdm
 
 from limbkit import analysis, datasets
 from limbkit.orientation import ESTIMATORS, InputQualityWarning, peers_fast, prepare_inputs
@@ -205,6 +204,10 @@ def evaluate(estimator, trials: Sequence[BroadTrial], *, use_mag: bool = True, p
     """
     label, function = resolve_estimator(estimator)
     rows = []
+    # Imported here: tqdm.auto warns at import in a kernel without ipywidgets, with the interpreter's path, and
+    # the notebooks that only read the stored benchmark must not carry that line.
+    from tqdm.auto import tqdm
+
     manager = quiet_input_warnings()
     try:
         for trial in tqdm(trials, desc=label, unit="trial", disable=not progress, leave=False):
