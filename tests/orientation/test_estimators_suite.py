@@ -25,8 +25,9 @@ FIELD_G = np.array([np.cos(INCLINATION_RAD), 0.0, -np.sin(INCLINATION_RAD)])
 """A unit Earth field in G: north and down, inclination 60 deg (mid-latitudes)."""
 
 PEER_MODULES = {"madgwick": "ahrs", "mahony": "ahrs", "vqf_6d": "vqf", "vqf_9d": "vqf", "imufusion": "imufusion"}
-MAGNETOMETER_FREE = frozenset({"gyro", "gyro_small_angle", "vqf_6d"})
-"""Estimators that never read the magnetometer: their heading is the initial one, not the field's."""
+HEADING_NOT_FROM_FIELD = frozenset({"vqf_6d"})
+"""Estimators whose heading never comes from the magnetometer, not even at the start (vqf_6d starts at heading 0).
+The gyro-only estimators take their initial heading from the acc&mag estimate of the first sample, like the rest."""
 
 # Orientations R_GS of the static tests: level, tilted about each axis, upside down, and a general one. Pitch stays
 # clear of +-90 deg, where the Euler angles of eq. 1-3 (acc_mag, complementary) are singular by construction.
@@ -89,7 +90,7 @@ def test_a_static_sensor_is_recovered(name, pose):
     assert np.rad2deg(inclination_error_rad(q[-1], r_gs)) < 0.5
     # Heading: the magnetometer fixes it for the estimators that read it; the others keep their initial heading,
     # which limbkit's estimators take from the acc&mag estimate of the first sample.
-    if name not in MAGNETOMETER_FREE or name in ("gyro", "gyro_small_angle"):
+    if name not in HEADING_NOT_FROM_FIELD:
         assert abs(np.rad2deg(heading_error_rad(q[-1], r_gs))) < 0.5
 
 
@@ -158,8 +159,6 @@ def test_the_output_is_one_unit_quaternion_per_sample(name):
 
 
 def test_a_lost_gyroscope_sample_is_bridged_and_reported(name):
-    if name in PEER_MODULES:
-        pytest.importorskip(PEER_MODULES[name])
     r_gs = Rotation.from_euler("ZYX", STATIC_POSES_DEG["roll 40"], degrees=True)
     gyr, acc, mag = static_inputs(r_gs, 200)
     gyr[50] = np.nan
@@ -167,7 +166,7 @@ def test_a_lost_gyroscope_sample_is_bridged_and_reported(name):
         q = run(name, gyr, acc, mag)
     else:
         with pytest.warns(InputQualityWarning, match="(?i)gyr"):
-            q = ESTIMATORS[name](gyr, acc, mag, fs_hz=FS_HZ)
+            q = estimator(name)(gyr, acc, mag, fs_hz=FS_HZ)
     assert np.all(np.isfinite(q))
     assert np.rad2deg(inclination_error_rad(q[-1], r_gs)) < 0.5
 
@@ -182,4 +181,4 @@ def test_the_same_input_gives_the_same_output(name):
 
 def test_the_suite_names_only_registered_estimators():
     """A renamed estimator must not silently drop out of the special cases above."""
-    assert set(PEER_MODULES) | MAGNETOMETER_FREE | NEEDS_MAGNETOMETER <= set(ESTIMATORS)
+    assert set(PEER_MODULES) | HEADING_NOT_FROM_FIELD | NEEDS_MAGNETOMETER <= set(ESTIMATORS)
