@@ -1,8 +1,9 @@
 """Compile the estimators' numba kernels once, so that every later process loads them from numba's disk cache.
 
 Compiling limbkit's own filter from nothing takes 12-15 s; loading it from the cache 1.5-2.5 s (importing numba
-and its one-time target set-up; measured by ``benchmarks/first_call.py``). ``make setup`` runs ``python -m limbkit.orientation.warmup`` after installing, so the first
-call of an estimator in a fresh process is a cache load. The kernels are compiled for the argument types real
+and its one-time target set-up; measured by ``benchmarks/first_call.py``). ``make setup`` runs
+``python -m limbkit.orientation.warmup`` after installing, so the first call of an estimator in a fresh process
+is a cache load. The kernels are compiled for the argument types real
 calls pass: C-contiguous float64 arrays, with and without a magnetometer.
 
 The cache sits beside the sources (``__pycache__``), or in ``$NUMBA_CACHE_DIR`` where those are read-only. It is
