@@ -29,14 +29,38 @@ Joint angles (ISB recommendations, Wu et al. 2005)
     These are the right arm's conventions; for a left arm the lateral axis is mirrored (``side="left"``), so the
     same motion gives the same signs.
 
+Joint angles for any joint (:mod:`~limbkit.kinematics.joints`)
+    :func:`hinge_angle` is the rotation about a hinge axis fixed in the proximal body, by swing-twist decomposition
+    of ``conj(q_proximal) * q_distal``: no gimbal lock at any angle, and the swing off the axis as a quality
+    measure. :func:`joint_angles` picks a decomposition by name (:data:`JOINT_TYPES`): the ISB shoulder and elbow
+    above, a hinge, a two-axis joint (``rot(j1, a1) zero rot(j2, a2)``, axes at any angle, e.g. flexion and
+    pronation with a carrying angle) with the rotation it leaves unexplained, or a ball joint by Davenport or Euler
+    angles with its gimbal-locked samples counted. A sample with a NaN gives NaN angles and is counted as lost.
+
 Angles are radians; positions metres; quaternions scalar-first ``[w, x, y, z]``.
 
 Modules
     :mod:`~limbkit.kinematics.alignment` (eq. 15 and the reference-pose alignment),
-    :mod:`~limbkit.kinematics.positions` (eq. 16), :mod:`~limbkit.kinematics.joint_angles` (ISB),
+    :mod:`~limbkit.kinematics.positions` (eq. 16), :mod:`~limbkit.kinematics.isb_angles` (ISB),
     :mod:`~limbkit.kinematics.motion_range` (range of motion per repetition),
     :mod:`~limbkit.kinematics.functional_alignment` (the elbow's flexion axis from a movement); the axis conventions
     they share are in :mod:`~limbkit.kinematics._common`.
+
+Hinge axis from raw inertial data
+    :mod:`~limbkit.kinematics.joint_axis`: a hinge joint's axis in both sensor frames from the two gyroscopes
+    (Seel et al. 2012) and, for its relative sign, the accelerometers (:func:`estimate_hinge_axis`), with
+    uncertainty and an excitation verdict; no orientation or magnetometer needed.
+
+Relative heading without a magnetometer
+    :mod:`~limbkit.kinematics.heading_constraint`: the heading offset between two segments' 6D orientations from the
+    joint's constraint (hinge: :func:`hinge_heading_offset`; two axes: :func:`two_dof_heading_offset`), fused by a
+    Kalman filter or smoother; immune to magnetic disturbance, unobservable while the axis is vertical.
+
+Sensor-to-segment calibration at any pose (:mod:`~limbkit.kinematics.segment_calibration`)
+    :func:`arm_pose_orientations` inverts the ISB angles into segment orientations; :func:`known_pose_alignment`
+    aligns the sensors in such a known (goniometer-measured, not necessarily straight) pose, with 6D sensors each
+    one's heading fixed by the flexion axis; :func:`functional_segment_alignment` builds the segment frames from the
+    flexion axis, the pronation axis (:func:`pronation_axis_from_movement`) and gravity in one static pose.
 """
 
 from limbkit.kinematics._common import SEGMENT_AXIS, TRUNK_FROM_ISB
@@ -56,13 +80,28 @@ from limbkit.kinematics.functional_alignment import (
     functional_hinge_alignment,
     relative_angular_velocity,
 )
-from limbkit.kinematics.joint_angles import (
+from limbkit.kinematics.heading_constraint import (
+    RelativeHeading,
+    heading_rotation,
+    hinge_heading_offset,
+    two_dof_heading_offset,
+)
+from limbkit.kinematics.isb_angles import (
     ElbowAngles,
     ShoulderAngles,
     elbow_angles,
     elbow_flexion,
     segment_inclination,
     shoulder_angles,
+)
+from limbkit.kinematics.joint_axis import JointAxisEstimate, JointAxisWarning, estimate_hinge_axis
+from limbkit.kinematics.joints import (
+    JOINT_TYPES,
+    LOCK_TOLERANCE_RAD,
+    HingeAngle,
+    JointAngles,
+    hinge_angle,
+    joint_angles,
 )
 from limbkit.kinematics.motion_range import RangeOfMotion, range_of_motion
 from limbkit.kinematics.positions import (
@@ -71,6 +110,18 @@ from limbkit.kinematics.positions import (
     chain_positions,
     two_segment_positions,
     two_segment_positions_as_printed,
+)
+from limbkit.kinematics.segment_calibration import (
+    ELBOW_FLEXION_RANGE_RAD,
+    MIN_ANGLE_TO_FLEXION_RAD,
+    MIN_PRONATION_RANGE_RAD,
+    MIN_PRONATION_SHARE,
+    PronationAxisFit,
+    SegmentCalibration,
+    arm_pose_orientations,
+    functional_segment_alignment,
+    known_pose_alignment,
+    pronation_axis_from_movement,
 )
 
 __all__ = [
@@ -94,6 +145,12 @@ __all__ = [
     "elbow_flexion",
     "segment_inclination",
     "shoulder_angles",
+    "JOINT_TYPES",
+    "LOCK_TOLERANCE_RAD",
+    "HingeAngle",
+    "JointAngles",
+    "hinge_angle",
+    "joint_angles",
     "ArmPositions",
     "TwoSegmentArm",
     "chain_positions",
@@ -101,4 +158,21 @@ __all__ = [
     "two_segment_positions_as_printed",
     "RangeOfMotion",
     "range_of_motion",
+    "RelativeHeading",
+    "heading_rotation",
+    "hinge_heading_offset",
+    "two_dof_heading_offset",
+    "ELBOW_FLEXION_RANGE_RAD",
+    "MIN_ANGLE_TO_FLEXION_RAD",
+    "MIN_PRONATION_RANGE_RAD",
+    "MIN_PRONATION_SHARE",
+    "PronationAxisFit",
+    "SegmentCalibration",
+    "arm_pose_orientations",
+    "functional_segment_alignment",
+    "known_pose_alignment",
+    "pronation_axis_from_movement",
+    "JointAxisEstimate",
+    "JointAxisWarning",
+    "estimate_hinge_axis",
 ]

@@ -12,9 +12,23 @@ Submodules (imported on demand, so ``import limbkit.sim`` stays cheap):
 * :mod:`limbkit.sim.truth`: what a device's sensor frame experiences (:func:`~limbkit.sim.truth.device_truth`).
 * :mod:`limbkit.sim.bench`: the bench protocols; :mod:`limbkit.sim.arm`: the arm tasks.
 * :mod:`limbkit.sim.experiments`: every protocol in writing order, as Sessions, and :func:`simulate_dataset`.
+* :mod:`limbkit.sim.joint_chain`: simulated two-segment chains (a hinge, an arm with a 2-DoF elbow) with two
+  sensors, for testing joint kinematics (:func:`simulate_hinge_chain`, :func:`simulate_arm_chain`,
+  :class:`JointChainRecording`); their exact motion is :mod:`limbkit.sim.joint_chain_motion`.
 """
 
-__all__ = ["simulate_dataset"]
+__all__ = ["JointChainRecording", "simulate_arm_chain", "simulate_dataset", "simulate_hinge_chain"]
+
+_JOINT_CHAIN_NAMES = ("JointChainRecording", "simulate_arm_chain", "simulate_hinge_chain")
+
+
+def __getattr__(name: str):
+    # Loaded on first use so that ``import limbkit.sim`` does not load the simulator (numba, scipy, pandas).
+    if name in _JOINT_CHAIN_NAMES:
+        from limbkit.sim import joint_chain
+
+        return getattr(joint_chain, name)
+    raise AttributeError(f"module 'limbkit.sim' has no attribute {name!r}")
 
 
 def simulate_dataset(out_dir, seed: int = 0, progress: bool = True):

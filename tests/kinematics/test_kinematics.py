@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
 from limbkit import frames, kinematics
 from limbkit import kinematics as kin
@@ -262,3 +263,49 @@ def test_6d_sensors_with_arbitrary_headings_give_the_true_elbow_in_an_abduction(
         assert np.allclose(np.degrees(elevation), np.degrees(angles), atol=1e-6)  # one segment: always right
         assert (largest < 1e-6) == expect_ok, (shared, largest)
     assert np.isnan(kinematics.reference_pose_alignment(reference, nominal, shared_heading=False).heading_spread_rad)
+
+
+def test_isb_angles_give_nan_for_lost_rows_and_leave_the_others_bit_identical():
+    """A NaN row (a lost sample) gives NaN and is counted; the finite rows keep exactly the values they had."""
+    q_upper = frames.quat_from_rotation(Rotation.random(60, random_state=21))
+    q_fore = frames.quat_from_rotation(Rotation.random(60, random_state=22))
+    q_upper[0] = [1, 0, 0, 0]  # hanging: the gimbal-locked branch runs too
+    lossy_upper, lossy_fore = q_upper.copy(), q_fore.copy()
+    lossy_upper[[4, 5]] = np.nan
+    lossy_fore[9, 1] = np.nan
+    lossy_fore[12] = [np.inf, 0, 0, 0]
+    lost = np.zeros(60, bool)
+    lost[[4, 5, 9, 12]] = True
+    for side in ("right", "left"):
+        clean, lossy = kin.shoulder_angles(q_upper, side), kin.shoulder_angles(lossy_upper, side)
+        assert clean.lost_samples == 0 and lossy.lost_samples == 2
+        for field in ("plane_of_elevation_rad", "elevation_rad", "axial_rotation_rad"):
+            assert np.all(np.isnan(getattr(lossy, field)[[4, 5]]))
+            assert np.array_equal(getattr(lossy, field)[~lost], getattr(clean, field)[~lost])
+        clean, lossy = kin.elbow_angles(q_upper, q_fore, side), kin.elbow_angles(lossy_upper, lossy_fore, side)
+        assert clean.lost_samples == 0 and lossy.lost_samples == 4
+        for field in ("flexion_rad", "carrying_angle_rad", "pronation_rad"):
+            assert np.all(np.isnan(getattr(lossy, field)[lost]))
+            assert np.array_equal(getattr(lossy, field)[~lost], getattr(clean, field)[~lost])
+        flexion = kin.elbow_flexion(lossy_upper, lossy_fore, side)
+        assert np.all(np.isnan(flexion[lost])) and np.array_equal(flexion[~lost], clean.flexion_rad[~lost])
+    inclination = kin.segment_inclination(lossy_upper)
+    assert np.all(np.isnan(inclination[[4, 5]]))
+    assert np.array_equal(inclination[~lost], kin.segment_inclination(q_upper)[~lost])
+    # One lost orientation on its own: NaN, not the "zero norm" error scipy would raise.
+    single = kin.elbow_angles([np.nan, 0, 0, 0], rot([0, -1, 0], 90.0))
+    assert math.isnan(single.flexion_rad) and single.lost_samples == 1
+    assert math.isnan(kin.shoulder_angles([np.nan] * 4).elevation_rad)
+
+
+def test_a_zero_quaternion_is_an_error_naming_the_argument_and_the_row():
+    rows = np.tile([1.0, 0, 0, 0], (5, 1))
+    rows[3] = 0.0
+    with pytest.raises(ValueError, match=r"q_t_forearm has a zero quaternion \(row 3\)"):
+        kin.elbow_angles(np.tile([1.0, 0, 0, 0], (5, 1)), rows)
+    with pytest.raises(ValueError, match=r"q_t_humerus has a zero quaternion \(row 3\)"):
+        kin.shoulder_angles(rows)
+    with pytest.raises(ValueError, match=r"q_t_segment has a zero quaternion"):
+        kin.segment_inclination([0.0, 0, 0, 0])
+    # The old positional construction still works; lost_samples defaults to 0.
+    assert kin.ElbowAngles(np.zeros(1), np.zeros(1), np.zeros(1)).lost_samples == 0

@@ -9,7 +9,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from limbkit import frames
-from limbkit.kinematics._common import SEGMENT_AXIS, TRUNK_FROM_ISB, as_quaternions
+from limbkit.kinematics._common import SEGMENT_AXIS, TRUNK_FROM_ISB, finite_quaternions
 
 _MIRROR_ISB_Z = np.diag([1.0, 1.0, -1.0])
 
@@ -24,22 +24,35 @@ def _isb_matrices(q, side: str) -> np.ndarray:
     return r_isb
 
 
+def _nan_where(lost: np.ndarray, angle):
+    """``angle`` with NaN in the lost rows (a scalar stays a scalar); untouched when no row is lost."""
+    return np.where(lost, np.nan, angle)[()] if np.any(lost) else angle
+
+
 @dataclass(frozen=True)
 class ShoulderAngles:
-    """ISB Y-X-Y angles of the humerus relative to the thorax (rad); see the module docstring."""
+    """ISB Y-X-Y angles of the humerus relative to the thorax (rad); see the module docstring.
+
+    ``lost_samples`` counts the input rows with a non-finite value, whose angles are NaN.
+    """
 
     plane_of_elevation_rad: np.ndarray
     elevation_rad: np.ndarray
     axial_rotation_rad: np.ndarray
+    lost_samples: int = 0
 
 
 @dataclass(frozen=True)
 class ElbowAngles:
-    """ISB Z-X-Y angles of the forearm relative to the humerus (rad)."""
+    """ISB Z-X-Y angles of the forearm relative to the humerus (rad).
+
+    ``lost_samples`` counts the samples where either input row has a non-finite value; their angles are NaN.
+    """
 
     flexion_rad: np.ndarray
     carrying_angle_rad: np.ndarray
     pronation_rad: np.ndarray
+    lost_samples: int = 0
 
 
 _LOCK_TOLERANCE = 1e-7
@@ -49,9 +62,10 @@ def shoulder_angles(q_t_humerus, side: str = "right") -> ShoulderAngles:
     """Shoulder angles (ISB Y-X-Y) from the upper-arm orientation in the trunk frame.
 
     Elevation is in ``[0, pi]`` (0 with the arm hanging); plane of elevation and axial rotation in
-    ``[-pi, pi)``. Where the elevation is within 1e-7 rad of 0 or pi the plane is set to 0.
+    ``[-pi, pi)``. Where the elevation is within 1e-7 rad of 0 or pi the plane is set to 0. A row with a NaN gives
+    NaN angles (counted in ``lost_samples``); a row of zeros is a ValueError.
     """
-    q = as_quaternions(q_t_humerus, "q_t_humerus")
+    q, lost = finite_quaternions(q_t_humerus, "q_t_humerus")
     r_isb = _isb_matrices(q, side)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # scipy's gimbal-lock warning: handled below
@@ -65,30 +79,44 @@ def shoulder_angles(q_t_humerus, side: str = "right") -> ShoulderAngles:
         # plane set to 0 the rest is axial rotation.
         plane = np.where(locked, 0.0, plane)
         axial = np.where(locked, frames.wrap_angle(np.where(b < 0.5 * np.pi, a + c, c - a)), axial)
-    return ShoulderAngles(plane, b, axial)
+    return ShoulderAngles(
+        _nan_where(lost, plane), _nan_where(lost, b), _nan_where(lost, axial), int(np.count_nonzero(lost))
+    )
 
 
 def elbow_angles(q_t_humerus, q_t_forearm, side: str = "right") -> ElbowAngles:
-    """Elbow angles (ISB Z-X-Y) of the forearm relative to the humerus: flexion, carrying angle, pronation."""
-    q_rel = frames.quat_multiply(
-        frames.quat_conjugate(as_quaternions(q_t_humerus, "q_t_humerus")), as_quaternions(q_t_forearm, "q_t_forearm")
-    )
+    """Elbow angles (ISB Z-X-Y) of the forearm relative to the humerus: flexion, carrying angle, pronation.
+
+    A sample where either orientation has a NaN gives NaN angles (counted in ``lost_samples``); a row of zeros is a
+    ValueError.
+    """
+    q_humerus, lost_humerus = finite_quaternions(q_t_humerus, "q_t_humerus")
+    q_forearm, lost_forearm = finite_quaternions(q_t_forearm, "q_t_forearm")
+    q_rel = frames.quat_multiply(frames.quat_conjugate(q_humerus), q_forearm)
+    lost = np.logical_or(lost_humerus, lost_forearm)
     r_isb = _isb_matrices(q_rel, side)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         flexion, carrying, pronation = np.moveaxis(Rotation.from_matrix(r_isb).as_euler("ZXY"), -1, 0)
-    return ElbowAngles(flexion, carrying, pronation)
+    return ElbowAngles(
+        _nan_where(lost, flexion),
+        _nan_where(lost, carrying),
+        _nan_where(lost, pronation),
+        int(np.count_nonzero(lost)),
+    )
 
 
 def elbow_flexion(q_t_humerus, q_t_forearm, side: str = "right") -> np.ndarray:
-    """Elbow flexion (rad, ISB Z-X-Y first angle): 0 with the elbow extended, positive in flexion."""
+    """Elbow flexion (rad, ISB Z-X-Y first angle): 0 with the elbow extended, positive in flexion; NaN where lost."""
     return elbow_angles(q_t_humerus, q_t_forearm, side).flexion_rad
 
 
 def segment_inclination(q_t_segment) -> np.ndarray:
     """Angle (rad) between a segment's proximal-to-distal axis and straight down: 0 hanging, pi/2 horizontal.
 
-    For the upper arm it equals the ISB elevation; unlike a decomposition it has no singularity.
+    For the upper arm it equals the ISB elevation; unlike a decomposition it has no singularity. A row with a NaN
+    gives NaN.
     """
-    axis = frames.rotate_to_global(as_quaternions(q_t_segment, "q_t_segment"), SEGMENT_AXIS)
-    return np.arccos(np.clip(-axis[..., 2], -1.0, 1.0))
+    q, lost = finite_quaternions(q_t_segment, "q_t_segment")
+    axis = frames.rotate_to_global(q, SEGMENT_AXIS)
+    return _nan_where(lost, np.arccos(np.clip(-axis[..., 2], -1.0, 1.0)))
