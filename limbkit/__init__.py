@@ -19,7 +19,8 @@ calibration                calibrate_dataset, calibrate_device, apply_calibratio
 orientation                ESTIMATORS, estimate_orientation
 sensors on segments        Placement, parse_placement, placement_of, reference_pose_alignment,
                            TwoSegmentArm, segment_orientations
-joint angles (ISB)         shoulder_angles, elbow_angles
+joint angles               shoulder_angles, elbow_angles (ISB), joint_angles (by joint name), hinge_angle
+joints, no magnetometer    estimate_hinge_axis, hinge_heading_offset, hinge_joint_from_imus
 repetitions and tasks      segment_repetitions, range_of_motion, segment_transfers, baseline_wander
 smoothness                 sparc, log_dimensionless_jerk
 test-retest                dtw_pearson, icc, bland_altman
@@ -64,6 +65,12 @@ _EXPORTS = {
     # Joint angles.
     "shoulder_angles": "limbkit.kinematics",
     "elbow_angles": "limbkit.kinematics",
+    "joint_angles": "limbkit.kinematics",
+    "hinge_angle": "limbkit.kinematics",
+    # A joint from two 6D IMUs: the axis from the data, the relative heading from the joint's constraint.
+    "estimate_hinge_axis": "limbkit.kinematics",
+    "hinge_heading_offset": "limbkit.kinematics",
+    "hinge_joint_from_imus": "limbkit.pipeline.joints",
     # Repetitions, range of motion, task measures.
     "segment_repetitions": "limbkit.tasks",
     "range_of_motion": "limbkit.kinematics",

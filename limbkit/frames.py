@@ -137,6 +137,19 @@ def quat_from_axis_angle(axis, angle_rad) -> np.ndarray:
     return np.concatenate([np.cos(half), np.sin(half) * axis], axis=-1)
 
 
+def unit_vector(vector, name: str) -> np.ndarray:
+    """``vector`` (3,) scaled to unit length, in whatever frame it was given; a ValueError naming ``name`` when it is
+    not a 3-vector, or is zero or not finite.
+    """
+    vector = np.asarray(vector, dtype=float)
+    if vector.shape != (3,):
+        raise ValueError(f"{name} must be a 3-vector, got shape {vector.shape}")
+    norm = float(np.linalg.norm(vector))
+    if not np.isfinite(norm) or norm < 1e-12:
+        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {vector.tolist()}")
+    return vector / norm
+
+
 def rotate_to_global(q_gs, v_sensor) -> np.ndarray:
     """``v_G = R_GS v_S`` for quaternion(s) ``q_gs`` and vector(s) ``v_sensor`` (shapes broadcast)."""
     return np.einsum("...ij,...j->...i", quat_to_matrix(q_gs), np.asarray(v_sensor, dtype=float))

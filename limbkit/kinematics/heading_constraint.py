@@ -116,16 +116,6 @@ def heading_rotation(delta_rad) -> np.ndarray:
     return frames.quat_from_axis_angle(np.broadcast_to(frames.UP, (*delta.shape, 3)), delta)
 
 
-def _unit_axis(axis, name: str) -> np.ndarray:
-    v = np.asarray(axis, dtype=float)
-    if v.shape != (3,):
-        raise ValueError(f"{name} must be a 3-vector in its sensor frame, got shape {v.shape}")
-    norm = float(np.linalg.norm(v))
-    if not np.isfinite(norm) or abs(norm - 1.0) > 1e-6:
-        raise ValueError(f"{name} must be a unit vector, got norm {norm:.6g}")
-    return v / norm
-
-
 def _orientation_pair(q_gs1, q_gs2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     q1 = as_quaternions(q_gs1, "q_gs1")
     q2 = as_quaternions(q_gs2, "q_gs2")
@@ -300,8 +290,8 @@ def hinge_heading_offset(
     _check_common(fs_hz, mode, drift_rate_rad_per_sqrt_s)
     q1, q2, valid = _orientation_pair(q_gs1, q_gs2)
     n = len(q1)
-    j1 = _unit_axis(axis_1, "axis_1")
-    j2 = _unit_axis(axis_2, "axis_2")
+    j1 = frames.unit_vector(axis_1, "axis_1")
+    j2 = frames.unit_vector(axis_2, "axis_2")
     if (gyr_1 is None) != (gyr_2 is None):
         raise ValueError("give both gyr_1 and gyr_2, or neither")
     if gyr_1 is not None:
@@ -499,8 +489,8 @@ def two_dof_heading_offset(
         raise ValueError(f"axes_angle_rad must lie in [0, pi], got {axes_angle_rad}")
     q1, q2, valid = _orientation_pair(q_gs1, q_gs2)
     n = len(q1)
-    j1 = _unit_axis(axis_1, "axis_1")
-    j2 = _unit_axis(axis_2, "axis_2")
+    j1 = frames.unit_vector(axis_1, "axis_1")
+    j2 = frames.unit_vector(axis_2, "axis_2")
     a = _global_vectors(q1, j1, valid)
     b = _global_vectors(q2, j2, valid)
     coef_a, coef_b, coef_c = _dot_terms(a, b)

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from limbkit import frames
+
 MAX_STD_RAD = float(np.radians(2.0))
 """Default: an axis whose 1-sigma angular uncertainty is above this (2 deg) is reported as not excited."""
 MAX_CONDITION = 1e6
@@ -124,14 +126,6 @@ def _as_series(values, name: str, n: int | None = None) -> np.ndarray:
     if n is not None and array.shape[0] != n:
         raise ValueError(f"{name} must have the same {n} samples as gyr_1, got {array.shape[0]}")
     return array
-
-
-def _unit(v, name: str) -> np.ndarray:
-    v = np.asarray(v, dtype=float)
-    norm = float(np.linalg.norm(v)) if v.shape == (3,) else 0.0
-    if v.shape != (3,) or not np.isfinite(norm) or norm < 1e-9:
-        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {v!r}")
-    return v / norm
 
 
 def _chart(center: np.ndarray) -> np.ndarray:
@@ -242,7 +236,8 @@ def _starts(initial_axes, n_start_directions: int) -> list[tuple[np.ndarray, np.
         if pairs.ndim != 3 or pairs.shape[1:] != (2, 3) or len(pairs) == 0:
             raise ValueError(f"initial_axes must be (2, 3) or (K, 2, 3) pairs (axis_1, axis_2), got {pairs.shape}")
         return [
-            (_unit(p[0], f"initial_axes[{k}][0]"), _unit(p[1], f"initial_axes[{k}][1]")) for k, p in enumerate(pairs)
+            (frames.unit_vector(p[0], f"initial_axes[{k}][0]"), frames.unit_vector(p[1], f"initial_axes[{k}][1]"))
+            for k, p in enumerate(pairs)
         ]
     if n_start_directions < 1:
         raise ValueError(f"n_start_directions must be at least 1, got {n_start_directions}")
@@ -399,7 +394,7 @@ def estimate_hinge_axis(
         raise ValueError(f"gyro_bias_rad_s must be >= 0, got {gyro_bias_rad_s}")
     if acc_weight < 0:
         raise ValueError(f"acc_weight must be >= 0, got {acc_weight}")
-    reference = None if sign_reference is None else _unit(sign_reference, "sign_reference")
+    reference = None if sign_reference is None else frames.unit_vector(sign_reference, "sign_reference")
     starts = _starts(initial_axes, n_start_directions)
 
     channels = [g1, g2, *(accelerometers or ())]

@@ -108,16 +108,6 @@ class JointAngles:
         return {name: self.angles_rad[:, i] for i, name in enumerate(self.names)}
 
 
-def _unit_axis(axis, name: str) -> np.ndarray:
-    axis = np.asarray(axis, dtype=float)
-    if axis.shape != (3,):
-        raise ValueError(f"{name} must be a 3-vector, got shape {axis.shape}")
-    norm = float(np.linalg.norm(axis))
-    if not np.isfinite(norm) or norm == 0.0:
-        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {axis.tolist()}")
-    return axis / norm
-
-
 def _zero_rotation(zero) -> np.ndarray:
     if zero is None:
         return _IDENTITY
@@ -189,7 +179,7 @@ def hinge_angle(q_proximal, q_distal, axis_proximal, *, zero=None, unwrap: bool 
         ``angle_rad`` (N,) and ``off_axis_rad`` (N,) in rad, NaN where either input row has a NaN
         (``lost_samples``); a (4,) pair gives N = 1.
     """
-    axis = _unit_axis(axis_proximal, "axis_proximal")
+    axis = frames.unit_vector(axis_proximal, "axis_proximal")
     q_rel, lost = _relative(q_proximal, q_distal, zero)
     sign = np.where(q_rel[:, 0] < 0.0, -1.0, 1.0)  # q and -q are one rotation: take the half-angle in [-pi/2, pi/2]
     w = sign * q_rel[:, 0]
@@ -236,7 +226,7 @@ def _three_axes(axes, sequence) -> np.ndarray:
         return np.array([_EULER_AXES[c] for c in sequence])
     if len(axes) != 3:
         raise ValueError(f"three_dof axes must be 3 axes [j1, j2, j3], got {len(axes)}")
-    return np.array([_unit_axis(a, f"axes[{i}]") for i, a in enumerate(axes)])
+    return np.array([frames.unit_vector(a, f"axes[{i}]") for i, a in enumerate(axes)])
 
 
 def joint_angles(
@@ -315,8 +305,10 @@ def joint_angles(
             raise ValueError(
                 f"two_dof axes must be [j1 in the proximal frame, j2 in the distal frame], got {len(axes)}"
             )
-        j1 = _unit_axis(axes[0], "axes[0]")
-        j2 = frames.rotate_to_global(q_zero, _unit_axis(axes[1], "axes[1]"))  # in proximal axes at the zero pose
+        j1 = frames.unit_vector(axes[0], "axes[0]")
+        j2 = frames.rotate_to_global(
+            q_zero, frames.unit_vector(axes[1], "axes[1]")
+        )  # in proximal axes at the zero pose
         normal = np.cross(j1, j2)
         if np.linalg.norm(normal) < _PARALLEL_TOLERANCE:
             raise ValueError("two_dof axes j1 and j2 must not be parallel (at the zero pose)")

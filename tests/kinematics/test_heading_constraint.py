@@ -235,7 +235,7 @@ def test_sign_of_an_axis_that_stays_horizontal_is_reported_unresolved():
 def test_bad_input_is_refused_by_name():
     case = _case()
     with pytest.raises(ValueError, match="axis_2"):
-        kinematics.hinge_heading_offset(case["q1"], case["q2"], case["axis_1"], 2 * case["axis_2"], fs_hz=FS)
+        kinematics.hinge_heading_offset(case["q1"], case["q2"], case["axis_1"], 0 * case["axis_2"], fs_hz=FS)
     with pytest.raises(ValueError, match="q_gs1"):
         kinematics.hinge_heading_offset(case["q1"][:-1], case["q2"], case["axis_1"], case["axis_2"], fs_hz=FS)
     with pytest.raises(ValueError, match="mode"):
