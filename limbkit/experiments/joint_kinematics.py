@@ -75,7 +75,8 @@ def baseline_angles(recording: JointChainRecording, *, estimator_6d: str = "vqf_
     q9 = []
     for i in (0, 1):
         gyr, acc, mag = recording.gyr_rad_s[i], recording.acc_mps2[i], recording.mag_ut[i]
-        q = np.array(ESTIMATORS["vqf_9d"](gyr, acc, mag, fs_hz=recording.fs_hz), dtype=float)
+        estimate = ESTIMATORS["vqf_9d"]
+        q = np.array(estimate(gyr, acc, mag, fs_hz=recording.fs_hz), dtype=np.float64)
         q[~(np.isfinite(gyr).all(axis=1) & np.isfinite(acc).all(axis=1))] = np.nan
         q9.append(q)
     return {

@@ -74,7 +74,9 @@ def range_of_motion(angle_rad, bounds: Sequence[tuple[int, int]]) -> RangeOfMoti
     bounds = tuple((int(a), int(b)) for a, b in bounds)
     if not bounds:
         raise ValueError("range_of_motion needs at least one repetition (start, stop)")
-    peaks, troughs, index = [], [], []
+    peak_list: list[float] = []
+    trough_list: list[float] = []
+    index: list[int] = []
     for k, (start, stop) in enumerate(bounds):
         if not 0 <= start < stop <= len(angle):
             raise ValueError(
@@ -83,8 +85,8 @@ def range_of_motion(angle_rad, bounds: Sequence[tuple[int, int]]) -> RangeOfMoti
         part = angle[start:stop]
         if not np.any(np.isfinite(part)):
             raise ValueError(f"repetition {k}: no finite sample in ({start}, {stop})")
-        peaks.append(np.nanmax(part))
-        troughs.append(np.nanmin(part))
+        peak_list.append(float(np.nanmax(part)))
+        trough_list.append(float(np.nanmin(part)))
         index.append(start + int(np.nanargmax(part)))
-    peaks, troughs = np.array(peaks), np.array(troughs)
+    peaks, troughs = np.array(peak_list), np.array(trough_list)
     return RangeOfMotion(peaks, troughs, peaks - troughs, np.array(index), bounds)

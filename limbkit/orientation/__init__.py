@@ -25,6 +25,10 @@ the functions that need them.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
+import numpy as np
+
 from limbkit.orientation._inputs import (
     InputQualityWarning,
     PreparedInputs,
@@ -68,7 +72,10 @@ from limbkit.orientation.reference import (
 )
 from limbkit.orientation.steady_state import steady_state_kalman_gain
 
-ESTIMATORS = {
+Estimator = Callable[..., np.ndarray]
+"""The common signature ``f(gyr, acc, mag=None, *, fs_hz, **params) -> (N, 4)`` quaternions R_GS."""
+
+ESTIMATORS: dict[str, Estimator] = {
     # The paper's four (compiled twins where a filter has state; acc_mag is vectorised NumPy already).
     "acc_mag": acc_mag,
     "gyro": gyro_fast,
@@ -90,7 +97,7 @@ ESTIMATORS = {
 }
 """Short name -> estimator, every one with the common signature and its recommended defaults."""
 
-REFERENCE_ESTIMATORS = {
+REFERENCE_ESTIMATORS: dict[str, Estimator] = {
     "acc_mag": acc_mag,
     "gyro": gyro,
     "complementary": complementary,

@@ -123,7 +123,8 @@ def six_d_orientation(gyr_rad_s, acc_mps2, *, fs_hz: float, estimator: str = "vq
     lost = ~(np.isfinite(gyr).all(axis=1) & np.isfinite(acc).all(axis=1))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", InputQualityWarning)  # lost rows are counted and marked by the caller
-        q = np.array(ESTIMATORS[estimator](gyr, acc, None, fs_hz=fs_hz), dtype=float)
+        estimate = ESTIMATORS[estimator]
+        q = np.array(estimate(gyr, acc, None, fs_hz=fs_hz), dtype=np.float64)
     q[lost] = np.nan
     return q
 
