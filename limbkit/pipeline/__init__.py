@@ -17,11 +17,13 @@ kinematics, tasks, smoothness). Modules:
 * :mod:`.derivative`: a processed session as BIDS-motion recordings (JNTANG, ORNT);
 * :mod:`.report`: the offline HTML report of a processed session and its index;
 * :mod:`.joints`: a hinge joint from two 6D IMUs (no magnetometer): orientation per sensor, the axis from the data,
-  the relative heading from the hinge constraint, the angle from a zero pose of known angle;
+  the relative heading from the hinge constraint, the angle from a zero pose of known angle; :mod:`.elbow`: the
+  elbow as a 2-DoF joint (flexion, pronation) the same way, axes from a flexion and a pronation movement;
 * :mod:`.run`: the dataset: calibration when raw, sessions over a process pool or a Dask cluster, reruns of only
   what changed, the HTML reports.
 """
 
+from limbkit.pipeline.elbow import ElbowResult, ElbowZeroPose, elbow_from_imus
 from limbkit.pipeline.joints import HingeJointResult, ZeroPose, hinge_joint_from_imus, six_d_orientation
 from limbkit.pipeline.run import PipelineError, ProcessReport, process
 from limbkit.pipeline.session import ANGLES, Chain, SessionError, SessionResult, estimate_orientation, process_session
@@ -40,4 +42,7 @@ __all__ = [
     "six_d_orientation",
     "ZeroPose",
     "HingeJointResult",
+    "elbow_from_imus",
+    "ElbowZeroPose",
+    "ElbowResult",
 ]
