@@ -20,7 +20,7 @@ orientation                ESTIMATORS, estimate_orientation
 sensors on segments        Placement, parse_placement, placement_of, reference_pose_alignment,
                            TwoSegmentArm, segment_orientations
 joint angles               shoulder_angles, elbow_angles (ISB), joint_angles (by joint name), hinge_angle
-joints, no magnetometer    estimate_hinge_axis, hinge_heading_offset, hinge_joint_from_imus
+joints, no magnetometer    estimate_hinge_axis, hinge_heading_offset, hinge_joint_from_imus, ZeroPose
 repetitions and tasks      segment_repetitions, range_of_motion, segment_transfers, baseline_wander
 smoothness                 sparc, log_dimensionless_jerk
 test-retest                dtw_pearson, icc, bland_altman
@@ -71,6 +71,7 @@ _EXPORTS = {
     "estimate_hinge_axis": "limbkit.kinematics",
     "hinge_heading_offset": "limbkit.kinematics",
     "hinge_joint_from_imus": "limbkit.pipeline.joints",
+    "ZeroPose": "limbkit.pipeline.joints",
     # Repetitions, range of motion, task measures.
     "segment_repetitions": "limbkit.tasks",
     "range_of_motion": "limbkit.kinematics",

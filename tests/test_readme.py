@@ -11,10 +11,10 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _python_example() -> str:
+def _python_example(index: int = 0) -> str:
     blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(encoding="utf-8"), flags=re.S)
-    assert blocks, "README.md has no ```python example"
-    return blocks[0]
+    assert len(blocks) > index, f"README.md has no ```python example number {index + 1}"
+    return blocks[index]
 
 
 def test_the_example_is_about_fifteen_lines():
@@ -52,3 +52,15 @@ def test_the_readme_example_runs_and_measures_the_abduction():
     planned = [cycle["peak_deg"] for cycle in truth["limbkit"]["plan_variation"]["cycles"]]
     assert len(peaks) == len(planned) == 2
     assert all(abs(p - q) <= 3.0 for p, q in zip(peaks, planned, strict=True)), (peaks, planned)
+
+
+def test_the_joint_example_runs_and_recovers_the_simulated_hinge():
+    run = subprocess.run(
+        [sys.executable, "-c", _python_example(1)], cwd=ROOT, capture_output=True, text=True, timeout=600
+    )
+    assert run.returncode == 0, run.stderr
+    found = re.search(r"hinge angle RMS error ([0-9.]+) deg, ([0-9]+) samples lost", run.stdout)
+    assert found, run.stdout
+    # The twin's chain is simulated with the PS Move's error model; the 6D path's acceptance bound is 1 deg RMS.
+    assert float(found.group(1)) < 1.0
+    assert int(found.group(2)) > 0
