@@ -28,7 +28,7 @@ from limbkit.kinematics import (
     mean_orientation,
 )
 from limbkit.orientation import ESTIMATORS
-from limbkit.pipeline.elbow import ElbowResult, ElbowZeroPose, elbow_from_imus
+from limbkit.pipeline.elbow import AXIS_LOWPASS_HZ, ElbowResult, ElbowZeroPose, elbow_from_imus
 from limbkit.pipeline.joints import ZeroPose, hinge_joint_from_imus
 from limbkit.sim.joint_chain import JointChainRecording, simulate_arm_chain
 
@@ -40,9 +40,12 @@ def arm_zero_pose(recording: JointChainRecording) -> ElbowZeroPose:
     return ElbowZeroPose(int(start), int(stop), flexion, pronation)
 
 
-def elbow_path(recording: JointChainRecording, *, estimator: str = "vqf_6d") -> ElbowResult:
+def elbow_path(
+    recording: JointChainRecording, *, estimator: str = "vqf_6d", lowpass_hz: float | None = AXIS_LOWPASS_HZ
+) -> ElbowResult:
     """The 6D elbow path on a simulated arm; the flexion axis's sign is referred to the upper-arm sensor's true
     axis, as a user refers it to the sensor axis that points roughly along the elbow's flexion axis.
+    ``lowpass_hz``: the gyroscopes' cut-off (Hz) for the axis fits, None for none.
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # excitation verdicts are in the result; the study reports the errors
@@ -57,6 +60,7 @@ def elbow_path(recording: JointChainRecording, *, estimator: str = "vqf_6d") -> 
             pronation_window=recording.phases["pronation_supination"],
             axis_sign_reference=recording.joint_axes_sensor[0],
             estimator=estimator,
+            lowpass_hz=lowpass_hz,
         )
 
 
@@ -159,10 +163,14 @@ def arm_segment_calibration_errors(recording: JointChainRecording, result: Elbow
     return errors
 
 
-def arm_study_row(recording: JointChainRecording, *, baselines: bool = True) -> dict:
-    """One simulated arm: axis errors (deg), flexion and pronation RMS (deg) of the path and of the baselines."""
+def arm_study_row(
+    recording: JointChainRecording, *, baselines: bool = True, lowpass_hz: float | None = AXIS_LOWPASS_HZ
+) -> dict:
+    """One simulated arm: axis errors (deg), flexion and pronation RMS (deg) of the path and of the baselines;
+    ``lowpass_hz`` (Hz, None for none) as :func:`elbow_path`.
+    """
     started = time.perf_counter()
-    result = elbow_path(recording)
+    result = elbow_path(recording, lowpass_hz=lowpass_hz)
     seconds = time.perf_counter() - started
     truth = recording.joint_angles_true_rad
     row = {
@@ -193,6 +201,7 @@ def arm_twin_study(
     device: str = "psmove",
     baselines: bool = True,
     progress: bool = False,
+    lowpass_hz: float | None = AXIS_LOWPASS_HZ,
 ) -> pd.DataFrame:
     """Simulated arms (every seed x soft tissue x disturbance) through the 6D elbow path, one row each.
 
@@ -212,6 +221,8 @@ def arm_twin_study(
         Also compute the hinge path and the 9D baseline.
     progress : bool
         Show a progress bar.
+    lowpass_hz : float or None
+        Cut-off (Hz) of the gyroscopes' low-pass for the elbow path's axis fits (None: unfiltered).
 
     Returns
     -------
@@ -238,7 +249,7 @@ def arm_twin_study(
                 "seed": seed,
                 "soft_tissue_deg": float(tissue),
                 "magnetic_disturbance": disturbed,
-                **arm_study_row(recording, baselines=baselines),
+                **arm_study_row(recording, baselines=baselines, lowpass_hz=lowpass_hz),
             }
         )
     return pd.DataFrame(rows)

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from limbkit import frames
-from limbkit.kinematics._common import SEGMENT_AXIS, as_quaternions, yaw_of
+from limbkit.kinematics._common import SEGMENT_AXIS, as_quaternions, finite_quaternions, yaw_of
 from limbkit.kinematics.alignment import SegmentAlignment, mean_orientation
 
 FLEXION_AXIS_SEGMENT = np.array([0.0, -1.0, 0.0])
@@ -66,11 +66,29 @@ class HingeAxisFit:
     reason: str
 
 
-def relative_angular_velocity(gyr_upper, gyr_fore, q_gs_upper, q_gs_fore) -> tuple[np.ndarray, np.ndarray]:
+def relative_angular_velocity(gyr_upper, gyr_fore, q_gs_upper, q_gs_fore, *, return_lost: bool = False) -> tuple:
     """Angular velocity of the forearm relative to the upper arm, ``(in the upper-arm sensor frame, in the forearm
     sensor frame)``: ``w_U = R_UF w_F - w_U`` and ``w_F = w_F - R_UF^T w_U`` with ``R_UF = R_GS,upper^T R_GS,fore``.
 
-    Both gyro series (N, 3) rad/s in their own sensor frames, both orientations ``R_GS`` (N, 4) on the same samples.
+    Parameters
+    ----------
+    gyr_upper, gyr_fore : array_like
+        (N, 3) angular rates, rad/s, each in its own sensor frame.
+    q_gs_upper, q_gs_fore : array_like
+        (N, 4) scalar-first orientations (sensor -> global) on the same samples.
+    return_lost : bool
+        Also return the number of lost rows.
+
+    Returns
+    -------
+    tuple
+        ``(w_upper, w_fore)``, each (N, 3) rad/s in the upper-arm and in the forearm sensor's frame, NaN on the rows
+        where any input holds a non-finite value; with ``return_lost`` a third item, the count of those rows.
+
+    Raises
+    ------
+    ValueError
+        On shapes that do not match, or a quaternion row of zeros (no orientation at all).
     """
     g_u = np.asarray(gyr_upper, dtype=float)
     g_f = np.asarray(gyr_fore, dtype=float)
@@ -87,9 +105,18 @@ def relative_angular_velocity(gyr_upper, gyr_fore, q_gs_upper, q_gs_fore) -> tup
             f"gyr_upper, gyr_fore must be (N, 3) and q_gs_upper, q_gs_fore (N, 4) on the same samples, got "
             f"{g_u.shape}, {g_f.shape}, {q_u.shape}, {q_f.shape}"
         )
-    q_uf = frames.quat_multiply(frames.quat_conjugate(q_u), q_f)
-    in_upper = frames.rotate_to_global(q_uf, g_f) - g_u
-    in_fore = g_f - frames.rotate_to_global(frames.quat_conjugate(q_uf), g_u)
+    q_u, lost_u = finite_quaternions(q_u, "q_gs_upper")
+    q_f, lost_f = finite_quaternions(q_f, "q_gs_fore")
+    lost = lost_u | lost_f | ~np.isfinite(g_u).all(axis=1) | ~np.isfinite(g_f).all(axis=1)
+    in_upper = np.full(g_u.shape, np.nan)
+    in_fore = np.full(g_u.shape, np.nan)
+    kept = ~lost
+    if np.any(kept):
+        q_uf = frames.quat_multiply(frames.quat_conjugate(q_u[kept]), q_f[kept])
+        in_upper[kept] = frames.rotate_to_global(q_uf, g_f[kept]) - g_u[kept]
+        in_fore[kept] = g_f[kept] - frames.rotate_to_global(frames.quat_conjugate(q_uf), g_u[kept])
+    if return_lost:
+        return in_upper, in_fore, int(np.count_nonzero(lost))
     return in_upper, in_fore
 
 

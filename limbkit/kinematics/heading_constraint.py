@@ -51,6 +51,12 @@ so the measurement variance is inflated by ``fs_hz * correlation_s``."""
 DEFAULT_MIN_OBSERVABILITY = float(np.sin(np.radians(10.0)) ** 2)
 """Default observability below which a sample is not used: the axis within 10 deg of vertical in either frame."""
 
+AMBIGUITY_EVIDENCE = 9.0
+"""Log-likelihood-ratio evidence (twice the log of the ratio, the samples' correlation counted) below which a
+two-axis window counts as ambiguous: its rival heading keeps more than about 1 % of the weight. Each window's
+variance includes the two-point mixture of its headings whatever the evidence; this only sets what is counted in
+``RelativeHeading.ambiguous_windows`` and which windows' angles between the axes enter the median."""
+
 _PRIOR_VARIANCE = np.pi**2 / 3.0  # variance of an angle uniform on the circle: nothing known about the offset
 
 
@@ -86,6 +92,9 @@ class RelativeHeading:
     axes_angle_rad : float
         Angle (rad) between ``R_GS1 j1`` and ``R_GS2 j2`` once corrected: 0 or pi for a hinge (by construction),
         given or estimated for two axes.
+    ambiguous_windows : int
+        Two axes: windows whose second heading fits almost as well as the first (evidence below
+        :data:`AMBIGUITY_EVIDENCE`); their variance holds both. 0 for a hinge.
     """
 
     delta_rad: np.ndarray
@@ -97,6 +106,7 @@ class RelativeHeading:
     lost_samples: int
     unobservable_fraction: float
     axes_angle_rad: float = 0.0
+    ambiguous_windows: int = 0
 
 
 def heading_rotation(delta_rad) -> np.ndarray:
@@ -357,6 +367,7 @@ def _result(
     axis_2_sign: int,
     sign_resolved: bool,
     axes_angle_rad: float,
+    ambiguous_windows: int = 0,
 ) -> RelativeHeading:
     corrected = frames.quat_multiply(heading_rotation(delta), q2)
     corrected[~valid] = np.nan
@@ -373,6 +384,7 @@ def _result(
         lost_samples=int(len(valid) - kept),
         unobservable_fraction=unobservable,
         axes_angle_rad=float(axes_angle_rad),
+        ambiguous_windows=int(ambiguous_windows),
     )
 
 
@@ -384,23 +396,15 @@ def _dot_terms(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1], a[:, 1] * b[:, 0] - a[:, 0] * b[:, 1], a[:, 2] * b[:, 2]
 
 
-def _fit_window(
-    coef_a: np.ndarray, coef_b: np.ndarray, coef_c: np.ndarray, cos_angle: float | None, steps: int, grid: np.ndarray
-) -> tuple[float, float, float, float]:
-    """Gauss-Newton fit of delta (and the cosine of the axes' angle when ``cos_angle`` is None) to one window.
-
-    Returns ``(delta, cosine, residual variance, sum of squared sensitivities)``; a coarse grid picks the start so
-    that the fit does not settle in the wrong one of the two minima a sample alone allows.
-    """
-    values = np.cos(grid)[:, None] * coef_a + np.sin(grid)[:, None] * coef_b + coef_c
-    costs = np.var(values, axis=1) if cos_angle is None else np.mean((values - cos_angle) ** 2, axis=1)
-    delta = float(grid[int(np.argmin(costs))])
-    cosine = float(np.mean(values[int(np.argmin(costs))])) if cos_angle is None else cos_angle
+def _refine(
+    coef_a: np.ndarray, coef_b: np.ndarray, coef_c: np.ndarray, delta: float, cosine: float, free: bool, steps: int
+) -> tuple[float, float, float]:
+    """Gauss-Newton from ``delta`` (and ``cosine`` when ``free``): ``(delta, cosine, sum of squared residuals)``."""
     for _ in range(steps):
         f = np.cos(delta) * coef_a + np.sin(delta) * coef_b + coef_c
         jac = -np.sin(delta) * coef_a + np.cos(delta) * coef_b
         residual = f - cosine
-        if cos_angle is None:
+        if free:
             design = np.stack([jac, -np.ones_like(jac)], axis=1)
             step, *_ = np.linalg.lstsq(design, -residual, rcond=None)
             delta += float(step[0])
@@ -411,13 +415,49 @@ def _fit_window(
                 break
             delta -= float(jac @ residual) / denom
     f = np.cos(delta) * coef_a + np.sin(delta) * coef_b + coef_c
+    return delta, cosine, float(np.sum((f - cosine) ** 2))
+
+
+def _grid_minima(costs: np.ndarray) -> np.ndarray:
+    """Indices of the local minima of costs on a circular grid, lowest first."""
+    lower_than_left = costs <= np.roll(costs, 1)
+    lower_than_right = costs <= np.roll(costs, -1)
+    minima = np.flatnonzero(lower_than_left & lower_than_right)
+    return minima[np.argsort(costs[minima])]
+
+
+def _fit_window(
+    coef_a: np.ndarray, coef_b: np.ndarray, coef_c: np.ndarray, cos_angle: float | None, steps: int, grid: np.ndarray
+) -> tuple[float, float, float, float, float, float]:
+    """Least-squares fit of delta (and the cosine of the axes' angle when ``cos_angle`` is None) to one window.
+
+    The cost is a trigonometric polynomial of degree two in delta, so it has at most two minima; a window in which
+    the axes barely move makes them almost equally deep. Gauss-Newton is run from every local minimum of a coarse
+    grid (the better grid point may lie in the worse basin, as the true basin can be narrower than the grid's
+    step) and the lowest converged minimum is kept; the other is returned as the rival.
+
+    Returns ``(delta, cosine, residual variance, sum of squared sensitivities, rival's excess sum of squared
+    residuals over the best's, rival's delta)``; the excess is inf and the rival's delta NaN without a rival.
+    """
+    values = np.cos(grid)[:, None] * coef_a + np.sin(grid)[:, None] * coef_b + coef_c
+    free = cos_angle is None
+    costs = np.var(values, axis=1) if cos_angle is None else np.mean((values - cos_angle) ** 2, axis=1)
+    fits = []
+    for index in _grid_minima(costs)[:2]:
+        cosine = float(np.mean(values[index])) if cos_angle is None else float(cos_angle)
+        fits.append(_refine(coef_a, coef_b, coef_c, float(grid[index]), cosine, free, steps))
+    fits.sort(key=lambda fit: fit[2])
+    delta, cosine, best_ssr = fits[0]
+    rival_excess, rival_delta = np.inf, np.nan
+    if len(fits) > 1 and abs(frames.wrap_angle(fits[1][0] - delta)) > np.radians(1.0):
+        rival_excess, rival_delta = fits[1][2] - best_ssr, float(frames.wrap_angle(fits[1][0]))
+    f = np.cos(delta) * coef_a + np.sin(delta) * coef_b + coef_c
     jac = -np.sin(delta) * coef_a + np.cos(delta) * coef_b
-    free = 2 if cos_angle is None else 1
-    residual_var = float(np.sum((f - cosine) ** 2) / max(len(f) - free, 1))
-    if cos_angle is None:
+    residual_var = float(best_ssr / max(len(f) - (2 if free else 1), 1))
+    if free:
         # the common offset of the residuals is taken by the cosine: the heading sees the rest
         jac = jac - np.mean(jac)
-    return float(frames.wrap_angle(delta)), cosine, residual_var, float(jac @ jac)
+    return float(frames.wrap_angle(delta)), cosine, residual_var, float(jac @ jac), rival_excess, rival_delta
 
 
 def two_dof_heading_offset(
@@ -516,23 +556,38 @@ def two_dof_heading_offset(
             fit = _fit_window(coef_a[rows], coef_b[rows], coef_c[rows], cos_angle, gauss_newton_steps, grid)
             yield centre, fit
 
+    correlation = max(1.0, window_rate_hz * error_correlation_s)
     cos_angle = None if axes_angle_rad is None else float(np.cos(axes_angle_rad))
     angle_known = cos_angle is not None
     if cos_angle is None:
-        cosines = [fit[1] for _, fit in windows(None)]
+        first_pass = [fit for _, fit in windows(None) if fit[3] > 0]
+        decided = [
+            fit[1]
+            for fit in first_pass
+            if fit[4] / (max(fit[2], inclination_std_rad**2) * correlation) >= AMBIGUITY_EVIDENCE
+        ]
+        cosines = decided or [fit[1] for fit in first_pass]
         cos_angle = float(np.median(cosines)) if cosines else 0.0  # no window could tell: perpendicular axes
     measured = np.full(n, np.nan)
     variance = np.full(n, np.inf)
     overlap = max(1.0, 2 * half / hop)
-    correlation = max(1.0, window_rate_hz * error_correlation_s)
     fitted = 0
-    for centre, (delta, _, residual_var, info) in windows(cos_angle):
+    ambiguous = 0
+    for centre, (delta, _, residual_var, info, rival_excess, rival_delta) in windows(cos_angle):
         if info <= 0:
             continue
         fitted += 1
         noise = max(residual_var, inclination_std_rad**2)
         measured[centre] = delta
         variance[centre] = noise / info * overlap * correlation
+        # The window's two minima as two hypotheses: the rival's weight from the likelihood ratio, with the
+        # samples' correlation counted, and the variance of the two-point mixture added to the fit's own.
+        evidence = rival_excess / (noise * correlation)
+        if np.isfinite(evidence):
+            rival_weight = 1.0 / (1.0 + np.exp(min(0.5 * evidence, 700.0)))
+            separation = float(frames.wrap_angle(rival_delta - delta))
+            variance[centre] += rival_weight * (1.0 - rival_weight) * separation**2
+            ambiguous += int(evidence < AMBIGUITY_EVIDENCE)
     delta, std = _track_angle(
         measured, variance, fs_hz=fs_hz, drift_rate=drift_rate_rad_per_sqrt_s, smoother=mode == "smoother"
     )
@@ -550,4 +605,5 @@ def two_dof_heading_offset(
         axis_2_sign=1,
         sign_resolved=angle_known or fitted > 0,
         axes_angle_rad=float(np.arccos(np.clip(cos_angle, -1.0, 1.0))),
+        ambiguous_windows=ambiguous,
     )

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
+from scipy.signal import butter, sosfiltfilt
 
 from limbkit import frames
 
@@ -50,6 +51,20 @@ MIN_SIGN_AGREEMENT = 0.8
 on a simulated arm (acc noise 0.1 m/s^2): 0.93-1.00 with 0.9-6 m/s^2 along the axis for random 3-D motion; when
 the axis stays horizontal only the joint's and lever arms' accelerations are left along it, about 0.6 m/s^2 with
 an agreement of 0.51-0.62 (the sign then came out right, but not by a margin to rely on)."""
+
+LOWPASS_ORDER = 2
+"""Order of the zero-phase Butterworth low-pass of the gyroscopes (``lowpass_hz``); run forward and backward, so the
+magnitude response is squared (an effective fourth order without phase lag)."""
+
+SOFT_TISSUE_LOWPASS_HZ = 4.0
+"""Cut-off (Hz) of the gyroscopes' low-pass (``lowpass_hz`` of :func:`estimate_hinge_axis`) for sensors on soft
+tissue. Measured on the hinge twin (``simulate_hinge_chain``, seeds 0-4, hinge axes x, y, z, 1 % lost samples;
+worse of the two axis errors, median / max): rigid mounts 0.03 / 0.31 deg unfiltered, 0.06 / 0.26 at 4 Hz (no run
+worse by more than 0.06 deg; 3 Hz cost up to 0.2 deg, 2 Hz up to 0.7); 1 deg soft tissue 2.31 / 5.87 unfiltered,
+1.52 / 2.59 at 4 Hz (3 Hz 1.70 / 2.68, 5 Hz 1.75 / 2.79); 2 deg soft tissue 9.05 / 87 unfiltered, 3.55 / 6.18 at
+4 Hz (3 Hz 3.58 / 5.45). Not the default: filtering makes the residuals correlated, so the fit's uncertainty
+(``std_rad_*``, and the excitation verdict built on it) would understate the error, and noise-free data would no
+longer be fitted exactly (0.03-0.09 deg off)."""
 
 _MIN_SAMPLES = 20
 _NORM_FLOOR = 1e-12
@@ -279,6 +294,39 @@ def _robust_refine(problem: _Problem, j1: np.ndarray, j2: np.ndarray):
     return j1, j2, fit, f_scale
 
 
+def lowpass_rates(gyr, fs_hz: float, cutoff_hz: float) -> np.ndarray:
+    """Zero-phase Butterworth low-pass (order :data:`LOWPASS_ORDER`, forward and backward) of (N, 3) rates.
+
+    Parameters
+    ----------
+    gyr : array_like
+        (N, 3) angular rates (rad/s, any one frame); rows with a non-finite value are lost.
+    fs_hz, cutoff_hz : float
+        Sample rate and cut-off, Hz; a cut-off at or above ``fs_hz / 2`` returns the rates unchanged.
+
+    Returns
+    -------
+    numpy.ndarray
+        (N, 3) filtered rates (rad/s, same frame); lost rows are interpolated for the filter and NaN again in the
+        result.
+    """
+    gyr = np.asarray(gyr, dtype=float)
+    if gyr.ndim != 2 or gyr.shape[1] != 3:
+        raise ValueError(f"gyr must be (N, 3) rad/s, got shape {gyr.shape}")
+    if not (np.isfinite(fs_hz) and fs_hz > 0 and np.isfinite(cutoff_hz) and cutoff_hz > 0):
+        raise ValueError(f"fs_hz and cutoff_hz must be positive, got {fs_hz!r} and {cutoff_hz!r}")
+    finite = np.isfinite(gyr).all(axis=1)
+    kept = np.flatnonzero(finite)
+    if cutoff_hz >= fs_hz / 2 or len(kept) < 2:
+        return gyr.copy()
+    filled = np.column_stack([np.interp(np.arange(len(gyr)), kept, gyr[kept, i]) for i in range(3)])
+    sos = butter(LOWPASS_ORDER, cutoff_hz, btype="low", fs=fs_hz, output="sos")
+    padlen = min(3 * (2 * len(sos) + 1), len(gyr) - 1)
+    out = sosfiltfilt(sos, filled, axis=0, padlen=padlen)
+    out[~finite] = np.nan
+    return out
+
+
 def _nan_estimate(lost: int, used: int, reason: str) -> JointAxisEstimate:
     nan3 = np.full(3, np.nan)
     return JointAxisEstimate(nan3, nan3.copy(), np.nan, np.nan, False, np.nan, used, lost, False, reason, "none")
@@ -305,6 +353,7 @@ def estimate_hinge_axis(
     min_axis_gravity_m_s2: float = MIN_AXIS_GRAVITY_M_S2,
     min_sign_agreement: float = MIN_SIGN_AGREEMENT,
     gyro_bias_rad_s: float = 0.0,
+    lowpass_hz: float | None = None,
     warn: bool = True,
 ) -> JointAxisEstimate:
     """Axis of a hinge joint in the frames of the two IMUs on its segments, from their gyroscopes (Seel et al.
@@ -365,6 +414,14 @@ def estimate_hinge_axis(
         Magnitude (rad/s) of the offset each gyroscope may still carry (e.g. what its calibration leaves); its effect
         on the axes, for an offset of that size in a random direction, is added to ``std_rad_1``/``std_rad_2``.
         0 (default): the uncertainty is the residual scatter alone.
+    lowpass_hz : float or None
+        Cut-off (Hz) of a zero-phase Butterworth low-pass (order :data:`LOWPASS_ORDER`, run forward and backward)
+        applied to both gyroscopes before the fit, lost rows interpolated for the filter and left out of the fit
+        as before. Soft tissue makes each sensor wobble on its segment; that wobble's rate is not shared by the two
+        sensors and breaks the constraint, and much of it lies above voluntary movement:
+        :data:`SOFT_TISSUE_LOWPASS_HZ` (4 Hz) was measured best for skin-mounted sensors. None (default), or a
+        cut-off at or above ``fs_hz / 2`` (nothing sampled above it), leaves the rates unfiltered; with a filter
+        the uncertainties ``std_rad_*`` assume independent residuals and so understate the error.
     warn : bool
         Issue :class:`JointAxisWarning` when the motion is not excited or the sign is not resolved with
         accelerometers given.
@@ -394,12 +451,17 @@ def estimate_hinge_axis(
         raise ValueError(f"gyro_bias_rad_s must be >= 0, got {gyro_bias_rad_s}")
     if acc_weight < 0:
         raise ValueError(f"acc_weight must be >= 0, got {acc_weight}")
+    if lowpass_hz is not None and not (np.isfinite(lowpass_hz) and lowpass_hz > 0):
+        raise ValueError(f"lowpass_hz must be a positive cut-off in Hz (or None), got {lowpass_hz!r}")
     reference = None if sign_reference is None else frames.unit_vector(sign_reference, "sign_reference")
     starts = _starts(initial_axes, n_start_directions)
 
     channels = [g1, g2, *(accelerometers or ())]
     finite = np.all(np.hstack([np.isfinite(c) for c in channels]), axis=1)
     lost = int(n - finite.sum())
+    if lowpass_hz is not None:
+        g1 = np.where(finite[:, None], lowpass_rates(np.where(finite[:, None], g1, np.nan), fs_hz, lowpass_hz), np.nan)
+        g2 = np.where(finite[:, None], lowpass_rates(np.where(finite[:, None], g2, np.nan), fs_hz, lowpass_hz), np.nan)
 
     window = max(1, int(round(rate_window_s * fs_hz)))
     energy = _moving_mean(np.sum(np.where(finite[:, None], g1 * g1 + g2 * g2, np.nan), axis=1) / 2.0, window)

@@ -48,12 +48,20 @@ from limbkit.kinematics import (
     relative_angular_velocity,
     two_dof_heading_offset,
 )
+from limbkit.kinematics.joint_axis import SOFT_TISSUE_LOWPASS_HZ, lowpass_rates
 from limbkit.pipeline.joints import six_d_orientation
 
 MIN_UPPER_ARM_VERTICAL = float(np.sin(np.radians(5.0)))
 """Smallest vertical component of the upper arm's long axis in the zero pose for gravity to tell which end of the
 forearm's axis is proximal (the upper arm within 5 deg of horizontal cannot)."""
 
+
+AXIS_LOWPASS_HZ: float | None = SOFT_TISSUE_LOWPASS_HZ
+"""Default cut-off (Hz) of the zero-phase low-pass on the rates that enter the axis fits (the orientations take the
+raw rates). Measured on the arm twin (seeds 0-9, 1 % lost; median / max): rigid mounts flexion RMS 0.37 / 0.72 deg
+unfiltered, 0.36 / 0.74 at 4 Hz, flexion axis 0.34 / 1.51 and 0.35 / 1.71 deg; 1 deg soft tissue flexion RMS
+16.3 / 120 unfiltered, 2.2 / 9.3 at 4 Hz, flexion axis 31 / 154 and 4.6 / 34 deg (held-out seeds 10-19: 9.5 / 94
+and 3.0 / 87 deg flexion RMS)."""
 
 REFINEMENT_ROUNDS = 3
 """Rounds of heading, then flexion and pronation axes from the relative rate (measured on the twin: the flexion
@@ -65,9 +73,10 @@ HEADING_WINDOW_S = 2.0
 MIN_AXIS_SPREAD_RAD = float(np.radians(10.0))
 """Smallest RMS spread (rad) of the flexion axis or the long axis in the global frame over a heading window for its
 samples to enter the two-axis heading fit. Below it (a static pose; pronation at a held flexion, where both axes
-stay put while the forearm turns about its own axis) one window allows two headings almost equally well and the
-fit may take the wrong one with a small variance; those samples are left out and the offset is carried across
-them from the neighbouring movement."""
+stay put while the forearm turns about its own axis) one window allows two headings almost equally well; the fit
+then widens that window's variance to hold both, yet letting such windows in still cost accuracy, so those
+samples are left out and the offset is carried across them from the neighbouring movement (measured on the arm
+twin, seeds 0-9, rigid: without this gate 0.80 / 2.9 deg flexion RMS median / max, with it 0.37 / 0.72)."""
 
 
 def _informative_rows(q_u, q_f, flexion_axis_upper, pronation_axis_fore, fs_hz: float, *, window_s: float):
@@ -199,9 +208,14 @@ def _pronation_fit(gyr_f, gyr_u, rows: slice, fs_hz, flexion_axis_fore, q_u=None
     )
 
 
-def _flexion_axis_from_relative_rate(gyr_u, gyr_f, q_u, q_f, rows: slice, seel_axis: np.ndarray) -> np.ndarray:
+def _flexion_axis_from_relative_rate(
+    gyr_u, gyr_f, q_u, q_f, rows: slice, seel_axis: np.ndarray, sign_reference: np.ndarray | None = None
+) -> np.ndarray:
     """The principal direction of the relative angular velocity in the upper-arm sensor's frame over ``rows``, signed
-    as ``seel_axis`` (which carries the sign reference); ``seel_axis`` when too few rows are finite.
+    towards ``sign_reference`` when given, else as ``seel_axis``; ``seel_axis`` when too few rows are finite.
+
+    The user's reference decides the sign directly: on soft tissue the gyro fit of the axis in the upper-arm frame
+    can be tens of degrees off, enough for its sign to disagree with the refined axis.
     """
     index = np.arange(rows.start, rows.stop)
     finite = np.isfinite(q_u[index]).all(axis=1) & np.isfinite(q_f[index]).all(axis=1)
@@ -212,7 +226,8 @@ def _flexion_axis_from_relative_rate(gyr_u, gyr_f, q_u, q_f, rows: slice, seel_a
     w_upper, _ = relative_angular_velocity(gyr_u[index], gyr_f[index], q_u[index], q_f[index])
     _, vectors = np.linalg.eigh(w_upper.T @ w_upper)
     axis = vectors[:, -1]
-    return axis if float(axis @ seel_axis) >= 0.0 else -axis
+    towards = seel_axis if sign_reference is None else sign_reference
+    return axis if float(axis @ towards) >= 0.0 else -axis
 
 
 def _static_relative(q_u: np.ndarray, q_f: np.ndarray, rows: slice) -> np.ndarray:
@@ -262,6 +277,7 @@ def elbow_from_imus(
     pronation_sign_reference=None,
     estimator: str = "vqf_6d",
     heading_mode: str = "smoother",
+    lowpass_hz: float | None = AXIS_LOWPASS_HZ,
 ) -> ElbowResult:
     """Elbow flexion and pronation (rad) from a 6D IMU on the upper arm and one on the forearm (no magnetometer).
 
@@ -290,6 +306,9 @@ def elbow_from_imus(
         Orientation estimator per segment (a 6D key of :data:`limbkit.orientation.ESTIMATORS`).
     heading_mode : str
         ``"smoother"`` (offline) or ``"filter"`` (causal) for the heading offset.
+    lowpass_hz : float or None
+        Cut-off (Hz) of the zero-phase low-pass of the gyroscopes before the axis fits (:data:`AXIS_LOWPASS_HZ`,
+        chosen by measurement; None: unfiltered). The orientations always take the raw rates.
 
     Returns
     -------
@@ -301,7 +320,7 @@ def elbow_from_imus(
     ------
     ValueError
         On series that are not (N, 3) of one length, windows outside the samples, a zero pose without a sample
-        of both sensors, or a zero or non-finite sign reference.
+        of both sensors, a zero or non-finite sign reference, or a non-positive ``lowpass_hz``.
     """
     gyr_u = _series(gyr_upper, "gyr_upper")
     acc_u = _series(acc_upper, "acc_upper")
@@ -320,13 +339,21 @@ def elbow_from_imus(
         None if pronation_sign_reference is None else _direction(pronation_sign_reference, "pronation_sign_reference")
     )
 
+    if lowpass_hz is not None and not (np.isfinite(lowpass_hz) and lowpass_hz > 0):
+        raise ValueError(f"lowpass_hz must be a positive cut-off in Hz (or None), got {lowpass_hz!r}")
+
     q_u = six_d_orientation(gyr_u, acc_u, fs_hz=fs_hz, estimator=estimator)
     q_f = six_d_orientation(gyr_f, acc_f, fs_hz=fs_hz, estimator=estimator)
     lost = ~(np.isfinite(q_u).all(axis=1) & np.isfinite(q_f).all(axis=1))
+    # the orientations take the raw rates; the axis fits take them low-passed, as the sensors' wobble on soft
+    # tissue, not shared by the two, is faster than the movements that carry the axes
+    rates_u, rates_f = gyr_u, gyr_f
+    if lowpass_hz is not None:
+        rates_u, rates_f = lowpass_rates(gyr_u, fs_hz, lowpass_hz), lowpass_rates(gyr_f, fs_hz, lowpass_hz)
 
     flexion_estimate = estimate_hinge_axis(
-        gyr_u[flexion_rows],
-        gyr_f[flexion_rows],
+        rates_u[flexion_rows],
+        rates_f[flexion_rows],
         acc_u[flexion_rows],
         acc_f[flexion_rows],
         fs_hz=fs_hz,
@@ -351,15 +378,15 @@ def elbow_from_imus(
     # fit only seeds a first heading, and the axis is refitted on the relative rate that heading makes available.
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
-        first = _pronation_fit(gyr_f, gyr_u, pronation_rows, fs_hz, j1_fore)
+        first = _pronation_fit(rates_f, rates_u, pronation_rows, fs_hz, j1_fore)
     j2 = first.axis
     # Seel's fit sees the flexion axis in the upper-arm frame only through the upper arm's own (small) rotation; with
     # the relative orientation known, the relative rate in that frame points along the axis itself. Heading and
     # axes are refined in turn, a few rounds.
     for _ in range(REFINEMENT_ROUNDS):
         _, first_corrected = heading_for(j1, j2)
-        j1 = _flexion_axis_from_relative_rate(gyr_u, gyr_f, q_u, first_corrected, flexion_rows, j1)
-        pronation_estimate = _pronation_fit(gyr_f, gyr_u, pronation_rows, fs_hz, j1_fore, q_u, first_corrected)
+        j1 = _flexion_axis_from_relative_rate(rates_u, rates_f, q_u, first_corrected, flexion_rows, j1, reference_upper)
+        pronation_estimate = _pronation_fit(rates_f, rates_u, pronation_rows, fs_hz, j1_fore, q_u, first_corrected)
         j2 = pronation_estimate.axis
     if reference_fore is not None:
         sign, sign_source = (1.0 if float(j2 @ reference_fore) >= 0.0 else -1.0), "reference"

@@ -311,3 +311,52 @@ def test_gyros_resolve_a_sign_the_inclinations_cannot():
     )
     assert seen.sign_resolved and seen.axis_2_sign == -1
     assert _rms(_relative_error_deg(case, seen.q_gs2_corrected)[_after_start(case)]) < 1.5  # measured 0.79 deg
+
+
+def _short_two_dof_sweep(rng, *, arc_deg: float, duration_s: float = 4.0):
+    """Segment 1 still with its axis ``a`` (global) nearly horizontal; segment 2's axis sweeping about ``a`` by
+    +-arc_deg, perpendicular to it; the second sensor's heading off by a random ``delta`` (rad)."""
+    a = rng.normal(size=3)
+    a[2] *= 0.5
+    a /= np.linalg.norm(a)
+    b0 = np.cross(a, rng.normal(size=3))
+    b0 /= np.linalg.norm(b0)
+    t = np.arange(0.0, duration_s, 1.0 / FS)
+    theta = np.radians(arc_deg) * np.sin(2 * np.pi * t / duration_s)
+    b = Rotation.from_rotvec(theta[:, None] * a).apply(b0)
+    delta = float(rng.uniform(0.0, 2 * np.pi))
+    q1 = np.tile(_quat(Rotation.align_vectors([a], [[1.0, 0.0, 0.0]])[0]), (len(t), 1))
+    q2_true = np.array([_quat(Rotation.align_vectors([v], [[0.0, 0.0, 1.0]])[0]) for v in b])
+    q2 = frames.quat_multiply(kinematics.heading_rotation(np.full(len(t), -delta)), q2_true)
+    return q1, q2, delta
+
+
+def test_two_dof_short_sweeps_take_the_true_minimum_or_say_they_cannot():
+    # A window whose axes sweep a little allows two headings; the true one's basin can be narrower than the grid's
+    # step, and a fit that settled in the other basin reported 16 deg of error with a standard deviation of 1.4 deg.
+    rng = np.random.default_rng(3)
+    for trial in range(40):
+        q1, q2, delta = _short_two_dof_sweep(rng, arc_deg=float(rng.uniform(15.0, 40.0)))
+        result = kinematics.two_dof_heading_offset(
+            q1, q2, [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], fs_hz=FS, axes_angle_rad=np.pi / 2
+        )
+        error_deg = np.degrees(np.abs(frames.wrap_angle(result.delta_rad - delta)))
+        std_deg = np.degrees(result.delta_std_rad)
+        assert np.all(error_deg <= np.maximum(0.5, 3.0 * std_deg)), (trial, error_deg.max(), np.median(std_deg))
+        confident = std_deg < 2.0
+        assert np.all(error_deg[confident] < 0.5), trial
+
+
+def test_two_dof_still_axes_are_ambiguous_not_confident():
+    # both axes held tilted 30 deg out of the horizontal: one pose fits two headings exactly
+    n = int(6.0 * FS)
+    a = np.array([np.cos(np.radians(30.0)), 0.0, np.sin(np.radians(30.0))])
+    b = np.array([0.0, np.cos(np.radians(30.0)), np.sin(np.radians(30.0))])
+    q1 = np.tile(_quat(Rotation.align_vectors([a], [[1.0, 0.0, 0.0]])[0]), (n, 1))
+    q2 = np.tile(_quat(Rotation.align_vectors([b], [[0.0, 0.0, 1.0]])[0]), (n, 1))
+    result = kinematics.two_dof_heading_offset(
+        q1, q2, [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], fs_hz=FS, axes_angle_rad=float(np.arccos(a @ b))
+    )
+    assert result.unobservable_fraction < 0.5  # the windows are fitted: the ambiguity is theirs, not a gate's
+    assert result.ambiguous_windows > 0
+    assert np.all(np.degrees(result.delta_std_rad) > 20.0)

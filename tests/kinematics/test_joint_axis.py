@@ -311,3 +311,45 @@ def test_agrees_with_qmt_olsson_peer():
             assert np.degrees(np.arccos(min(abs(mine @ theirs), 1.0))) < 1.5
             assert np.degrees(np.arccos(min(abs(theirs @ truth), 1.0))) < 1.0
         assert max(_errors_deg(ours, data)) < 1.0
+
+
+def _worse_axis_error_deg(est: JointAxisEstimate, recording) -> float:
+    errors = [
+        np.degrees(np.arccos(np.clip(abs(axis @ truth), 0.0, 1.0)))
+        for axis, truth in zip((est.axis_1, est.axis_2), recording.joint_axes_sensor, strict=True)
+    ]
+    return float(max(errors))
+
+
+def test_lowpass_recovers_the_axis_through_soft_tissue_without_hurting_rigid_mounts():
+    from limbkit.kinematics.joint_axis import SOFT_TISSUE_LOWPASS_HZ
+    from limbkit.sim.joint_chain import simulate_hinge_chain
+
+    errors = {}
+    for tissue in (0.0, 2.0):
+        recording = simulate_hinge_chain(0, soft_tissue_deg=tissue, lost_sample_fraction=0.01)
+        for cutoff in (None, SOFT_TISSUE_LOWPASS_HZ):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", JointAxisWarning)
+                est = estimate_hinge_axis(
+                    *recording.gyr_rad_s,
+                    *recording.acc_mps2,
+                    fs_hz=recording.fs_hz,
+                    sign_reference=recording.joint_axes_sensor[0],
+                    lowpass_hz=cutoff,
+                )
+            assert est.lost_samples == int((recording.lost[0] | recording.lost[1]).sum()) > 0
+            errors[tissue, cutoff] = _worse_axis_error_deg(est, recording)
+    # measured: rigid 0.03 / 0.06 deg, 2 deg of soft tissue 6.47 / 3.75 deg
+    assert errors[0.0, SOFT_TISSUE_LOWPASS_HZ] < errors[0.0, None] + 0.1
+    assert errors[2.0, SOFT_TISSUE_LOWPASS_HZ] < 5.0 < errors[2.0, None]
+
+
+def test_lowpass_is_refused_when_not_a_positive_cutoff_and_a_no_op_above_nyquist():
+    data = _hinge(11)
+    with pytest.raises(ValueError, match="lowpass_hz"):
+        _fit(data, lowpass_hz=0.0)
+    unfiltered = _fit(data, lowpass_hz=None)
+    above_nyquist = _fit(data, lowpass_hz=FS)
+    np.testing.assert_allclose(above_nyquist.axis_1, unfiltered.axis_1)
+    np.testing.assert_allclose(above_nyquist.axis_2, unfiltered.axis_2)

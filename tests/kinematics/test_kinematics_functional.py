@@ -190,3 +190,26 @@ def test_functional_alignment_needs_both_segments():
     )
     with pytest.raises(ValueError, match="missing \\['forearm'\\]"):
         kinematics.functional_hinge_alignment({"upperarm": q["upperarm"][:100]}, fit)
+
+
+def test_relative_angular_velocity_gives_nan_on_lost_rows_and_counts_them():
+    rng = np.random.default_rng(7)
+    n = 50
+    q_u = frames.quat_from_rotation(Rotation.random(n, random_state=rng))
+    q_f = frames.quat_from_rotation(Rotation.random(n, random_state=rng))
+    w_fore_true = rng.normal(size=(n, 3))
+    # the upper arm turns with the forearm's rate expressed in its own frame: no relative rotation at all
+    r_uf = Rotation.from_quat(frames.quat_multiply(frames.quat_conjugate(q_u), q_f)[:, [1, 2, 3, 0]])
+    g_u = r_uf.apply(w_fore_true)
+    g_f = w_fore_true.copy()
+    q_u[3] = np.nan
+    g_f[10, 1] = np.nan
+    q_f[20, 0] = np.inf
+    w_upper, w_fore, lost = kinematics.relative_angular_velocity(g_u, g_f, q_u, q_f, return_lost=True)
+    bad = np.zeros(n, bool)
+    bad[[3, 10, 20]] = True
+    assert lost == 3
+    assert np.all(np.isnan(w_upper[bad])) and np.all(np.isnan(w_fore[bad]))
+    np.testing.assert_allclose(w_upper[~bad], 0.0, atol=1e-12)
+    np.testing.assert_allclose(w_fore[~bad], 0.0, atol=1e-12)
+    assert len(kinematics.relative_angular_velocity(g_u, g_f, q_u, q_f)) == 2

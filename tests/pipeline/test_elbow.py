@@ -19,7 +19,7 @@ def _rms_deg(estimate, truth) -> float:
     return float(np.degrees(np.sqrt(np.nanmean(difference**2))))
 
 
-def _run(recording):
+def _run(recording, **kwargs):
     start, stop = recording.phases["static_start"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -33,10 +33,13 @@ def _run(recording):
             flexion_window=recording.phases["flexion_extension"],
             pronation_window=recording.phases["pronation_supination"],
             axis_sign_reference=recording.joint_axes_sensor[0],
+            **kwargs,
         )
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
+# seed 4: a heading window whose true minimum lay between two points of the fit's grid once took the other
+# heading, and the zero pose inherited it (36 deg of flexion RMS)
+@pytest.mark.parametrize("seed", [0, 1, 2, 4])
 def test_axes_and_angles_match_the_twin_without_soft_tissue(seed):
     recording = simulate_arm_chain(seed, lost_sample_fraction=0.01)
     result = _run(recording)
@@ -81,3 +84,18 @@ def test_bad_windows_are_refused_by_name():
             flexion_window=(100, 200),
             pronation_window=(200, 300),
         )
+
+
+def test_low_passed_axis_fits_hold_through_soft_tissue():
+    # measured on this arm (1 deg of soft-tissue wobble per sensor): unfiltered 93 deg flexion RMS (flexion axis
+    # 51 deg off), low-passed at 4 Hz 1.6 deg (axis 5.5 deg)
+    recording = simulate_arm_chain(9, lost_sample_fraction=0.01, soft_tissue_deg=1.0)
+    truth = recording.joint_angles_true_rad
+    filtered = _run(recording)
+    unfiltered = _run(recording, lowpass_hz=None)
+    assert _axis_error_deg(filtered.flexion_axis_upper, recording.joint_axes_sensor[0]) < 8.0
+    assert _rms_deg(filtered.flexion_rad, truth[:, 0]) < 3.0
+    assert _rms_deg(filtered.pronation_rad, truth[:, 1]) < 3.0
+    assert _rms_deg(unfiltered.flexion_rad, truth[:, 0]) > 3.0 * _rms_deg(filtered.flexion_rad, truth[:, 0])
+    with pytest.raises(ValueError, match="lowpass_hz"):
+        _run(recording, lowpass_hz=-1.0)
