@@ -5,7 +5,7 @@ then an elbow extension with the PS Move on the forearm and the MTx on the upper
 truth (no tracksys ``truth`` recording, no ``limbkit.true_parameters``) and none of the bench or arm
 sessions. Each notebook is run on it with papermill (``data_dir``) and must run to the end, say which sections it
 leaves out and why, calibrate what is there (notebook 01), and record nothing of the twin's. The real-data
-notebooks (09 BROAD, 10 tyrex) stop early with a message naming the folder as not theirs.
+notebooks (09 BROAD, 10 tyrex) and the twin-only 11 stop early with a message naming the folder as not theirs.
 
 Recording takes about two minutes of host time (the twins play in real time), once for the module.
 """
@@ -73,6 +73,7 @@ EXPECTED = {
     ],
     "09_broad_benchmark": ["data_dir is not a BROAD dataset", "stops here"],
     "10_smartphone_benchmark": ["data_dir is not a tyrex dataset", "stops here"],
+    "11_joint_kinematics": ["is not used", "this notebook stops here"],
 }
 
 

@@ -42,7 +42,9 @@ def chain_zero_pose(recording: JointChainRecording) -> ZeroPose:
     return ZeroPose(int(start), int(stop), float(recording.static_pose_angles_rad[0]))
 
 
-def hinge_path(recording: JointChainRecording, *, estimator: str = "vqf_6d", axes=None) -> HingeJointResult:
+def hinge_path(
+    recording: JointChainRecording, *, estimator: str = "vqf_6d", axes=None, axis_lowpass_hz: float | None = None
+) -> HingeJointResult:
     """The 6D hinge path on a simulated chain; the axis sign is referred to the proximal sensor's true axis, as a
     user refers it to the sensor axis that points roughly along the joint's axis.
     """
@@ -56,6 +58,7 @@ def hinge_path(recording: JointChainRecording, *, estimator: str = "vqf_6d", axe
         axes=axes,
         axis_sign_reference=recording.joint_axes_sensor[0],
         estimator=estimator,
+        axis_lowpass_hz=axis_lowpass_hz,
     )
 
 
@@ -85,9 +88,15 @@ def baseline_angles(recording: JointChainRecording, *, estimator_6d: str = "vqf_
     }
 
 
-def hinge_study_row(recording: JointChainRecording, *, estimator: str = "vqf_6d", baselines: bool = True) -> dict:
+def hinge_study_row(
+    recording: JointChainRecording,
+    *,
+    estimator: str = "vqf_6d",
+    baselines: bool = True,
+    axis_lowpass_hz: float | None = None,
+) -> dict:
     """One simulated chain: axis errors (deg), hinge-angle RMS (deg) of the path and of the baselines."""
-    result = hinge_path(recording, estimator=estimator)
+    result = hinge_path(recording, estimator=estimator, axis_lowpass_hz=axis_lowpass_hz)
     truth = recording.joint_angles_true_rad[:, 0]
     estimate = result.axis_estimate
     row = {

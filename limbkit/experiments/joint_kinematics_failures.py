@@ -192,14 +192,18 @@ def soft_tissue_study(
     hinge_axes: Iterable[str] = ("x", "y", "z"),
     device: str = "psmove",
     lost_sample_fraction: float = 0.01,
+    axis_lowpass_hz: float | None = None,
 ) -> pd.DataFrame:
     """The 6D hinge path on twin chains whose sensors wobble on soft tissue (RMS angle per sensor, deg).
+
+    ``axis_lowpass_hz`` is the path's gyro low-pass for the axis estimate (None: unfiltered; 4 Hz is
+    :data:`limbkit.kinematics.SOFT_TISSUE_LOWPASS_HZ`).
 
     Returns
     -------
     pandas.DataFrame
-        One row per seed x hinge axis x wobble: ``seed, hinge_axis, soft_tissue_deg`` and the columns of
-        :func:`limbkit.experiments.joint_kinematics.hinge_study_row` without baselines (deg). SIMULATED.
+        One row per seed x hinge axis x wobble: ``seed, hinge_axis, soft_tissue_deg, axis_lowpass_hz`` and the
+        columns of :func:`limbkit.experiments.joint_kinematics.hinge_study_row` without baselines (deg). SIMULATED.
     """
     rows = []
     for wobble in soft_tissue_deg:
@@ -214,8 +218,16 @@ def soft_tissue_study(
                 )
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", JointAxisWarning)  # excitation is reported in the row
-                    row = hinge_study_row(recording, baselines=False)
-                rows.append({"seed": seed, "hinge_axis": axis, "soft_tissue_deg": float(wobble), **row})
+                    row = hinge_study_row(recording, baselines=False, axis_lowpass_hz=axis_lowpass_hz)
+                rows.append(
+                    {
+                        "seed": seed,
+                        "hinge_axis": axis,
+                        "soft_tissue_deg": float(wobble),
+                        "axis_lowpass_hz": np.nan if axis_lowpass_hz is None else float(axis_lowpass_hz),
+                        **row,
+                    }
+                )
     return pd.DataFrame(rows)
 
 

@@ -81,6 +81,7 @@ from limbkit.kinematics.functional_alignment import (
     relative_angular_velocity,
 )
 from limbkit.kinematics.heading_constraint import (
+    AMBIGUITY_EVIDENCE,
     RelativeHeading,
     heading_rotation,
     hinge_heading_offset,
@@ -94,7 +95,14 @@ from limbkit.kinematics.isb_angles import (
     segment_inclination,
     shoulder_angles,
 )
-from limbkit.kinematics.joint_axis import JointAxisEstimate, JointAxisWarning, estimate_hinge_axis
+from limbkit.kinematics.joint_axis import (
+    RESIDUAL_GYRO_BIAS_RAD_S,
+    SOFT_TISSUE_LOWPASS_HZ,
+    JointAxisEstimate,
+    JointAxisWarning,
+    estimate_hinge_axis,
+    lowpass_rates,
+)
 from limbkit.kinematics.joints import (
     JOINT_TYPES,
     LOCK_TOLERANCE_RAD,
@@ -159,6 +167,7 @@ __all__ = [
     "RangeOfMotion",
     "range_of_motion",
     "RelativeHeading",
+    "AMBIGUITY_EVIDENCE",
     "heading_rotation",
     "hinge_heading_offset",
     "two_dof_heading_offset",
@@ -175,4 +184,7 @@ __all__ = [
     "JointAxisEstimate",
     "JointAxisWarning",
     "estimate_hinge_axis",
+    "lowpass_rates",
+    "SOFT_TISSUE_LOWPASS_HZ",
+    "RESIDUAL_GYRO_BIAS_RAD_S",
 ]

@@ -70,6 +70,14 @@ _MIN_SAMPLES = 20
 _NORM_FLOOR = 1e-12
 
 
+RESIDUAL_GYRO_BIAS_RAD_S = 0.005
+"""Default offset (rad/s) a low-cost gyro may carry into the fit: the largest per-axis turn-on-to-turn-on spread
+measured on a real low-cost IMU (BROAD, 4.9e-3 rad/s = 0.28 deg/s; ``limbkit.sim.error_model``). A constant
+offset is invisible in the residuals but biases the axes most where the motion excites them least (a nearly
+still upper arm during elbow flexion: axes 3-10 deg off on the simulated arm with a residual-only 1-sigma of
+0.1-0.6 deg), so the uncertainty and the excitation verdict account for it by default."""
+
+
 class JointAxisWarning(UserWarning):
     """The movement does not excite the joint axis enough (or the relative sign could not be fixed by gravity)."""
 
@@ -352,7 +360,7 @@ def estimate_hinge_axis(
     min_perpendicular_rate_rad_s: float = MIN_PERPENDICULAR_RATE_RAD_S,
     min_axis_gravity_m_s2: float = MIN_AXIS_GRAVITY_M_S2,
     min_sign_agreement: float = MIN_SIGN_AGREEMENT,
-    gyro_bias_rad_s: float = 0.0,
+    gyro_bias_rad_s: float = RESIDUAL_GYRO_BIAS_RAD_S,
     lowpass_hz: float | None = None,
     warn: bool = True,
 ) -> JointAxisEstimate:
@@ -413,7 +421,8 @@ def estimate_hinge_axis(
     gyro_bias_rad_s : float
         Magnitude (rad/s) of the offset each gyroscope may still carry (e.g. what its calibration leaves); its effect
         on the axes, for an offset of that size in a random direction, is added to ``std_rad_1``/``std_rad_2``.
-        0 (default): the uncertainty is the residual scatter alone.
+        Default :data:`RESIDUAL_GYRO_BIAS_RAD_S`, a low-cost MEMS gyro's turn-on offset; 0: the uncertainty is the
+        residual scatter alone (right only for gyros whose offset was removed at this power-up).
     lowpass_hz : float or None
         Cut-off (Hz) of a zero-phase Butterworth low-pass (order :data:`LOWPASS_ORDER`, run forward and backward)
         applied to both gyroscopes before the fit, lost rows interpolated for the filter and left out of the fit

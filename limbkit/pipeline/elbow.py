@@ -37,18 +37,19 @@ from scipy.ndimage import uniform_filter1d
 
 from limbkit import frames
 from limbkit.kinematics import (
+    SOFT_TISSUE_LOWPASS_HZ,
     JointAxisEstimate,
     PronationAxisFit,
     RelativeHeading,
     estimate_hinge_axis,
     heading_rotation,
     joint_angles,
+    lowpass_rates,
     mean_orientation,
     pronation_axis_from_movement,
     relative_angular_velocity,
     two_dof_heading_offset,
 )
-from limbkit.kinematics.joint_axis import SOFT_TISSUE_LOWPASS_HZ, lowpass_rates
 from limbkit.pipeline.joints import six_d_orientation
 
 MIN_UPPER_ARM_VERTICAL = float(np.sin(np.radians(5.0)))

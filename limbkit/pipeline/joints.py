@@ -141,6 +141,7 @@ def hinge_joint_from_imus(
     axis_sign_reference=None,
     estimator: str = "vqf_6d",
     heading_mode: str = "smoother",
+    axis_lowpass_hz: float | None = None,
 ) -> HingeJointResult:
     """The angle of a hinge joint from a 6D IMU on each segment (no magnetometer).
 
@@ -162,6 +163,10 @@ def hinge_joint_from_imus(
         Orientation estimator per segment (a 6D key of :data:`limbkit.orientation.ESTIMATORS`).
     heading_mode : str
         ``"smoother"`` (offline, forward and backward) or ``"filter"`` (causal) for the heading offset.
+    axis_lowpass_hz : float or None
+        Low-pass cut-off (Hz) of the gyroscopes going into the axis estimate only (orientations use the raw
+        rates): :data:`limbkit.kinematics.SOFT_TISSUE_LOWPASS_HZ` (4 Hz) for sensors strapped to skin, whose wobble
+        breaks the rigid-hinge constraint; None (default) for rigid mounts.
 
     Returns
     -------
@@ -182,7 +187,9 @@ def hinge_joint_from_imus(
 
     estimate = None
     if axes is None:
-        estimate = estimate_hinge_axis(gyr_1, gyr_2, acc_1, acc_2, fs_hz=fs_hz, sign_reference=axis_sign_reference)
+        estimate = estimate_hinge_axis(
+            gyr_1, gyr_2, acc_1, acc_2, fs_hz=fs_hz, sign_reference=axis_sign_reference, lowpass_hz=axis_lowpass_hz
+        )
         axis_1, axis_2 = estimate.axis_1, estimate.axis_2
     else:
         axis_1 = frames.unit_vector(axes[0], "axes[0]")

@@ -28,3 +28,11 @@ def test_a_still_chain_is_not_excited_and_warns():
     ordinary = cases.loc["ordinary motion (180 deg of hinge range)"]
     assert not still["excited"] and still["warned"]
     assert ordinary["excited"] and ordinary["axis_error_proximal_deg"] < 1.0
+
+
+def test_a_hinge_that_barely_moves_is_not_excited_and_its_uncertainty_covers_its_error():
+    # 2.3 deg of hinge range while the proximal segment swings: the axis is ill-determined (12 deg off on this
+    # seed); the default declared gyro offset (a low-cost gyro's turn-on spread) makes the 1-sigma say so.
+    nearly_still = failures.excitation_cases(0).loc["hinge nearly still (2.3 deg of range), proximal segment moving"]
+    assert not nearly_still["excited"] and nearly_still["warned"]
+    assert nearly_still["axis_error_proximal_deg"] < 3.0 * nearly_still["axis_std_proximal_deg"]

@@ -168,8 +168,8 @@ def test_noisy_biased_gyro_errors_and_honest_uncertainty():
 
 
 def test_white_noise_uncertainty_from_residuals_is_honest():
-    """White gyro noise only, std from the residuals alone (the default): 30 noise draws on one motion, the RMS
-    angular error within 30 % of the mean reported std."""
+    """White gyro noise only, std from the residuals alone (no offset declared): 30 noise draws on one motion, the
+    RMS angular error within 30 % of the mean reported std."""
     data = _hinge(105, n=1000)
     rng = np.random.default_rng(5)
     errors, stds = [], []
@@ -177,7 +177,7 @@ def test_white_noise_uncertainty_from_residuals_is_honest():
         noisy = dict(data)
         noisy["gyr_1"] = data["gyr_1"] + 0.01 * rng.normal(size=data["gyr_1"].shape)
         noisy["gyr_2"] = data["gyr_2"] + 0.01 * rng.normal(size=data["gyr_2"].shape)
-        est = _fit(noisy, initial_axes=[data["axis_1"], data["axis_2"]])
+        est = _fit(noisy, initial_axes=[data["axis_1"], data["axis_2"]], gyro_bias_rad_s=0.0)
         errors.append(_errors_deg(est, data))
         stds.append(np.degrees([est.std_rad_1, est.std_rad_2]))
     ratio = np.sqrt(np.mean(np.square(errors), axis=0)) / np.mean(stds, axis=0)
