@@ -33,6 +33,7 @@ from limbkit.orientation._inputs import (
     InputQualityWarning,
     PreparedInputs,
     SamplingCheck,
+    as_vector_series,
     check_sampling,
     prepare_inputs,
 )
@@ -122,6 +123,7 @@ __all__ = [
     "PAPER_ESTIMATORS",
     "NEEDS_MAGNETOMETER",
     "InputQualityWarning",
+    "as_vector_series",
     "PreparedInputs",
     "SamplingCheck",
     "check_sampling",

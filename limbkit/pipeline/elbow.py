@@ -50,6 +50,7 @@ from limbkit.kinematics import (
     relative_angular_velocity,
     two_dof_heading_offset,
 )
+from limbkit.orientation import as_vector_series
 from limbkit.pipeline.joints import six_d_orientation
 
 MIN_UPPER_ARM_VERTICAL = float(np.sin(np.radians(5.0)))
@@ -167,13 +168,6 @@ class ElbowResult:
     estimator: str
 
 
-def _series(values, name: str) -> np.ndarray:
-    array = np.asarray(values, dtype=float)
-    if array.ndim != 2 or array.shape[1] != 3:
-        raise ValueError(f"{name} must be an (N, 3) array, got shape {array.shape}")
-    return array
-
-
 def _window(window, n: int, name: str) -> slice:
     try:
         start, stop = (int(v) for v in window)
@@ -182,14 +176,6 @@ def _window(window, n: int, name: str) -> slice:
     if not 0 <= start < stop <= n:
         raise ValueError(f"{name} [{start}, {stop}) is outside the {n} samples")
     return slice(start, stop)
-
-
-def _direction(v, name: str) -> np.ndarray:
-    v = np.asarray(v, dtype=float)
-    norm = float(np.linalg.norm(v)) if v.shape == (3,) else 0.0
-    if not np.isfinite(norm) or norm < 1e-9:
-        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {v!r}")
-    return v / norm
 
 
 def _pronation_fit(gyr_f, gyr_u, rows: slice, fs_hz, flexion_axis_fore, q_u=None, q_f=None) -> PronationAxisFit:
@@ -323,10 +309,10 @@ def elbow_from_imus(
         On series that are not (N, 3) of one length, windows outside the samples, a zero pose without a sample
         of both sensors, a zero or non-finite sign reference, or a non-positive ``lowpass_hz``.
     """
-    gyr_u = _series(gyr_upper, "gyr_upper")
-    acc_u = _series(acc_upper, "acc_upper")
-    gyr_f = _series(gyr_fore, "gyr_fore")
-    acc_f = _series(acc_fore, "acc_fore")
+    gyr_u = as_vector_series(gyr_upper, "gyr_upper")
+    acc_u = as_vector_series(acc_upper, "acc_upper")
+    gyr_f = as_vector_series(gyr_fore, "gyr_fore")
+    acc_f = as_vector_series(acc_fore, "acc_fore")
     n = len(gyr_u)
     if not all(len(a) == n for a in (acc_u, gyr_f, acc_f)):
         raise ValueError("gyr_upper, acc_upper, gyr_fore and acc_fore must have the same number of samples")
@@ -335,9 +321,13 @@ def elbow_from_imus(
     zero_rows = _window((zero_pose.start, zero_pose.stop), n, "zero_pose")
     flexion_rows = _window(flexion_window, n, "flexion_window")
     pronation_rows = _window(pronation_window, n, "pronation_window")
-    reference_upper = None if axis_sign_reference is None else _direction(axis_sign_reference, "axis_sign_reference")
+    reference_upper = (
+        None if axis_sign_reference is None else frames.unit_vector(axis_sign_reference, "axis_sign_reference")
+    )
     reference_fore = (
-        None if pronation_sign_reference is None else _direction(pronation_sign_reference, "pronation_sign_reference")
+        None
+        if pronation_sign_reference is None
+        else frames.unit_vector(pronation_sign_reference, "pronation_sign_reference")
     )
 
     if lowpass_hz is not None and not (np.isfinite(lowpass_hz) and lowpass_hz > 0):

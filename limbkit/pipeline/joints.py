@@ -31,7 +31,7 @@ from limbkit.kinematics import (
     hinge_heading_offset,
     mean_orientation,
 )
-from limbkit.orientation import ESTIMATORS, NEEDS_MAGNETOMETER, InputQualityWarning
+from limbkit.orientation import ESTIMATORS, NEEDS_MAGNETOMETER, InputQualityWarning, as_vector_series
 
 
 @dataclass(frozen=True)
@@ -87,13 +87,6 @@ class HingeJointResult:
     estimator: str
 
 
-def _as_series(values, name: str) -> np.ndarray:
-    array = np.asarray(values, dtype=float)
-    if array.ndim != 2 or array.shape[1] != 3:
-        raise ValueError(f"{name} must be an (N, 3) array, got shape {array.shape}")
-    return array
-
-
 def six_d_orientation(gyr_rad_s, acc_mps2, *, fs_hz: float, estimator: str = "vqf_6d") -> np.ndarray:
     """A sensor's orientation without its magnetometer, NaN where its input row was lost.
 
@@ -116,8 +109,8 @@ def six_d_orientation(gyr_rad_s, acc_mps2, *, fs_hz: float, estimator: str = "vq
         raise ValueError(f"estimator must be one of {sorted(ESTIMATORS)}, got {estimator!r}")
     if estimator in NEEDS_MAGNETOMETER:
         raise ValueError(f"estimator {estimator!r} needs a magnetometer; this path runs without one")
-    gyr = _as_series(gyr_rad_s, "gyr_rad_s")
-    acc = _as_series(acc_mps2, "acc_mps2")
+    gyr = as_vector_series(gyr_rad_s, "gyr_rad_s")
+    acc = as_vector_series(acc_mps2, "acc_mps2")
     if gyr.shape != acc.shape:
         raise ValueError(f"gyr_rad_s {gyr.shape} and acc_mps2 {acc.shape} must have the same shape")
     lost = ~(np.isfinite(gyr).all(axis=1) & np.isfinite(acc).all(axis=1))
@@ -172,10 +165,10 @@ def hinge_joint_from_imus(
     -------
     HingeJointResult
     """
-    gyr_1 = _as_series(gyr_proximal_rad_s, "gyr_proximal_rad_s")
-    acc_1 = _as_series(acc_proximal_mps2, "acc_proximal_mps2")
-    gyr_2 = _as_series(gyr_distal_rad_s, "gyr_distal_rad_s")
-    acc_2 = _as_series(acc_distal_mps2, "acc_distal_mps2")
+    gyr_1 = as_vector_series(gyr_proximal_rad_s, "gyr_proximal_rad_s")
+    acc_1 = as_vector_series(acc_proximal_mps2, "acc_proximal_mps2")
+    gyr_2 = as_vector_series(gyr_distal_rad_s, "gyr_distal_rad_s")
+    acc_2 = as_vector_series(acc_distal_mps2, "acc_distal_mps2")
     n = len(gyr_1)
     if not all(len(a) == n for a in (acc_1, gyr_2, acc_2)):
         raise ValueError("the four input series must have the same number of samples")

@@ -1,40 +1,20 @@
 """The elbow as a two-axis joint from two 6D IMUs, against the arm twin's truth (simulated data)."""
 
-import warnings
-
 import numpy as np
 import pytest
 
-from limbkit import frames
+from limbkit.experiments.joint_kinematics import angle_rms_rad, axis_error_rad
+from limbkit.experiments.joint_kinematics_arm import elbow_path
 from limbkit.pipeline.elbow import ElbowZeroPose, elbow_from_imus
 from limbkit.sim.joint_chain import simulate_arm_chain
 
 
-def _axis_error_deg(a, b) -> float:
-    return float(np.degrees(np.arccos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1.0, 1.0))))
+def _axis_error_deg(estimated, truth) -> float:
+    return float(np.degrees(axis_error_rad(estimated, truth)))
 
 
 def _rms_deg(estimate, truth) -> float:
-    difference = frames.wrap_angle(estimate - truth)
-    return float(np.degrees(np.sqrt(np.nanmean(difference**2))))
-
-
-def _run(recording, **kwargs):
-    start, stop = recording.phases["static_start"]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return elbow_from_imus(
-            recording.gyr_rad_s[0],
-            recording.acc_mps2[0],
-            recording.gyr_rad_s[1],
-            recording.acc_mps2[1],
-            fs_hz=recording.fs_hz,
-            zero_pose=ElbowZeroPose(start, stop, *recording.static_pose_angles_rad),
-            flexion_window=recording.phases["flexion_extension"],
-            pronation_window=recording.phases["pronation_supination"],
-            axis_sign_reference=recording.joint_axes_sensor[0],
-            **kwargs,
-        )
+    return float(np.degrees(angle_rms_rad(estimate, truth)))
 
 
 # seed 4: a heading window whose true minimum lay between two points of the fit's grid once took the other
@@ -42,7 +22,7 @@ def _run(recording, **kwargs):
 @pytest.mark.parametrize("seed", [0, 1, 2, 4])
 def test_axes_and_angles_match_the_twin_without_soft_tissue(seed):
     recording = simulate_arm_chain(seed, lost_sample_fraction=0.01)
-    result = _run(recording)
+    result = elbow_path(recording)
     truth = recording.joint_angles_true_rad
     assert _axis_error_deg(result.flexion_axis_upper, recording.joint_axes_sensor[0]) < 2.0
     assert _axis_error_deg(result.pronation_axis_fore, recording.pronation_axis_sensor) < 2.0  # sign included
@@ -52,7 +32,7 @@ def test_axes_and_angles_match_the_twin_without_soft_tissue(seed):
 
 def test_lost_rows_give_nan_and_are_counted():
     recording = simulate_arm_chain(0, lost_sample_fraction=0.02)
-    result = _run(recording)
+    result = elbow_path(recording)
     lost = recording.lost[0] | recording.lost[1]
     assert result.lost_samples == int(lost.sum()) > 0
     assert np.all(np.isnan(result.flexion_rad[lost])) and np.all(np.isnan(result.pronation_rad[lost]))
@@ -91,11 +71,11 @@ def test_low_passed_axis_fits_hold_through_soft_tissue():
     # 51 deg off), low-passed at 4 Hz 1.6 deg (axis 5.5 deg)
     recording = simulate_arm_chain(9, lost_sample_fraction=0.01, soft_tissue_deg=1.0)
     truth = recording.joint_angles_true_rad
-    filtered = _run(recording)
-    unfiltered = _run(recording, lowpass_hz=None)
+    filtered = elbow_path(recording)
+    unfiltered = elbow_path(recording, lowpass_hz=None)
     assert _axis_error_deg(filtered.flexion_axis_upper, recording.joint_axes_sensor[0]) < 8.0
     assert _rms_deg(filtered.flexion_rad, truth[:, 0]) < 3.0
     assert _rms_deg(filtered.pronation_rad, truth[:, 1]) < 3.0
     assert _rms_deg(unfiltered.flexion_rad, truth[:, 0]) > 3.0 * _rms_deg(filtered.flexion_rad, truth[:, 0])
     with pytest.raises(ValueError, match="lowpass_hz"):
-        _run(recording, lowpass_hz=-1.0)
+        elbow_path(recording, lowpass_hz=-1.0)
